@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.20)
+project(lucent VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(LUCENT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(LUCENT_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(LUCENT_BUILD_BENCH "Build the benchmarks" ON)
+
+# Reproducible floating point: no fused multiply-add contraction, so results match across machines.
+add_compile_options(-Wall -Wextra -Wshadow -ffp-contract=off)
+if(LUCENT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# OpenMesh before CGAL: CGAL ships a FindOpenMesh module that does not work with Debian's package.
+find_package(OpenMesh CONFIG REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(glm REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+
+add_subdirectory(geometry)
+add_subdirectory(sorting)
+add_subdirectory(render)
+add_subdirectory(cli)
+
+if(LUCENT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(LUCENT_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

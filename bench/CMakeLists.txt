@@ -1,0 +1,1 @@
+# Benchmarks: built by scripts/test, run by scripts/bench (see README).

@@ -1,0 +1,128 @@
+// lucent/geometry.hpp — the scene model, loading and validation.
+//
+// A Scene is a list of Objects (triangle meshes in world space, double precision) plus cameras. Loading
+// applies each object's transform, validates every value, and drops zero-area triangles (counted in
+// Scene::stats). Everything here is plain C++17 and GLM; CGAL and OpenMesh stay inside the .cpp files.
+//
+// Errors in user input are thrown as InputError whose message names the file, the element and the
+// problem, e.g. "bunny.ply: face 1203 has a non-finite vertex".
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace lucent {
+
+/// Bad user input (file, JSON, parameters). The message names the source, the element and the problem.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// How a translucent surface combines with what is behind it.
+enum class BlendMode : uint8_t {
+  Over = 0,           ///< (SRC_ALPHA, ONE_MINUS_SRC_ALPHA): the usual opacity model
+  Premultiplied = 1,  ///< (ONE, ONE_MINUS_SRC_ALPHA) with colour premultiplied by alpha
+  Transmit = 2,       ///< a + t(b), t(b) = alpha * |n.v| * b: (ONE, SRC_ALPHA)
+  Additive = 3,       ///< (SRC_ALPHA, ONE): order independent, the control
+};
+
+struct Material {
+  glm::vec4 base_rgba{1.0f, 1.0f, 1.0f, 0.5f};  ///< multiplied with the vertex colour (when present)
+  std::string texture;                          ///< RGBA PNG, path as resolved at load; empty = none
+  BlendMode blend = BlendMode::Over;            ///< used by the renderer when no mode is forced
+};
+
+/// Indexed triangle mesh. Attribute arrays are either empty or exactly positions.size() long.
+/// Vertices with equal positions need not be welded: the BSP builder welds positions itself, so
+/// attribute seams (UV seams, per-face colours) are kept as separate vertices.
+struct Mesh {
+  std::vector<glm::dvec3> positions;
+  std::vector<glm::vec3> normals;  ///< unit normals, optional
+  std::vector<glm::vec4> colors;   ///< RGBA in [0,1], optional
+  std::vector<glm::vec2> uvs;      ///< texture coordinates, optional
+  std::vector<std::array<uint32_t, 3>> triangles;
+};
+
+struct Object {
+  std::string name;
+  Mesh mesh;  ///< world space (the object's transform is applied at load)
+  Material material;
+  bool translucent = true;  ///< opaque objects never enter the BSP; they are drawn first with depth writes
+};
+
+/// A pinhole (or orthographic) camera, OpenGL conventions: right-handed, looking down -Z in eye space.
+struct Camera {
+  std::string name;
+  glm::dvec3 eye{0.0, 0.0, 5.0};
+  glm::dvec3 target{0.0, 0.0, 0.0};
+  glm::dvec3 up{0.0, 1.0, 0.0};
+  double fov_deg = 45.0;      ///< vertical field of view (perspective)
+  bool orthographic = false;  ///< view direction is target - eye; the eye point is then only a hint
+};
+
+struct LoadStats {
+  std::size_t input_triangles = 0;     ///< triangles read, before dropping degenerate ones
+  std::size_t dropped_degenerate = 0;  ///< zero-area triangles removed (exact collinearity test)
+};
+
+struct Bounds {
+  glm::dvec3 min{0.0};
+  glm::dvec3 max{0.0};
+  bool empty() const { return !(min.x <= max.x && min.y <= max.y && min.z <= max.z); }
+  glm::dvec3 center() const { return 0.5 * (min + max); }
+  double diagonal() const { return glm::length(max - min); }
+};
+
+struct Scene {
+  std::string source;  ///< file name or generator name, for messages
+  std::vector<Object> objects;
+  std::vector<Camera> cameras;
+  LoadStats stats;
+
+  std::size_t triangle_count() const;
+  std::size_t translucent_triangle_count() const;
+  Bounds bounds() const;  ///< of all objects; empty() when there are no vertices
+};
+
+/// Colours given to a bare mesh that carries none of its own.
+enum class ColorBy : uint8_t {
+  Part = 0,  ///< one translucent colour per connected part (default)
+  Face = 1,  ///< one translucent colour per input face
+  None = 2,  ///< one colour for everything (then "over" is order independent)
+};
+
+struct LoadOptions {
+  ColorBy color_by = ColorBy::Part;  ///< only for bare meshes without colours
+  float default_alpha = 0.5f;        ///< alpha of generated colours
+};
+
+/// Reads OBJ, PLY, OFF or STL through OpenMesh, with per-vertex or per-face RGBA where the format
+/// carries it (per-face colours become per-vertex by unwelding). Throws InputError.
+Mesh load_mesh(const std::string& path);
+
+/// Reads a scene: a .json scene file (see data/scenes/README.md) or a bare mesh file, which becomes one
+/// translucent object. Validates and drops zero-area triangles. Throws InputError.
+Scene load_scene(const std::string& path, const LoadOptions& options = {});
+
+/// Builds a procedural scene by name ("pinwheel", "crossing", "nested-shells", "soup", "stack") with
+/// parameters given as a JSON object text (e.g. R"({"n": 1000, "seed": 7})"). Throws InputError.
+Scene generate_scene(const std::string& generator, const std::string& params_json = "{}");
+
+/// Checks every value (finite coordinates, indices in range, attribute sizes) and drops zero-area
+/// triangles, counting them in scene.stats. Throws InputError naming scene.source and the element.
+void validate_scene(Scene& scene);
+
+/// Three cameras on the bounding sphere of `bounds`, looking at its centre, for scenes without cameras.
+std::vector<Camera> default_cameras(const Bounds& bounds);
+
+/// Exact test (CGAL predicates on the double input): true when a, b, c are collinear.
+bool is_degenerate_triangle(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c);
+
+}  // namespace lucent

@@ -1,0 +1,95 @@
+// lucent/build.hpp — the offline part: the exact BSP builder and the exact order checker (CGAL inside).
+//
+// build_bsp() turns the translucent objects of a Scene into a BspModel (see runtime.hpp): a BSP tree
+// over their triangles, built with exact side-of-plane predicates, splitting triangles wherever an order
+// needs it. Fragment vertices are defined from the input only (an input vertex, an input edge cut by a
+// plane, or three planes), never constructed from constructed points, so exact evaluation stays cheap and
+// no error accumulates with depth. Fragments that meet at a new vertex share it bit for bit, and
+// T-junctions are repaired, so closed inputs stay closed. Opaque objects are copied after the fragments,
+// untouched. Output is deterministic: the same scene and options give the same model, byte for byte.
+//
+// count_order_violations() is the oracle of the tests: given triangles in draw order and an eye point,
+// it counts pairs (i drawn before j) where some ray from the eye meets j behind i, exactly.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "lucent/geometry.hpp"
+#include "lucent/runtime.hpp"
+
+namespace lucent {
+
+struct BuildOptions {
+  uint32_t candidates = 16;      ///< splitter planes sampled per node (deterministic sample)
+  uint32_t score_sample = 64;    ///< fragments each candidate is scored against
+  uint64_t seed = 1;             ///< seed of the deterministic sampling
+  double split_weight = 8.0;     ///< score = split_weight * splits + |front - back|
+  std::size_t max_fragments = 0; ///< stop with BuildError past this many; 0 = 16 * input + 10^6
+};
+
+/// The build could not finish (fragment limit exceeded, empty input, ...).
+class BuildError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct BuildStats {
+  std::size_t input_triangles = 0;     ///< translucent triangles entering the tree
+  std::size_t dropped_degenerate = 0;  ///< removed at load (from Scene::stats)
+  std::size_t opaque_triangles = 0;    ///< copied through, never in the tree
+  std::size_t polygons = 0;            ///< convex fragments before triangulation
+  std::size_t fragments = 0;           ///< output translucent triangles
+  std::size_t splits = 0;              ///< polygons cut in two
+  std::size_t tjunction_vertices = 0;  ///< vertices inserted into neighbours' edges
+  std::size_t nodes = 0;
+  std::size_t depth = 0;
+  double seconds = 0.0;
+  double growth() const { return input_triangles ? double(fragments) / double(input_triangles) : 0.0; }
+};
+
+/// Exact coordinates of a point set (input doubles, or the builder's constructed vertices), kept
+/// opaque so that no CGAL type appears here.
+class ExactPoints {
+ public:
+  struct Impl;
+  ExactPoints();
+  explicit ExactPoints(std::shared_ptr<const Impl> impl);
+  /// Points given exactly by doubles.
+  static ExactPoints from_doubles(const std::vector<glm::dvec3>& points);
+  std::size_t size() const;
+  /// Double approximation (within one rounding of the exact point).
+  glm::dvec3 approx(std::size_t i) const;
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::shared_ptr<const Impl> impl_;
+};
+
+struct BuildResult {
+  BspModel model;
+  BuildStats stats;
+  ExactPoints exact_vertices;  ///< exact world position of each model vertex
+};
+
+/// Builds the BSP of the scene's translucent objects. Throws BuildError.
+BuildResult build_bsp(const Scene& scene, const BuildOptions& options = {});
+
+using Triangle = std::array<uint32_t, 3>;
+
+struct OrderCheckStats {
+  std::size_t pairs_tested = 0;  ///< pairs that passed the conservative broad phase
+  std::size_t violations = 0;
+};
+
+/// Counts pairs (i, j), i drawn before j, such that some ray from `eye` meets j behind i at points of
+/// positive-area overlap. Exact. Triangles that the eye sees edge-on occlude nothing.
+OrderCheckStats count_order_violations(const ExactPoints& points, const std::vector<Triangle>& draw_order,
+                                       const glm::dvec3& eye);
+
+}  // namespace lucent

@@ -1,0 +1,135 @@
+// lucent/runtime.hpp — the sorted-draw runtime: .lbsp files and back-to-front orders.
+//
+// This is the part a game or viewer embeds. It is plain C++17: no CGAL, OpenMesh, GMP or GL (a test
+// fails if lucent_runtime ever links one of them).
+//
+// A BspModel holds the split translucent fragments as triangles, grouped so that each BSP node owns one
+// contiguous range, plus the opaque triangles after them. For an eye point, back_to_front() walks the
+// tree iteratively and writes the fragments far to near: at a node with plane value s = n.e + d, an eye
+// in front (s > 0) emits back subtree, node triangles, front subtree; behind, the reverse; on the plane
+// either is correct (no ray from a point on the plane crosses it). The output is a uint32_t index buffer
+// (three vertex indices per triangle) ready for GL_ELEMENT_ARRAY_BUFFER; callers own it.
+//
+// File format (.lbsp, little-endian; see README "File format"): header (magic "LBSP", version, counts,
+// bounds, build options, header checksum), then sections, each with its own checksum: origin (double),
+// vertex positions (float, relative to the origin), normals, colours (RGBA8), UVs, triangles (three
+// uint32 vertex indices each), per-triangle object and source ids, nodes, objects. read_lbsp validates
+// every count, index, range and checksum before use, proves the nodes form a tree, and throws LbspError.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace lucent {
+
+/// A malformed, truncated or corrupted .lbsp. The message names the file and the problem.
+class LbspError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+constexpr int32_t kNoChild = -1;
+
+/// One BSP node. The plane is in world coordinates: a point p is in front when n.p + d > 0.
+struct BspNode {
+  double plane[4] = {0, 0, 0, 0};  ///< n.x, n.y, n.z, d (n unit length)
+  int32_t front = kNoChild;        ///< child node index, or kNoChild
+  int32_t back = kNoChild;         ///< child node index, or kNoChild
+  uint32_t first_triangle = 0;     ///< this node's coplanar fragments: [first, first + count)
+  uint32_t triangle_count = 0;
+};
+
+/// Per-object data the renderer needs (materials are per object).
+struct BspObject {
+  std::string name;
+  float base_rgba[4] = {1, 1, 1, 0.5f};
+  uint8_t blend = 0;      ///< lucent::BlendMode value
+  bool translucent = true;
+  std::string texture;    ///< texture path as given at build time (may be empty)
+};
+
+/// What produced the file: recorded in the header, shown by `lucent info`.
+struct BuildInfo {
+  uint32_t kernel = 0;              ///< 0 exact, 1 filtered, 2 double
+  uint32_t candidates = 0;          ///< splitter candidates sampled per node
+  uint64_t seed = 0;                ///< sampling seed
+  double epsilon = 0.0;             ///< tolerance of the double kernel (0 for exact kernels)
+  uint64_t input_triangles = 0;     ///< translucent input triangles (after dropping degenerate ones)
+  uint64_t dropped_degenerate = 0;  ///< zero-area input triangles removed at load
+  uint32_t depth = 0;               ///< tree depth (levels)
+  double build_seconds = 0.0;
+};
+
+struct BspModel {
+  double origin[3] = {0, 0, 0};      ///< positions are stored relative to this (far-from-origin scenes)
+  double bounds_min[3] = {0, 0, 0};  ///< world-space bounds of all vertices
+  double bounds_max[3] = {0, 0, 0};
+
+  std::vector<float> positions;  ///< 3 per vertex, relative to origin
+  std::vector<float> normals;    ///< 3 per vertex
+  std::vector<uint8_t> colors;   ///< 4 per vertex, RGBA8
+  std::vector<float> uvs;        ///< 2 per vertex
+
+  /// 3 vertex indices per triangle. Triangles [0, translucent_triangles) are the BSP fragments, each
+  /// node's range contiguous; triangles after that are opaque (never in the tree).
+  std::vector<uint32_t> indices;
+  std::vector<uint32_t> triangle_object;  ///< per triangle: index into objects
+  std::vector<uint32_t> triangle_source;  ///< per triangle: input triangle it came from (submission order)
+  uint32_t translucent_triangles = 0;
+
+  std::vector<BspNode> nodes;
+  int32_t root = kNoChild;  ///< kNoChild when there are no translucent triangles
+
+  std::vector<BspObject> objects;
+  BuildInfo info;
+
+  std::size_t vertex_count() const { return positions.size() / 3; }
+  std::size_t triangle_count() const { return indices.size() / 3; }
+  std::size_t opaque_triangles() const { return triangle_count() - translucent_triangles; }
+};
+
+/// Serialises to bytes (deterministic: equal models give equal bytes).
+std::vector<uint8_t> encode_lbsp(const BspModel& model);
+/// Parses and validates; `name` is used in error messages. Throws LbspError.
+BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& name);
+/// Writes atomically: a temporary in the same folder, renamed when complete. Throws std::runtime_error.
+void write_lbsp(const BspModel& model, const std::string& path);
+/// Reads and validates. Throws LbspError naming the file.
+BspModel read_lbsp(const std::string& path);
+
+/// The orders the project compares. Only Bsp is correct; the others are what engines do.
+enum class OrderMethod : uint8_t {
+  Bsp = 0,       ///< BSP traversal: exact, up to rasterisation
+  Unsorted = 1,  ///< submission order (input triangle order)
+  Object = 2,    ///< objects by centroid depth, far to near; each object's triangles in submission order
+  Triangle = 3,  ///< triangles by centroid depth, far to near, sorted every frame
+};
+const char* order_method_name(OrderMethod method);
+/// Parses "bsp", "unsorted", "object", "triangle". Throws std::invalid_argument.
+OrderMethod parse_order_method(const std::string& name);
+
+/// Where the viewer is: a perspective eye point, or an orthographic view direction.
+struct View {
+  double eye[3] = {0, 0, 0};        ///< world space
+  double direction[3] = {0, 0, -1};  ///< world space, only used when orthographic
+  bool orthographic = false;
+};
+
+/// Translucent triangles (ids in [0, translucent_triangles)) far to near for `view`, written into
+/// `out` (resized to translucent_triangles). No allocation when out already has the capacity.
+void back_to_front_triangles(const BspModel& model, const View& view, OrderMethod method,
+                             std::vector<uint32_t>& out);
+
+/// The same order as a GL index buffer: 3 vertex indices per triangle, written into `out`.
+void back_to_front_indices(const BspModel& model, const View& view, OrderMethod method,
+                           std::vector<uint32_t>& out);
+
+/// World-space position of vertex v in double: origin + stored float offset (exact).
+inline void world_position(const BspModel& model, std::size_t v, double out[3]) {
+  for (int k = 0; k < 3; ++k) out[k] = model.origin[k] + static_cast<double>(model.positions[3 * v + k]);
+}
+
+}  // namespace lucent

@@ -1,0 +1,19 @@
+include(GoogleTest)
+
+# lucent_test(NAME SOURCES... LIBS libs...): one GoogleTest executable, tests discovered by CTest.
+# Tests run from the repository root so that ../shared/... and data/... resolve.
+function(lucent_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    LUCENT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LUCENT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "LUCENT_EXE=$<TARGET_FILE:lucent>")
+endfunction()
+
+add_subdirectory(geometry)
+add_subdirectory(sorting)
+add_subdirectory(render)
+add_subdirectory(cli)

@@ -1,0 +1,1 @@
+# tests for cli: lucent_test(...) calls, see tests/CMakeLists.txt

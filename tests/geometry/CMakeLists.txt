@@ -1,0 +1,1 @@
+# tests for geometry: lucent_test(...) calls, see tests/CMakeLists.txt

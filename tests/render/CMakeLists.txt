@@ -1,0 +1,1 @@
+# tests for render: lucent_test(...) calls, see tests/CMakeLists.txt

@@ -1,0 +1,1 @@
+# tests for sorting: lucent_test(...) calls, see tests/CMakeLists.txt
