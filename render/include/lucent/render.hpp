@@ -1,0 +1,261 @@
+// lucent/render.hpp — the headless renderer: sorted blending, depth peeling, image metrics, comparisons.
+//
+// Everything drawn is a BspModel (runtime.hpp): the BSP output from build_bsp(), or the "original" scene
+// from flat_model() (translucent triangles in submission order, no tree). The renderer uses OSMesa
+// (llvmpipe, OpenGL 4.5 core profile) with one context per process, created on first use and reused by
+// every Renderer; it draws into an offscreen framebuffer (RGBA8 colour, 32-bit float depth, 8-bit
+// stencil) and reads the pixels back. Output is deterministic: llvmpipe gives the same bits for any
+// thread count, so golden-image tests are stable.
+//
+// Passes (all draw opaque triangles first, depth test and depth writes on, no blending):
+//   draw_sorted         translucent triangles in the caller's order; depth test on, writes off, blending.
+//   peel_back_to_front  Mammen 1989: one geometry pass per layer, farthest first, each layer blended over
+//                       the layers behind it with the same operator as draw_sorted; the exact reference.
+//   peel_front_to_back  Everitt 2001: k nearest layers with the "under" operator; approximate for k <
+//                       depth complexity, improves with k.
+//   draw_depth_buffered every triangle as if opaque (depth writes on, no blending): the alpha = 1 control.
+//
+// Blend modes (BlendMode, geometry.hpp), with c the shaded colour and a its alpha:
+//   over           writes (c, a),          colour (SRC_ALPHA, ONE_MINUS_SRC_ALPHA), alpha (ONE, ONE_MINUS_SRC_ALPHA)
+//   premultiplied  writes (a*c, a),        colour (ONE, ONE_MINUS_SRC_ALPHA),       alpha (ONE, ONE_MINUS_SRC_ALPHA)
+//   transmit       writes (c, a*|n.v|),    colour (ONE, SRC_ALPHA) — the a + t(b) model; alpha channel kept
+//   additive       writes (c, a),          colour (SRC_ALPHA, ONE) — order independent; alpha channel kept
+// so with an opaque background (alpha 1, the default) every image is opaque. n is the vertex normal
+// (interpolated, normalised) or, where the model has none, the face normal; v points to the eye.
+//
+// Shading: Flat (colour = vertex colour x object base RGBA x texel, unlit: use it for reference
+// comparisons) or Lit (the same times ambient + (1 - ambient) * |n.l| for one directional light).
+// Alpha textures: objects whose BspObject::texture names an RGBA PNG are sampled through the per-vertex
+// UVs (bilinear, repeat, no mipmaps); alpha = texel alpha x vertex alpha x material alpha.
+//
+// Far-from-origin scenes: positions are float offsets from BspModel::origin; the camera is made relative
+// to the origin in double before anything becomes float, so precision depends on the scene's extent,
+// not on its distance from (0,0,0).
+//
+// Errors: a context that cannot be created, a GL error, a shader that does not compile, or an
+// unreadable texture throw RenderError with a message naming the step; bad arguments (unknown method
+// names, mismatched image sizes) throw std::invalid_argument.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "lucent/geometry.hpp"
+#include "lucent/runtime.hpp"
+
+namespace lucent {
+
+/// The renderer could not do its job (no context, GL error, shader error, unreadable texture).
+class RenderError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// An RGBA8 image, row 0 at the top, 4 bytes per pixel, rows packed.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgba;  ///< width * height * 4 bytes
+
+  Image() = default;
+  Image(int w, int h) : width(w), height(h), rgba(std::size_t(w) * std::size_t(h) * 4, 0) {}
+  bool empty() const { return width <= 0 || height <= 0; }
+  uint8_t* pixel(int x, int y) { return rgba.data() + (std::size_t(y) * std::size_t(width) + std::size_t(x)) * 4; }
+  const uint8_t* pixel(int x, int y) const {
+    return rgba.data() + (std::size_t(y) * std::size_t(width) + std::size_t(x)) * 4;
+  }
+};
+
+enum class Shading : uint8_t {
+  Flat = 0,  ///< unlit: vertex colour x material (x texel); the mode for reference comparisons
+  Lit = 1,   ///< one directional light, two-sided Lambert plus ambient
+};
+const char* shading_name(Shading shading);
+/// Parses "flat" or "lit". Throws std::invalid_argument.
+Shading parse_shading(const std::string& name);
+/// "over", "premultiplied", "transmit", "additive".
+const char* blend_name(BlendMode mode);
+/// Parses the names blend_name() returns. Throws std::invalid_argument.
+BlendMode parse_blend_name(const std::string& name);
+
+struct RenderSettings {
+  int width = 256, height = 256;           ///< image size in pixels
+  Shading shading = Shading::Flat;         ///< flat for comparisons
+  int blend = -1;                          ///< -1: each object's own mode; else a BlendMode value for all
+  float background[4] = {0, 0, 0, 1};      ///< clear colour, RGBA in [0,1]
+  float light_direction[3] = {0.3f, 0.5f, 0.8f};  ///< world space, towards the light (Lit); normalised
+  float ambient = 0.25f;                   ///< Lit: share of the colour that the light does not scale
+};
+
+/// Near and far distances along the view axis, fitted to the model's bounds.
+struct ClipPlanes {
+  double near_plane = 0.1;
+  double far_plane = 100.0;
+};
+
+/// Fits near/far to the model's bounds (bounds_min/max) seen from `camera`, with a small margin so no
+/// vertex of the model is clipped. Perspective: near is at least far * 1e-5 (the eye may be inside the
+/// bounds). Orthographic: near may be negative (the eye point is only a hint there).
+ClipPlanes fit_clip_planes(const BspModel& model, const Camera& camera);
+
+/// The runtime View (eye point, or direction for orthographic cameras) of a camera.
+View view_of(const Camera& camera);
+
+/// Orthographic cameras show a view of height 2 * |target - eye| * tan(fov/2) (the same framing the
+/// perspective camera has at the target), width scaled by the aspect ratio.
+
+struct DrawStats {
+  int passes = 0;             ///< geometry passes (a sorted draw is 1; peeling counts every layer pass)
+  double draw_ms = 0.0;       ///< wall time of the GL work, glFinish to glFinish; excludes upload, readback
+  std::size_t triangles = 0;  ///< triangles submitted, summed over passes (opaque ones included)
+};
+
+struct RenderResult {
+  Image image;
+  DrawStats stats;
+};
+
+/// Draws BspModels. Every Renderer shares the process's one OSMesa context (created by the first
+/// Renderer, never destroyed before exit); use them from one thread. Uploaded models are cached by
+/// content (a hash of the vertex and index arrays), the last four kept, so drawing the same model with
+/// several methods uploads it once. Textures are cached by path.
+class Renderer {
+ public:
+  /// Creates (first time) or reuses the context. Throws RenderError when OSMesa cannot give 4.5 core.
+  Renderer();
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// "4.5 (Core Profile) Mesa 22.3.6" and "llvmpipe (LLVM ...)" on the reference machine.
+  std::string gl_version() const;
+  std::string gl_renderer() const;
+
+  /// Opaque triangles, then the translucent triangles listed in `order` (ids in [0,
+  /// model.translucent_triangles), drawn first to last; normally far to near). Ids may repeat or be
+  /// missing (it is the caller's order); an id out of range throws std::invalid_argument.
+  RenderResult draw_sorted(const BspModel& model, const Camera& camera, const std::vector<uint32_t>& order,
+                           const RenderSettings& settings);
+
+  /// Every triangle, translucent ones included, as opaque: depth test and writes on, no blending,
+  /// each fragment writing its shaded colour (premultiplied where the mode is) with alpha 1.
+  RenderResult draw_depth_buffered(const BspModel& model, const Camera& camera, const RenderSettings& settings);
+
+  /// Exact back-to-front depth peeling (Mammen 1989). Passes = layers + 1 (the last one finds nothing),
+  /// unless `max_layers` stops it first (then passes = max_layers and the nearest layers are missing).
+  /// Known limit: fragments at exactly equal depth in one pixel (coplanar overlapping triangles) peel
+  /// as one layer, so only one of them is composited.
+  RenderResult peel_back_to_front(const BspModel& model, const Camera& camera, const RenderSettings& settings,
+                                  int max_layers = 64);
+
+  /// Front-to-back peeling of at most `layers` layers (Everitt 2001), composited with the "under"
+  /// operator, then over the opaque image; the layers behind the k-th are dropped. Stops early (passes
+  /// = layers found + 1) when a pass finds nothing. Composites in float, rounding once at the end.
+  RenderResult peel_front_to_back(const BspModel& model, const Camera& camera, const RenderSettings& settings,
+                                  int layers);
+
+  /// Drops every cached upload and texture.
+  void forget_models();
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Translucent fragments per pixel, counted on the CPU: the model is projected with the renderer's
+/// matrices and each translucent triangle is rasterised at pixel centres (top-left fill rule) in front
+/// of the opaque triangles' depth. Returns the maximum over pixels; `per_pixel` (optional) receives
+/// width*height counts, row 0 at the top. For N parallel quads, peel_back_to_front makes
+/// depth_complexity + 1 passes (unless some overlap at equal depth, see peel_back_to_front).
+int depth_complexity(const BspModel& model, const Camera& camera, const RenderSettings& settings,
+                     std::vector<uint32_t>* per_pixel = nullptr);
+
+// ---- images -------------------------------------------------------------------------------------
+
+/// Differences between two images of equal size (std::invalid_argument otherwise), over all four
+/// channels, in 0-255 units. psnr = 20 log10(255 / rmse), +infinity for identical images.
+struct ImageMetrics {
+  int max_abs = 0;       ///< largest channel difference
+  double rmse = 0.0;     ///< root mean square channel difference
+  double psnr = std::numeric_limits<double>::infinity();
+  double frac_gt1 = 0.0;  ///< share of pixels whose largest channel difference is > 1
+  double frac_gt2 = 0.0;  ///< ... > 2
+  double frac_gt8 = 0.0;  ///< ... > 8
+};
+ImageMetrics compare_images(const Image& a, const Image& b);
+
+/// Per pixel, the largest channel difference d as a colour: black for 0, dark blue for 1-2, then a ramp
+/// green (3) -> yellow -> red -> white (255, via d scaled logarithmically). Opaque.
+Image diff_heat_map(const Image& a, const Image& b);
+
+/// Images side by side, `columns` per row (0: all in one row), each with its label printed above it in a
+/// built-in 5x7 font (lowercase letters, digits and ":-._ "). Cells are as large as the largest image.
+Image contact_sheet(const std::vector<Image>& images, const std::vector<std::string>& labels, int columns = 0);
+
+/// Writes an 8-bit RGBA PNG atomically (a temporary file in the same folder, renamed when complete).
+/// Throws std::runtime_error naming the path.
+void write_png(const std::string& path, const Image& image);
+/// Reads any PNG libpng understands, converted to RGBA8. Throws std::runtime_error naming the path.
+Image read_png(const std::string& path);
+
+// ---- methods and comparisons --------------------------------------------------------------------
+
+/// Method names: "bsp", "unsorted", "object", "triangle" (runtime orders; bsp draws the BSP model, the
+/// others the original), "peel" (peel_back_to_front on the original), "peel-front:K" (K >= 1 layers).
+/// Throws std::invalid_argument for anything else.
+void check_method_name(const std::string& method);
+/// True for "bsp": the only method that needs the BSP model.
+bool method_needs_bsp(const std::string& method);
+
+struct MethodResult {
+  Image image;
+  double order_ms = 0.0;  ///< CPU time of back_to_front_triangles (0 for peeling)
+  DrawStats stats;
+};
+
+/// Renders one method. `bsp` may be null unless method_needs_bsp(method). `max_layers` caps "peel".
+MethodResult render_method(Renderer& renderer, const std::string& method, const BspModel& original,
+                           const BspModel* bsp, const Camera& camera, const RenderSettings& settings,
+                           int max_layers = 64);
+
+struct CompareOptions {
+  std::vector<std::string> methods{"bsp", "unsorted", "object", "triangle", "peel-front:4"};
+  std::string reference = "peel";  ///< any method name; its row comes first in the result
+  Camera camera;
+  RenderSettings settings;
+  std::string out_dir;  ///< where the pictures and metrics.json go; empty: write nothing
+  int max_layers = 64;  ///< cap of "peel"
+};
+
+struct CompareRow {
+  std::string name;
+  double order_ms = 0.0;
+  double draw_ms = 0.0;
+  int passes = 0;
+  std::size_t triangles = 0;
+  ImageMetrics metrics;  ///< against the reference (zero for the reference itself)
+};
+
+/// Renders the reference and every method (the reference once, first, even when it is also listed),
+/// compares each with the reference, and when out_dir is set writes (creating the folder):
+///   <method>.png, diff-<method>.png (heat map against the reference), sheet.png (two rows: the
+///   images left to right in row order, labelled, then their diff maps), metrics.json:
+///   {"reference": "peel", "size": [W, H], "methods": [{"name", "order_ms", "draw_ms", "passes",
+///    "triangles", "max_abs", "rmse", "psnr", "frac_gt1", "frac_gt2", "frac_gt8"}]}
+///   (psnr is null when infinite). File names use the method name as given ("peel-front:4.png").
+std::vector<CompareRow> compare_methods(const BspModel& original, const BspModel& bsp,
+                                        const CompareOptions& options);
+
+/// The metrics.json text for rows produced with `options` (what compare_methods writes).
+std::string compare_json(const std::vector<CompareRow>& rows, const CompareOptions& options);
+
+/// A fixed-width table, one line per row: method, order ms, draw ms, passes, triangles, max error,
+/// RMSE, % of pixels off by > 2. Ends with a newline.
+std::string format_compare_table(const std::vector<CompareRow>& rows);
+
+}  // namespace lucent
