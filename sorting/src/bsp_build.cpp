@@ -1,5 +1,750 @@
-// placeholder until the builder lands
+// Exact BSP construction over translucent triangles (an autopartition: every splitting plane is the
+// support plane of an input triangle). Fuchs, Kedem and Naylor, "On visible surface generation by a
+// priori tree structures", SIGGRAPH 1980; splitter scoring after Naylor's "good trees" heuristics.
+//
+// Phases, each in order in this file:
+//  1. Gather the translucent triangles, weld their positions exactly, and merge coplanar support planes
+//     (exactly) so that every geometric plane has one id.
+//  2. Build iteratively with an explicit stack. At each node, sample a bounded, deterministic set of
+//     candidate planes, score each on a bounded sample of fragments (splits and balance), and classify
+//     every fragment exactly against the winner: front, back, coplanar (stays in the node) or spanning
+//     (cut into a front and a back part). Fragments are convex polygons whose vertices are defined from
+//     the input (see exact_kernel.hpp) and whose edges remember the line they lie on.
+//  3. Make vertices unique along every line (exact comparisons) and repair T-junctions: a vertex that
+//     lies strictly inside an edge of another fragment on the same line is inserted into it, so that
+//     neighbouring fragments meet vertex to vertex and rasterisation leaves no crack.
+//  4. Triangulate each polygon without zero-area triangles (ear clipping at strict corners; collinearity
+//     is known from the edge lines, no geometry needed), interpolate attributes, lay the nodes out in
+//     depth-first order with each node's triangles contiguous, and append the opaque objects.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <string>
+#include <unordered_map>
+
+#include "exact_kernel.hpp"
 #include "lucent/build.hpp"
+#include "model_assembly.hpp"
+
 namespace lucent {
-BuildResult build_bsp(const Scene&, const BuildOptions&) { throw BuildError("build_bsp: not built yet"); }
+namespace {
+
+using exact::Kernel;
+using exact::VertexDef;
+using exact::VertexKind;
+
+// An edge label is either an input edge of the fragment's triangle (kInputEdge | k, edge from corner k
+// to corner k+1) or the id of the plane that cut it.
+constexpr uint32_t kInputEdge = 0x80000000u;
+constexpr uint32_t kNone = 0xffffffffu;
+
+struct InputTriangle {
+  uint32_t object = 0;
+  uint32_t source = 0;     // submission order among translucent triangles
+  uint32_t mesh_tri = 0;   // index in the object's mesh
+  uint32_t point[3] = {};  // welded point ids
+  uint32_t attr[3] = {};   // vertex ids in the object's mesh (attributes)
+  uint32_t plane = 0;      // canonical support plane id
+};
+
+// splitmix64: a tiny, portable PRNG so that sampling is identical on every platform.
+uint64_t mix(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+struct VertexDefHash {
+  std::size_t operator()(const VertexDef& v) const {
+    return mix((uint64_t(v.kind) << 62) ^ (uint64_t(v.a) << 40) ^ (uint64_t(v.b) << 20) ^ v.c ^
+               (uint64_t(v.c) << 32));
+  }
+};
+
+// Polygons live in flat arrays: polygon i owns vertex/label entries [first, first + count).
+struct PolygonStore {
+  struct Polygon {
+    uint32_t tri;
+    uint32_t first;
+    uint32_t count;
+  };
+  std::vector<Polygon> polygons;
+  std::vector<uint32_t> vertex;  // geometric vertex ids
+  std::vector<uint32_t> label;   // label of the edge from vertex i to vertex i+1
+
+  uint32_t add(uint32_t tri, const std::vector<uint32_t>& v, const std::vector<uint32_t>& l) {
+    polygons.push_back({tri, static_cast<uint32_t>(vertex.size()), static_cast<uint32_t>(v.size())});
+    vertex.insert(vertex.end(), v.begin(), v.end());
+    label.insert(label.end(), l.begin(), l.end());
+    return static_cast<uint32_t>(polygons.size() - 1);
+  }
+};
+
+enum class Placement { Front, Back, Coplanar, Spanning };
+
+struct BuildNode {
+  uint32_t plane = 0;
+  int32_t front = kNoChild;
+  int32_t back = kNoChild;
+  std::vector<uint32_t> polygons;  // coplanar with the plane
+};
+
+class Builder {
+ public:
+  Builder(const Scene& scene, const BuildOptions& options) : scene_(scene), options_(options) {}
+
+  BuildResult run();
+
+ private:
+  void gather_input();
+  void merge_coplanar_planes();
+  void build_tree();
+  uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed);
+  Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
+  void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
+  uint32_t vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane);
+  uint32_t intern(const VertexDef& def);
+  void repair_tjunctions();
+  void emit_model(BuildResult& result);
+  void progress(const char* phase, double fraction) const {
+    if (options_.progress) options_.progress(phase, fraction);
+  }
+  uint64_t line_key(uint32_t tri, uint32_t label) const;
+
+  const Scene& scene_;
+  const BuildOptions& options_;
+  std::vector<glm::dvec3> points_;
+  std::vector<InputTriangle> tris_;
+  std::unique_ptr<Kernel> kernel_;
+  std::vector<VertexDef> defs_;
+  std::unordered_map<VertexDef, uint32_t, VertexDefHash> def_ids_;
+  PolygonStore store_;
+  std::vector<BuildNode> nodes_;
+  int32_t root_ = kNoChild;
+  std::size_t max_fragments_ = 0;
+  BuildStats stats_;
+  // Final polygons after T-junction repair, per node, as (tri, vertices, lines).
+  struct FinalPolygon {
+    uint32_t tri;
+    std::vector<uint32_t> vertex;
+    std::vector<uint64_t> line;
+  };
+  std::vector<std::vector<FinalPolygon>> final_;
+};
+
+// ---------------------------------------------------------------------------------------------------
+// 1. Input
+
+void Builder::gather_input() {
+  struct PointHash {
+    std::size_t operator()(const glm::dvec3& p) const {
+      uint64_t b[3];
+      for (int k = 0; k < 3; ++k) {
+        double c = p[k] == 0.0 ? 0.0 : p[k];  // -0 and +0 weld
+        std::memcpy(&b[k], &c, sizeof(double));
+      }
+      return mix(b[0] ^ mix(b[1] ^ mix(b[2])));
+    }
+  };
+  std::unordered_map<glm::dvec3, uint32_t, PointHash> point_ids;
+  auto weld = [&](const glm::dvec3& p) {
+    auto it = point_ids.find(p);
+    if (it != point_ids.end()) return it->second;
+    auto id = static_cast<uint32_t>(points_.size());
+    points_.push_back(p);
+    point_ids.emplace(p, id);
+    return id;
+  };
+  uint32_t source = 0;
+  for (std::size_t oi = 0; oi < scene_.objects.size(); ++oi) {
+    const Object& o = scene_.objects[oi];
+    if (!o.translucent) {
+      stats_.opaque_triangles += o.mesh.triangles.size();
+      continue;
+    }
+    for (std::size_t ti = 0; ti < o.mesh.triangles.size(); ++ti) {
+      const auto& t = o.mesh.triangles[ti];
+      InputTriangle it;
+      it.object = static_cast<uint32_t>(oi);
+      it.source = source++;
+      it.mesh_tri = static_cast<uint32_t>(ti);
+      for (int k = 0; k < 3; ++k) {
+        it.attr[k] = t[k];
+        it.point[k] = weld(o.mesh.positions[t[k]]);
+      }
+      // validate_scene drops zero-area triangles; a triangle whose corners weld together is one too.
+      if (it.point[0] == it.point[1] || it.point[1] == it.point[2] || it.point[0] == it.point[2]) continue;
+      tris_.push_back(it);
+    }
+  }
+  stats_.input_triangles = tris_.size();
+  stats_.dropped_degenerate = scene_.stats.dropped_degenerate;
+}
+
+// Coplanar triangles get one plane id, so that lines, vertex keys and node membership agree. Candidates
+// come from a hash of the rounded, normalised plane equation; equality is decided exactly. A pair that
+// rounds into different cells is merely not merged, which costs a plane, not correctness.
+void Builder::merge_coplanar_planes() {
+  kernel_ = std::make_unique<Kernel>(points_);
+  Bounds b;
+  b.min = b.max = points_.empty() ? glm::dvec3(0.0) : points_[0];
+  for (const auto& p : points_) {
+    b.min = glm::min(b.min, p);
+    b.max = glm::max(b.max, p);
+  }
+  const double scale = std::max(b.diagonal(), 1e-300);
+  const glm::dvec3 center = b.center();
+  std::unordered_map<uint64_t, std::vector<uint32_t>> cells;  // cell hash -> plane ids
+  for (std::size_t i = 0; i < tris_.size(); ++i) {
+    InputTriangle& t = tris_[i];
+    const glm::dvec3 &a = points_[t.point[0]], &p1 = points_[t.point[1]], &p2 = points_[t.point[2]];
+    glm::dvec3 n = glm::cross(p1 - a, p2 - a);
+    double len = glm::length(n);
+    uint64_t h = 0x1234;
+    if (len > 0.0 && std::isfinite(len)) {
+      n /= len;
+      // One orientation for both facings of a plane.
+      int k = std::fabs(n.x) >= std::fabs(n.y) ? (std::fabs(n.x) >= std::fabs(n.z) ? 0 : 2)
+                                                : (std::fabs(n.y) >= std::fabs(n.z) ? 1 : 2);
+      if (n[k] < 0) n = -n;
+      double d = glm::dot(n, a - center) / scale;
+      const double q = 1e8;
+      h = mix(uint64_t(int64_t(std::llround(n.x * q)))) ^ mix(uint64_t(int64_t(std::llround(n.y * q))) + 1) ^
+          mix(uint64_t(int64_t(std::llround(n.z * q))) + 2) ^ mix(uint64_t(int64_t(std::llround(d * q))) + 3);
+    }
+    uint32_t own = kernel_->add_plane(t.point[0], t.point[1], t.point[2]);
+    t.plane = own;
+    auto& cell = cells[h];
+    for (uint32_t other : cell) {
+      if (kernel_->same_plane(other, own)) {
+        t.plane = other;
+        break;
+      }
+    }
+    if (t.plane == own) cell.push_back(own);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// 2. Tree
+
+uint32_t Builder::intern(const VertexDef& def) {
+  auto it = def_ids_.find(def);
+  if (it != def_ids_.end()) return it->second;
+  auto id = static_cast<uint32_t>(defs_.size());
+  defs_.push_back(def);
+  def_ids_.emplace(def, id);
+  return id;
+}
+
+uint32_t Builder::vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane) {
+  const InputTriangle& t = tris_[tri];
+  VertexDef d;
+  if (label & kInputEdge) {
+    uint32_t k = label & 3u;
+    uint32_t p = t.point[k], q = t.point[(k + 1) % 3];
+    d = {VertexKind::EdgePlane, std::min(p, q), std::max(p, q), plane};
+  } else {
+    d = {VertexKind::ThreePlane, t.plane, std::min(label, plane), std::max(label, plane)};
+  }
+  return intern(d);
+}
+
+Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sides) {
+  const auto& P = store_.polygons[poly];
+  if (tris_[P.tri].plane == plane) return Placement::Coplanar;
+  sides.resize(P.count);
+  bool pos = false, neg = false;
+  for (uint32_t i = 0; i < P.count; ++i) {
+    int s = kernel_->side(plane, defs_[store_.vertex[P.first + i]]);
+    sides[i] = s;
+    pos |= s > 0;
+    neg |= s < 0;
+  }
+  if (pos && neg) return Placement::Spanning;
+  if (pos) return Placement::Front;
+  if (neg) return Placement::Back;
+  return Placement::Coplanar;  // all on the plane: a coplanar triangle whose plane merge was missed
+}
+
+// Sutherland-Hodgman on a convex polygon with exact vertex sides. A new vertex is made only where an
+// edge changes side strictly; vertices on the plane go to both parts. The cut edge gets the plane label.
+void Builder::split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front,
+                    uint32_t* back) {
+  const PolygonStore::Polygon P = store_.polygons[poly];
+  std::vector<uint32_t> fv, fl, bv, bl;
+  for (uint32_t i = 0; i < P.count; ++i) {
+    uint32_t j = (i + 1) % P.count;
+    uint32_t vi = store_.vertex[P.first + i], li = store_.label[P.first + i];
+    int si = sides[i], sj = sides[j];
+    if (si >= 0) {
+      fv.push_back(vi);
+      fl.push_back(si == 0 && sj < 0 ? plane : li);
+    }
+    if (si <= 0) {
+      bv.push_back(vi);
+      bl.push_back(si == 0 && sj > 0 ? plane : li);
+    }
+    if ((si > 0 && sj < 0) || (si < 0 && sj > 0)) {
+      uint32_t w = vertex_on_edge(P.tri, li, plane);
+      // Front keeps the edge part on its side: entering front (si < 0) the edge continues with li.
+      fv.push_back(w);
+      fl.push_back(si > 0 ? plane : li);
+      bv.push_back(w);
+      bl.push_back(si < 0 ? plane : li);
+    }
+  }
+  *front = store_.add(P.tri, fv, fl);
+  *back = store_.add(P.tri, bv, bl);
+  ++stats_.splits;
+}
+
+uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed) {
+  // Candidate planes: all distinct ones when few, else a seeded sample.
+  std::vector<uint32_t> candidates;
+  const std::size_t k = std::max<uint32_t>(1, options_.candidates);
+  auto add_candidate = [&](uint32_t plane) {
+    if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end()) candidates.push_back(plane);
+  };
+  if (polys.size() <= k) {
+    for (uint32_t p : polys) add_candidate(tris_[store_.polygons[p].tri].plane);
+  } else {
+    uint64_t s = node_seed;
+    for (std::size_t i = 0; i < k; ++i) {
+      s = mix(s);
+      add_candidate(tris_[store_.polygons[polys[s % polys.size()]].tri].plane);
+    }
+  }
+  if (candidates.size() == 1) return candidates[0];
+
+  // Score against an evenly strided sample of the fragments.
+  const std::size_t m = std::max<uint32_t>(1, options_.score_sample);
+  const std::size_t stride = std::max<std::size_t>(1, polys.size() / m);
+  std::vector<int> sides;
+  double best_score = 0;
+  uint32_t best = candidates[0];
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    std::size_t front = 0, back = 0, spans = 0;
+    for (std::size_t i = 0; i < polys.size(); i += stride) {
+      switch (classify(polys[i], candidates[c], sides)) {
+        case Placement::Front: ++front; break;
+        case Placement::Back: ++back; break;
+        case Placement::Spanning: ++spans; break;
+        case Placement::Coplanar: break;
+      }
+    }
+    double score = options_.split_weight * double(spans) +
+                   std::fabs(double(front) - double(back));
+    if (c == 0 || score < best_score) {
+      best_score = score;
+      best = candidates[c];
+    }
+  }
+  return best;
+}
+
+void Builder::build_tree() {
+  for (uint32_t i = 0; i < tris_.size(); ++i) {
+    const auto& t = tris_[i];
+    store_.add(i, {intern({VertexKind::Input, t.point[0], 0, 0}), intern({VertexKind::Input, t.point[1], 0, 0}),
+                   intern({VertexKind::Input, t.point[2], 0, 0})},
+               {kInputEdge | 0u, kInputEdge | 1u, kInputEdge | 2u});
+  }
+  if (tris_.empty()) return;
+
+  struct Work {
+    int32_t parent;
+    bool front_side;
+    std::vector<uint32_t> polys;
+    std::size_t depth;
+  };
+  std::vector<Work> stack;
+  std::vector<uint32_t> all(tris_.size());
+  std::iota(all.begin(), all.end(), 0u);
+  stack.push_back({kNoChild, false, std::move(all), 1});
+  std::vector<int> sides;
+  std::size_t placed = 0;
+  std::size_t live = tris_.size();
+  std::size_t next_report = 0;
+  while (!stack.empty()) {
+    Work w = std::move(stack.back());
+    stack.pop_back();
+    auto id = static_cast<int32_t>(nodes_.size());
+    nodes_.emplace_back();
+    if (w.parent == kNoChild) {
+      root_ = id;
+    } else if (w.front_side) {
+      nodes_[w.parent].front = id;
+    } else {
+      nodes_[w.parent].back = id;
+    }
+    stats_.depth = std::max(stats_.depth, w.depth);
+
+    uint32_t plane = choose_splitter(w.polys, mix(options_.seed ^ mix(uint64_t(id))));
+    nodes_[id].plane = plane;
+    std::vector<uint32_t> front, back;
+    for (uint32_t p : w.polys) {
+      switch (classify(p, plane, sides)) {
+        case Placement::Front: front.push_back(p); break;
+        case Placement::Back: back.push_back(p); break;
+        case Placement::Coplanar: nodes_[id].polygons.push_back(p); break;
+        case Placement::Spanning: {
+          uint32_t f, b;
+          split(p, plane, sides, &f, &b);
+          front.push_back(f);
+          back.push_back(b);
+          ++live;
+          break;
+        }
+      }
+    }
+    placed += nodes_[id].polygons.size();
+    if (live > max_fragments_)
+      throw BuildError(scene_.source + ": more than " + std::to_string(max_fragments_) +
+                       " fragments (--max-fragments); the input needs more splitting than allowed");
+    if (placed >= next_report) {
+      progress("tree", double(placed) / double(live));
+      next_report = placed + std::max<std::size_t>(1, live / 100);
+    }
+    w.polys.clear();
+    w.polys.shrink_to_fit();
+    // Back first on the stack so the front subtree is built (and numbered) first: deterministic.
+    if (!back.empty()) stack.push_back({id, false, std::move(back), w.depth + 1});
+    if (!front.empty()) stack.push_back({id, true, std::move(front), w.depth + 1});
+  }
+  stats_.nodes = nodes_.size();
+}
+
+// ---------------------------------------------------------------------------------------------------
+// 3. Unique vertices along lines, T-junction repair
+
+// Which geometric line an edge lies on: an input edge (its welded end points) or the intersection of
+// the triangle's plane with a cutting plane.
+uint64_t Builder::line_key(uint32_t tri, uint32_t label) const {
+  const InputTriangle& t = tris_[tri];
+  if (label & kInputEdge) {
+    uint32_t k = label & 3u;
+    uint32_t p = t.point[k], q = t.point[(k + 1) % 3];
+    return (uint64_t(std::min(p, q)) << 32) | std::max(p, q);
+  }
+  // Plane lines: tag the high bit so they never collide with point pairs (ids < 2^31).
+  return (uint64_t(0x80000000u | t.plane) << 32) | label;
+}
+
+void Builder::repair_tjunctions() {
+  // Collect, per line, every vertex that ends an edge on it.
+  std::unordered_map<uint64_t, uint32_t> line_ids;
+  std::vector<std::vector<uint32_t>> line_vertices;
+  std::vector<uint64_t> line_keys;
+  auto line_of = [&](uint64_t key) {
+    auto it = line_ids.find(key);
+    if (it != line_ids.end()) return it->second;
+    auto id = static_cast<uint32_t>(line_vertices.size());
+    line_ids.emplace(key, id);
+    line_vertices.emplace_back();
+    line_keys.push_back(key);
+    return id;
+  };
+  for (const BuildNode& node : nodes_) {
+    for (uint32_t p : node.polygons) {
+      const auto& P = store_.polygons[p];
+      for (uint32_t i = 0; i < P.count; ++i) {
+        uint32_t l = line_of(line_key(P.tri, store_.label[P.first + i]));
+        line_vertices[l].push_back(store_.vertex[P.first + i]);
+        line_vertices[l].push_back(store_.vertex[P.first + (i + 1) % P.count]);
+      }
+    }
+  }
+
+  // Sort each line's vertices exactly along its dominant axis; equal points (different definitions of
+  // one point) are merged with a union-find whose root is the smallest id, so the result is
+  // independent of processing order.
+  std::vector<uint32_t> parent(defs_.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](uint32_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  std::vector<int> line_axis(line_vertices.size(), 0);
+  for (std::size_t l = 0; l < line_vertices.size(); ++l) {
+    auto& vs = line_vertices[l];
+    std::sort(vs.begin(), vs.end());
+    vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+    // Dominant axis from the two approximate extremes; it is exactly non-zero for any real edge.
+    glm::dvec3 a = kernel_->position(defs_[vs.front()]), d(0.0);
+    for (uint32_t v : vs) {
+      glm::dvec3 e = kernel_->position(defs_[v]) - a;
+      if (glm::length(e) > glm::length(d)) d = e;
+    }
+    glm::dvec3 ad = glm::abs(d);
+    int axis = ad.x >= ad.y ? (ad.x >= ad.z ? 0 : 2) : (ad.y >= ad.z ? 1 : 2);
+    line_axis[l] = axis;
+    std::stable_sort(vs.begin(), vs.end(), [&](uint32_t u, uint32_t v) {
+      return kernel_->compare_coordinate(axis, defs_[u], defs_[v]) < 0;
+    });
+    for (std::size_t i = 1; i < vs.size(); ++i) {
+      if (kernel_->compare_coordinate(axis, defs_[vs[i - 1]], defs_[vs[i]]) == 0) {
+        uint32_t a0 = find(vs[i - 1]), a1 = find(vs[i]);
+        if (a0 != a1) parent[std::max(a0, a1)] = std::min(a0, a1);
+      }
+    }
+  }
+  for (auto& vs : line_vertices) {
+    for (auto& v : vs) v = find(v);
+    vs.erase(std::unique(vs.begin(), vs.end()), vs.end());  // merged ones are adjacent after sorting
+  }
+
+  // Rewrite every polygon: canonical vertices, and on each edge the line's vertices strictly between
+  // its end points, in order.
+  final_.assign(nodes_.size(), {});
+  for (std::size_t n = 0; n < nodes_.size(); ++n) {
+    for (uint32_t p : nodes_[n].polygons) {
+      const auto& P = store_.polygons[p];
+      FinalPolygon out;
+      out.tri = P.tri;
+      for (uint32_t i = 0; i < P.count; ++i) {
+        uint32_t u = find(store_.vertex[P.first + i]);
+        uint32_t v = find(store_.vertex[P.first + (i + 1) % P.count]);
+        uint64_t key = line_key(P.tri, store_.label[P.first + i]);
+        uint32_t l = line_ids.at(key);
+        const auto& vs = line_vertices[l];
+        out.vertex.push_back(u);
+        out.line.push_back(l);
+        auto iu = std::find(vs.begin(), vs.end(), u) - vs.begin();
+        auto iv = std::find(vs.begin(), vs.end(), v) - vs.begin();
+        if (iu < iv) {
+          for (auto k = iu + 1; k < iv; ++k) out.vertex.push_back(vs[k]), out.line.push_back(l);
+        } else {
+          for (auto k = iu - 1; k > iv; --k) out.vertex.push_back(vs[k]), out.line.push_back(l);
+        }
+        stats_.tjunction_vertices += std::size_t(std::abs(iv - iu) - 1);
+      }
+      // Drop zero-length edges left by merged vertices.
+      FinalPolygon clean;
+      clean.tri = out.tri;
+      for (std::size_t i = 0; i < out.vertex.size(); ++i) {
+        std::size_t j = (i + 1) % out.vertex.size();
+        if (out.vertex[i] == out.vertex[j]) continue;
+        clean.vertex.push_back(out.vertex[i]);
+        clean.line.push_back(out.line[i]);
+      }
+      if (clean.vertex.size() >= 3) final_[n].push_back(std::move(clean));
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// 4. Output
+
+// Ear clipping of a convex polygon with collinear runs. A corner is strict when its two edges lie on
+// different lines; the ear at a strict corner has positive area. Pick an ear that leaves at least three
+// strict corners (or a triangle), which always exists while four or more vertices remain.
+void triangulate(std::vector<uint32_t> v, std::vector<uint64_t> line, uint64_t next_line,
+                 std::vector<std::array<uint32_t, 3>>& out) {
+  while (v.size() > 3) {
+    const std::size_t n = v.size();
+    auto strict = [&](std::size_t i) { return line[(i + n - 1) % n] != line[i]; };
+    std::size_t corners = 0;
+    for (std::size_t i = 0; i < n; ++i) corners += strict(i);
+    std::size_t pick = n;
+    for (std::size_t i = 0; i < n && pick == n; ++i) {
+      if (!strict(i)) continue;
+      std::size_t prev = (i + n - 1) % n, next = (i + 1) % n;
+      std::size_t after = corners - 1 + !strict(prev) + !strict(next);
+      if (after >= 3) pick = i;
+    }
+    if (pick == n) return;  // cannot happen for a non-degenerate polygon
+    std::size_t prev = (pick + n - 1) % n, next = (pick + 1) % n;
+    out.push_back({v[prev], v[pick], v[next]});
+    line[prev] = next_line++;  // the diagonal prev -> next is a new line
+    v.erase(v.begin() + static_cast<std::ptrdiff_t>(pick));
+    line.erase(line.begin() + static_cast<std::ptrdiff_t>(pick));
+  }
+  bool ok = line[0] != line[1] && line[1] != line[2] && line[2] != line[0];
+  if (ok) out.push_back({v[0], v[1], v[2]});
+}
+
+void Builder::emit_model(BuildResult& result) {
+  BspModel& model = result.model;
+  detail::ModelAssembler assembler(scene_, model);
+
+  // Attributes of each input object, defaults filled in.
+  std::vector<std::vector<detail::VertexAttributes>> attrs(scene_.objects.size());
+  for (std::size_t oi = 0; oi < scene_.objects.size(); ++oi)
+    if (scene_.objects[oi].translucent) attrs[oi] = detail::object_attributes(scene_.objects[oi].mesh);
+
+  // An output vertex is a geometric vertex plus where its attributes come from: a corner's own
+  // attribute vertex, an input edge's two attribute vertices (shared with the neighbour across the
+  // edge when it has the same ones), or the triangle's interior.
+  struct OutKey {
+    uint32_t geom, kind, object, a, b;  // kind 0: corner (a = attribute vertex), 1: edge (a, b), 2: interior (a = tri)
+    bool operator==(const OutKey& o) const {
+      return geom == o.geom && kind == o.kind && object == o.object && a == o.a && b == o.b;
+    }
+  };
+  struct OutKeyHash {
+    std::size_t operator()(const OutKey& k) const {
+      return mix((uint64_t(k.geom) << 32 | k.kind) ^ mix(uint64_t(k.a) << 32 | k.b) ^ mix(k.object));
+    }
+  };
+  std::unordered_map<OutKey, uint32_t, OutKeyHash> out_ids;
+  std::vector<VertexDef> out_defs;
+  auto output_vertex = [&](uint32_t tri, uint32_t g) -> uint32_t {
+    const InputTriangle& t = tris_[tri];
+    const VertexDef& d = defs_[g];
+    const uint32_t obj = t.object;
+    OutKey key{g, 2, obj, tri, 0};
+    int corner = -1, edge = -1;
+    for (int k = 0; k < 3; ++k) {
+      if (d.kind == VertexKind::Input && d.a == t.point[k]) corner = k;
+      uint32_t p = t.point[k], q = t.point[(k + 1) % 3];
+      if (d.kind == VertexKind::EdgePlane && d.a == std::min(p, q) && d.b == std::max(p, q)) edge = k;
+    }
+    const auto& mesh = scene_.objects[obj].mesh;
+    if (corner >= 0) {
+      key = {g, 0, obj, t.attr[corner], 0};
+    } else if (edge >= 0) {
+      uint32_t ap = t.attr[edge], aq = t.attr[(edge + 1) % 3];
+      // Order the attribute pair by welded point so both neighbours build the same key and weights.
+      if (t.point[edge] > t.point[(edge + 1) % 3]) std::swap(ap, aq);
+      key = {g, 1, obj, ap, aq};
+    }
+    auto it = out_ids.find(key);
+    if (it != out_ids.end()) return it->second;
+
+    glm::dvec3 pos = kernel_->position(d);
+    detail::VertexAttributes va;
+    const auto& A = attrs[obj];
+    if (corner >= 0) {
+      va = A[t.attr[corner]];
+    } else if (edge >= 0) {
+      const glm::dvec3 &p = mesh.positions[key.a], &q = mesh.positions[key.b];
+      glm::dvec3 e = q - p;
+      double s = glm::dot(pos - p, e) / glm::dot(e, e);
+      s = std::min(1.0, std::max(0.0, s));
+      const auto &ap = A[key.a], &aq = A[key.b];
+      float f = static_cast<float>(s);
+      va.normal = glm::normalize(glm::mix(ap.normal, aq.normal, f));
+      va.color = glm::mix(ap.color, aq.color, f);
+      va.uv = glm::mix(ap.uv, aq.uv, f);
+    } else {
+      // Barycentric coordinates in the triangle's plane.
+      const glm::dvec3 &p0 = mesh.positions[t.attr[0]], &p1 = mesh.positions[t.attr[1]],
+                       &p2 = mesh.positions[t.attr[2]];
+      glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
+      double nn = glm::dot(n, n);
+      double w1 = glm::dot(glm::cross(pos - p0, p2 - p0), n) / nn;
+      double w2 = glm::dot(glm::cross(p1 - p0, pos - p0), n) / nn;
+      double w0 = 1.0 - w1 - w2;
+      const auto &a0 = A[t.attr[0]], &a1 = A[t.attr[1]], &a2 = A[t.attr[2]];
+      auto blend = [&](auto x0, auto x1, auto x2) {
+        return x0 * float(w0) + x1 * float(w1) + x2 * float(w2);
+      };
+      glm::vec3 nrm = blend(a0.normal, a1.normal, a2.normal);
+      va.normal = glm::length(nrm) > 0 ? glm::normalize(nrm) : a0.normal;
+      va.color = glm::clamp(blend(a0.color, a1.color, a2.color), 0.0f, 1.0f);
+      va.uv = blend(a0.uv, a1.uv, a2.uv);
+    }
+    uint32_t id = assembler.add_vertex(pos, va);
+    out_ids.emplace(key, id);
+    out_defs.push_back(d);
+    return id;
+  };
+
+  // Depth-first preorder layout: parents before children, front subtree before back.
+  std::vector<int32_t> order_of(nodes_.size(), kNoChild);
+  std::vector<int32_t> preorder;
+  preorder.reserve(nodes_.size());
+  if (root_ != kNoChild) {
+    std::vector<int32_t> stack{root_};
+    while (!stack.empty()) {
+      int32_t n = stack.back();
+      stack.pop_back();
+      order_of[n] = static_cast<int32_t>(preorder.size());
+      preorder.push_back(n);
+      if (nodes_[n].back != kNoChild) stack.push_back(nodes_[n].back);
+      if (nodes_[n].front != kNoChild) stack.push_back(nodes_[n].front);
+    }
+  }
+  model.nodes.resize(preorder.size());
+  uint64_t next_line = uint64_t(1) << 40;  // diagonal labels, distinct from all line ids
+  std::vector<std::array<uint32_t, 3>> tris;
+  for (std::size_t i = 0; i < preorder.size(); ++i) {
+    const BuildNode& bn = nodes_[preorder[i]];
+    BspNode& node = model.nodes[i];
+    std::array<double, 4> eq = kernel_->plane_equation(bn.plane);
+    std::copy(eq.begin(), eq.end(), node.plane);
+    node.front = bn.front == kNoChild ? kNoChild : order_of[bn.front];
+    node.back = bn.back == kNoChild ? kNoChild : order_of[bn.back];
+    node.first_triangle = static_cast<uint32_t>(model.indices.size() / 3);
+    for (const FinalPolygon& fp : final_[preorder[i]]) {
+      tris.clear();
+      triangulate(fp.vertex, std::vector<uint64_t>(fp.line.begin(), fp.line.end()), next_line, tris);
+      next_line += fp.vertex.size();
+      ++stats_.polygons;
+      const InputTriangle& t = tris_[fp.tri];
+      for (const auto& tr : tris) {
+        uint32_t a = output_vertex(fp.tri, tr[0]), b = output_vertex(fp.tri, tr[1]),
+                 c = output_vertex(fp.tri, tr[2]);
+        assembler.add_triangle(a, b, c, t.object, t.source);
+      }
+    }
+    node.triangle_count = static_cast<uint32_t>(model.indices.size() / 3) - node.first_triangle;
+    if (i % 1024 == 0) progress("output", double(i) / double(preorder.size()));
+  }
+  model.root = preorder.empty() ? kNoChild : 0;
+  model.translucent_triangles = static_cast<uint32_t>(model.indices.size() / 3);
+  stats_.fragments = model.translucent_triangles;
+
+  std::vector<glm::dvec3> opaque_points;
+  const std::size_t translucent_vertices = model.vertex_count();
+  assembler.append_opaque_objects(scene_);
+  if (options_.exact_vertices) {
+    for (std::size_t v = translucent_vertices; v < model.vertex_count(); ++v) {
+      double w[3];
+      world_position(model, v, w);
+      opaque_points.emplace_back(w[0], w[1], w[2]);
+    }
+    // Opaque vertices are not in the tree; their exact positions are their stored ones.
+    result.exact_vertices = kernel_->exact_points(out_defs, opaque_points);
+  }
+}
+
+BuildResult Builder::run() {
+  auto start = std::chrono::steady_clock::now();
+  gather_input();
+  max_fragments_ = options_.max_fragments ? options_.max_fragments : 16 * tris_.size() + 1000000;
+  progress("planes", 0.0);
+  merge_coplanar_planes();
+  progress("tree", 0.0);
+  build_tree();
+  progress("tjunctions", 0.0);
+  repair_tjunctions();
+  BuildResult result;
+  emit_model(result);
+  stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  BuildInfo& info = result.model.info;
+  info.kernel = 0;
+  info.candidates = options_.candidates;
+  info.seed = options_.seed;
+  info.input_triangles = stats_.input_triangles;
+  info.dropped_degenerate = stats_.dropped_degenerate;
+  info.depth = static_cast<uint32_t>(stats_.depth);
+  info.build_seconds = 0.0;  // kept out of the file so that builds are byte-identical
+  result.stats = stats_;
+  progress("done", 1.0);
+  return result;
+}
+
+}  // namespace
+
+BuildResult build_bsp(const Scene& scene, const BuildOptions& options) {
+  Builder builder(scene, options);
+  return builder.run();
+}
+
 }  // namespace lucent

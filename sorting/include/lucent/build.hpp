@@ -15,7 +15,9 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -31,6 +33,9 @@ struct BuildOptions {
   uint64_t seed = 1;             ///< seed of the deterministic sampling
   double split_weight = 8.0;     ///< score = split_weight * splits + |front - back|
   std::size_t max_fragments = 0; ///< stop with BuildError past this many; 0 = 16 * input + 10^6
+  bool exact_vertices = true;    ///< also return exact vertex coordinates (for the order checker)
+  /// Called now and then with the phase name and the share of it done (0..1); may be empty.
+  std::function<void(const char* phase, double fraction)> progress;
 };
 
 /// The build could not finish (fragment limit exceeded, empty input, ...).
@@ -80,6 +85,11 @@ struct BuildResult {
 /// Builds the BSP of the scene's translucent objects. Throws BuildError.
 BuildResult build_bsp(const Scene& scene, const BuildOptions& options = {});
 
+/// The scene as a BspModel without a tree: translucent triangles in submission order (object by object),
+/// then the opaque ones; the same vertex layout and origin as build_bsp uses. For the reference render
+/// and the baseline sorts, which work on the unsplit input.
+BspModel flat_model(const Scene& scene);
+
 using Triangle = std::array<uint32_t, 3>;
 
 struct OrderCheckStats {
@@ -91,5 +101,12 @@ struct OrderCheckStats {
 /// positive-area overlap. Exact. Triangles that the eye sees edge-on occlude nothing.
 OrderCheckStats count_order_violations(const ExactPoints& points, const std::vector<Triangle>& draw_order,
                                        const glm::dvec3& eye);
+
+/// Same, and lists the violating pairs as draw positions (a, b), a < b: draw_order[a] occludes
+/// draw_order[b] but is drawn first. Sorted ascending; `violating_pairs` is overwritten (may be null).
+/// Both overloads throw std::invalid_argument for a vertex index out of range or a non-finite eye.
+OrderCheckStats count_order_violations(const ExactPoints& points, const std::vector<Triangle>& draw_order,
+                                       const glm::dvec3& eye,
+                                       std::vector<std::pair<uint32_t, uint32_t>>* violating_pairs);
 
 }  // namespace lucent

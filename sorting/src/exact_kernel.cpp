@@ -1,0 +1,316 @@
+// Exact side-of-plane predicates on vertices defined from the input.
+//
+// The predicates are the classic filtered ones (Shewchuk 1997; CGAL's filtered kernels): evaluate the
+// polynomial in interval arithmetic, and only when the interval contains zero, again with rationals.
+// Planes are the support planes of input triangles: n = (b - a) x (c - a), value(x) = n . (x - a).
+//
+//   Input p:             value = n . (p - a)                                     (degree 3)
+//   EdgePlane (p, q, Q): with A = Q(p), B = Q(q), C = P(p), D = P(q), the cut point is
+//                        p + A / (A - B) (q - p), so P there = (A D - B C) / (A - B)  (degree 6)
+//   ThreePlane (S,Q1,Q2): with M the 4x4 matrix of rows [n, d] of S, Q1, Q2, P and N its 3x3 normal
+//                        block, Cramer's rule gives P(x) = det M / det N             (degree 11)
+//
+// No predicate ever sees a constructed coordinate, so none depends on an earlier rounding, and exact
+// evaluation stays bounded in size whatever the depth of the tree.
+#include "exact_kernel.hpp"
+
+#include <CGAL/Exact_rational.h>
+#include <CGAL/Interval_nt.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "lucent/exact_points_impl.hpp"
+
+namespace lucent::exact {
+namespace {
+
+using Interval = CGAL::Interval_nt<false>;
+using Rational = CGAL::Exact_rational;
+
+template <class NT>
+struct Vec {
+  NT x, y, z;
+};
+template <class NT>
+Vec<NT> sub(const Vec<NT>& u, const Vec<NT>& v) {
+  return {u.x - v.x, u.y - v.y, u.z - v.z};
+}
+template <class NT>
+Vec<NT> cross(const Vec<NT>& u, const Vec<NT>& v) {
+  return {u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x};
+}
+template <class NT>
+NT dot(const Vec<NT>& u, const Vec<NT>& v) {
+  return u.x * v.x + u.y * v.y + u.z * v.z;
+}
+template <class NT>
+NT det3(const Vec<NT>& r0, const Vec<NT>& r1, const Vec<NT>& r2) {
+  return dot(r0, cross(r1, r2));
+}
+
+template <class NT>
+Vec<NT> to_vec(const glm::dvec3& p) {
+  return {NT(p.x), NT(p.y), NT(p.z)};
+}
+
+/// Plane with normal n through point a: value(x) = n . (x - a) = n . x + d.
+template <class NT>
+struct Plane {
+  Vec<NT> n;
+  Vec<NT> a;
+  NT d;
+};
+
+template <class NT>
+Plane<NT> make_plane(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+  Vec<NT> va = to_vec<NT>(a);
+  Vec<NT> n = cross(sub(to_vec<NT>(b), va), sub(to_vec<NT>(c), va));
+  NT d = -dot(n, va);
+  return {n, va, d};
+}
+
+template <class NT>
+NT value_at(const Plane<NT>& P, const Vec<NT>& x) {
+  return dot(P.n, sub(x, P.a));
+}
+
+// 4x4 determinant of rows [n, d] of four planes, expanded along the last column.
+template <class NT>
+NT det4(const Plane<NT>& r0, const Plane<NT>& r1, const Plane<NT>& r2, const Plane<NT>& r3) {
+  return -r0.d * det3(r1.n, r2.n, r3.n) + r1.d * det3(r0.n, r2.n, r3.n) - r2.d * det3(r0.n, r1.n, r3.n) +
+         r3.d * det3(r0.n, r1.n, r2.n);
+}
+
+// Sign of the plane P at a vertex, in number type NT. Interval results may be uncertain.
+template <class NT, class PlaneOf, class PointOf>
+NT signed_value(const Plane<NT>& P, const VertexDef& v, PlaneOf plane_of, PointOf point_of, NT* denominator) {
+  *denominator = NT(1);
+  switch (v.kind) {
+    case VertexKind::Input:
+      return value_at(P, point_of(v.a));
+    case VertexKind::EdgePlane: {
+      const Plane<NT> Q = plane_of(v.c);
+      Vec<NT> p = point_of(v.a), q = point_of(v.b);
+      NT A = value_at(Q, p), B = value_at(Q, q), C = value_at(P, p), D = value_at(P, q);
+      *denominator = A - B;
+      return A * D - B * C;
+    }
+    case VertexKind::ThreePlane: {
+      const Plane<NT> S = plane_of(v.a), Q1 = plane_of(v.b), Q2 = plane_of(v.c);
+      *denominator = det3(S.n, Q1.n, Q2.n);
+      return det4(S, Q1, Q2, P);
+    }
+  }
+  return NT(0);
+}
+
+// Coordinates of a vertex in number type NT (division included: used for positions and comparisons).
+template <class NT, class PlaneOf, class PointOf>
+Vec<NT> coordinates(const VertexDef& v, PlaneOf plane_of, PointOf point_of) {
+  switch (v.kind) {
+    case VertexKind::Input:
+      return point_of(v.a);
+    case VertexKind::EdgePlane: {
+      const Plane<NT> Q = plane_of(v.c);
+      Vec<NT> p = point_of(v.a), q = point_of(v.b);
+      NT A = value_at(Q, p), B = value_at(Q, q);
+      NT t = A / (A - B);
+      Vec<NT> e = sub(q, p);
+      return {p.x + t * e.x, p.y + t * e.y, p.z + t * e.z};
+    }
+    case VertexKind::ThreePlane: {
+      const Plane<NT> S = plane_of(v.a), Q1 = plane_of(v.b), Q2 = plane_of(v.c);
+      // Solve N x = -d by Cramer's rule on the columns of N (rows are the plane normals).
+      NT det = det3(S.n, Q1.n, Q2.n);
+      Vec<NT> c0{S.n.x, Q1.n.x, Q2.n.x}, c1{S.n.y, Q1.n.y, Q2.n.y}, c2{S.n.z, Q1.n.z, Q2.n.z};
+      Vec<NT> rhs{-S.d, -Q1.d, -Q2.d};
+      // det of columns (u, v, w) = u . (v x w)
+      NT x = dot(rhs, cross(c1, c2)) / det;
+      NT y = dot(c0, cross(rhs, c2)) / det;
+      NT z = dot(c0, cross(c1, rhs)) / det;
+      return {x, y, z};
+    }
+  }
+  return {NT(0), NT(0), NT(0)};
+}
+
+// Sign of an interval, or 2 when it contains zero but is not exactly zero.
+int certain_sign(const Interval& x) {
+  if (x.inf() > 0) return 1;
+  if (x.sup() < 0) return -1;
+  if (x.inf() == 0 && x.sup() == 0) return 0;
+  return 2;
+}
+
+int rational_sign(const Rational& x) { return CGAL::sign(x); }
+
+}  // namespace
+
+struct Kernel::Impl {
+  const std::vector<glm::dvec3>& points;
+  std::vector<std::array<uint32_t, 3>> plane_points;
+  std::vector<Plane<Interval>> interval_planes;
+
+  explicit Impl(const std::vector<glm::dvec3>& pts) : points(pts) {}
+
+  Plane<Rational> rational_plane(uint32_t id) const {
+    const auto& t = plane_points[id];
+    return make_plane<Rational>(points[t[0]], points[t[1]], points[t[2]]);
+  }
+  auto interval_plane_of() const {
+    return [this](uint32_t id) -> const Plane<Interval>& { return interval_planes[id]; };
+  }
+  auto interval_point_of() const {
+    return [this](uint32_t id) { return to_vec<Interval>(points[id]); };
+  }
+  auto rational_plane_of() const {
+    return [this](uint32_t id) { return rational_plane(id); };
+  }
+  auto rational_point_of() const {
+    return [this](uint32_t id) { return to_vec<Rational>(points[id]); };
+  }
+  Vec<Rational> rational_coordinates(const VertexDef& v) const {
+    return coordinates<Rational>(v, rational_plane_of(), rational_point_of());
+  }
+};
+
+Kernel::Kernel(const std::vector<glm::dvec3>& points) : impl_(std::make_unique<Impl>(points)) {}
+Kernel::~Kernel() = default;
+
+uint32_t Kernel::add_plane(uint32_t a, uint32_t b, uint32_t c) {
+  impl_->plane_points.push_back({a, b, c});
+  CGAL::Protect_FPU_rounding<true> rounding;
+  impl_->interval_planes.push_back(
+      make_plane<Interval>(impl_->points[a], impl_->points[b], impl_->points[c]));
+  return static_cast<uint32_t>(impl_->plane_points.size() - 1);
+}
+
+std::size_t Kernel::plane_count() const { return impl_->plane_points.size(); }
+
+const std::array<uint32_t, 3>& Kernel::plane_points(uint32_t plane) const {
+  return impl_->plane_points[plane];
+}
+
+int Kernel::side_of_point(uint32_t plane, uint32_t point) {
+  const auto& t = impl_->plane_points[plane];
+  if (point == t[0] || point == t[1] || point == t[2]) return 0;
+  ++stats_.side_tests;
+  int s;
+  {
+    CGAL::Protect_FPU_rounding<true> rounding;
+    s = certain_sign(value_at(impl_->interval_planes[plane], to_vec<Interval>(impl_->points[point])));
+  }
+  if (s != 2) return s;
+  ++stats_.exact_fallbacks;
+  return rational_sign(value_at(impl_->rational_plane(plane), to_vec<Rational>(impl_->points[point])));
+}
+
+int Kernel::side(uint32_t plane, const VertexDef& v) {
+  switch (v.kind) {
+    case VertexKind::Input:
+      return side_of_point(plane, v.a);
+    case VertexKind::EdgePlane:
+      if (v.c == plane) return 0;
+      break;
+    case VertexKind::ThreePlane:
+      if (v.a == plane || v.b == plane || v.c == plane) return 0;
+      break;
+  }
+  ++stats_.side_tests;
+  int s;
+  {
+    CGAL::Protect_FPU_rounding<true> rounding;
+    Interval den;
+    Interval num = signed_value(impl_->interval_planes[plane], v, impl_->interval_plane_of(),
+                                impl_->interval_point_of(), &den);
+    int sn = certain_sign(num), sd = certain_sign(den);
+    s = (sn == 2 || sd == 2) ? 2 : sn * sd;
+  }
+  if (s != 2) return s;
+  ++stats_.exact_fallbacks;
+  Rational den;
+  Rational num = signed_value(impl_->rational_plane(plane), v, impl_->rational_plane_of(),
+                              impl_->rational_point_of(), &den);
+  return rational_sign(num) * rational_sign(den);
+}
+
+bool Kernel::same_plane(uint32_t p, uint32_t q) {
+  if (p == q) return true;
+  for (uint32_t point : impl_->plane_points[q])
+    if (side_of_point(p, point) != 0) return false;
+  return true;
+}
+
+int Kernel::compare_coordinate(int axis, const VertexDef& u, const VertexDef& v) {
+  if (u == v) return 0;
+  {
+    CGAL::Protect_FPU_rounding<true> rounding;
+    Vec<Interval> cu = coordinates<Interval>(u, impl_->interval_plane_of(), impl_->interval_point_of());
+    Vec<Interval> cv = coordinates<Interval>(v, impl_->interval_plane_of(), impl_->interval_point_of());
+    const Interval& a = axis == 0 ? cu.x : axis == 1 ? cu.y : cu.z;
+    const Interval& b = axis == 0 ? cv.x : axis == 1 ? cv.y : cv.z;
+    if (a.sup() < b.inf()) return -1;
+    if (a.inf() > b.sup()) return 1;
+  }
+  ++stats_.exact_fallbacks;
+  Vec<Rational> cu = impl_->rational_coordinates(u), cv = impl_->rational_coordinates(v);
+  const Rational& a = axis == 0 ? cu.x : axis == 1 ? cu.y : cu.z;
+  const Rational& b = axis == 0 ? cv.x : axis == 1 ? cv.y : cv.z;
+  return a < b ? -1 : (b < a ? 1 : 0);
+}
+
+glm::dvec3 Kernel::position(const VertexDef& v) {
+  if (v.kind == VertexKind::Input) return impl_->points[v.a];
+  Vec<Interval> c;
+  {
+    CGAL::Protect_FPU_rounding<true> rounding;
+    c = coordinates<Interval>(v, impl_->interval_plane_of(), impl_->interval_point_of());
+  }
+  // Accept the interval midpoint when it is within a few ulps; otherwise round the exact value.
+  auto tight = [](const Interval& x) {
+    double m = 0.5 * (x.inf() + x.sup());
+    return std::isfinite(x.inf()) && std::isfinite(x.sup()) &&
+           x.sup() - x.inf() <= 4.0 * std::ldexp(1.0, -52) * std::max(1e-300, std::fabs(m));
+  };
+  if (tight(c.x) && tight(c.y) && tight(c.z))
+    return {0.5 * (c.x.inf() + c.x.sup()), 0.5 * (c.y.inf() + c.y.sup()), 0.5 * (c.z.inf() + c.z.sup())};
+  ++stats_.exact_fallbacks;
+  Vec<Rational> r = impl_->rational_coordinates(v);
+  return {CGAL::to_double(r.x), CGAL::to_double(r.y), CGAL::to_double(r.z)};
+}
+
+std::array<double, 4> Kernel::plane_equation(uint32_t plane) const {
+  Plane<Rational> P = impl_->rational_plane(plane);
+  double n[3] = {CGAL::to_double(P.n.x), CGAL::to_double(P.n.y), CGAL::to_double(P.n.z)};
+  // Normalise in long double so tiny (1e-6 scale) and huge (1e6) inputs keep full precision.
+  long double len = std::sqrt((long double)n[0] * n[0] + (long double)n[1] * n[1] + (long double)n[2] * n[2]);
+  const glm::dvec3& a = impl_->points[impl_->plane_points[plane][0]];
+  std::array<double, 4> out;
+  for (int k = 0; k < 3; ++k) out[k] = static_cast<double>(n[k] / len);
+  out[3] = -(out[0] * a.x + out[1] * a.y + out[2] * a.z);
+  return out;
+}
+
+ExactPoints Kernel::exact_points(const std::vector<VertexDef>& defs, const std::vector<glm::dvec3>& extra) {
+  auto impl = std::make_shared<ExactPoints::Impl>();
+  impl->exact.reserve(defs.size() + extra.size());
+  impl->approx.reserve(defs.size() + extra.size());
+  for (const VertexDef& v : defs) {
+    if (v.kind == VertexKind::Input) {
+      const glm::dvec3& p = impl_->points[v.a];
+      impl->exact.emplace_back(p.x, p.y, p.z);
+    } else {
+      Vec<Rational> r = impl_->rational_coordinates(v);
+      impl->exact.emplace_back(ExactKernel::FT(r.x), ExactKernel::FT(r.y), ExactKernel::FT(r.z));
+    }
+    impl->approx.push_back(position(v));
+  }
+  for (const glm::dvec3& p : extra) {
+    impl->exact.emplace_back(p.x, p.y, p.z);
+    impl->approx.push_back(p);
+  }
+  return ExactPoints(std::move(impl));
+}
+
+}  // namespace lucent::exact

@@ -1,0 +1,80 @@
+// Internal: exact side-of-plane predicates on vertices defined from the input (no CGAL type here).
+//
+// Every plane is the support plane of an input triangle, given by three input points. Every fragment
+// vertex is defined by what made it, never by constructed coordinates:
+//   Input      an input point p
+//   EdgePlane  the input edge (p, q) cut by plane Q
+//   ThreePlane the intersection of planes S (a triangle's support), Q1 and Q2
+// so every predicate is a polynomial of bounded degree in the input doubles. Each is evaluated first in
+// interval arithmetic and, only when the interval cannot decide, exactly with rationals (CGAL). The
+// signs are therefore exact, whatever the scale or the distance from the origin.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "lucent/build.hpp"
+
+namespace lucent::exact {
+
+enum class VertexKind : uint8_t { Input = 0, EdgePlane = 1, ThreePlane = 2 };
+
+/// What defines a vertex. Input: a = point. EdgePlane: a, b = edge end points (a < b), c = plane.
+/// ThreePlane: a = support plane, b < c = the two cutting planes.
+struct VertexDef {
+  VertexKind kind = VertexKind::Input;
+  uint32_t a = 0, b = 0, c = 0;
+  bool operator==(const VertexDef& o) const { return kind == o.kind && a == o.a && b == o.b && c == o.c; }
+};
+
+struct KernelStats {
+  std::size_t side_tests = 0;      ///< side-of-plane predicates evaluated
+  std::size_t exact_fallbacks = 0;  ///< of those (and of comparisons), decided by rational arithmetic
+};
+
+class Kernel {
+ public:
+  /// `points` are the welded input points; they must outlive the kernel.
+  explicit Kernel(const std::vector<glm::dvec3>& points);
+  ~Kernel();
+  Kernel(const Kernel&) = delete;
+  Kernel& operator=(const Kernel&) = delete;
+
+  /// Registers the plane through points a, b, c (oriented by (b-a) x (c-a)); returns its id.
+  uint32_t add_plane(uint32_t a, uint32_t b, uint32_t c);
+  std::size_t plane_count() const;
+  const std::array<uint32_t, 3>& plane_points(uint32_t plane) const;
+
+  /// Exact sign of the plane's value at the vertex: +1 in front, -1 behind, 0 on it.
+  int side(uint32_t plane, const VertexDef& v);
+  /// Exact sign at an input point (fast path of side()).
+  int side_of_point(uint32_t plane, uint32_t point);
+  /// True when planes p and q are the same geometric plane (either orientation).
+  bool same_plane(uint32_t p, uint32_t q);
+
+  /// Exact comparison of coordinate `axis` (0, 1, 2) of two vertices: -1, 0, +1.
+  int compare_coordinate(int axis, const VertexDef& u, const VertexDef& v);
+
+  /// Double approximation of the vertex: a deterministic function of the definition alone, so two
+  /// fragments that share a definition get bit-identical positions. Within a few ulps of exact.
+  glm::dvec3 position(const VertexDef& v);
+  /// Unit normal and offset of the plane in double (n.p + d), for the runtime file.
+  std::array<double, 4> plane_equation(uint32_t plane) const;
+
+  /// Exact points for the order checker: one per definition, then the `extra` points (exact doubles).
+  ExactPoints exact_points(const std::vector<VertexDef>& defs, const std::vector<glm::dvec3>& extra = {});
+
+  const KernelStats& stats() const { return stats_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  KernelStats stats_;
+};
+
+}  // namespace lucent::exact
