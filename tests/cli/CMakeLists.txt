@@ -1,1 +1,3 @@
-# tests for cli: lucent_test(...) calls, see tests/CMakeLists.txt
+# End-to-end tests of the `lucent` executable (path in LUCENT_EXE, set by lucent_test()).
+lucent_test(cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(cli_test lucent)

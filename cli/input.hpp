@@ -1,0 +1,30 @@
+// cli/input.hpp — how the CLI turns an INPUT argument into a Scene or a BspModel.
+#pragma once
+
+#include <string>
+
+#include "lucent/geometry.hpp"
+#include "lucent/runtime.hpp"
+
+namespace lucent::cli {
+
+/// True for a path ending in .lbsp (any case).
+bool is_lbsp_path(const std::string& path);
+
+/// Throws CliError(kExitUsage) when `path` is a .lbsp: `command` needs a scene or mesh.
+void reject_lbsp_input(const std::string& path, const std::string& command);
+
+/// A scene file (.json), a bare mesh (.obj .ply .off .stl), or `gen:NAME[:JSON]` for a procedural scene
+/// (`gen:soup:{"n":1000,"seed":7}`). A missing file is reported by name. Throws InputError / CliError.
+Scene load_input_scene(const std::string& input, const LoadOptions& options);
+
+/// read_lbsp, with a missing file reported by name. Throws LbspError / CliError.
+BspModel read_model(const std::string& path);
+
+/// The .lbsp format version from the header (magic "LBSP" then a uint32), or -1 when unreadable.
+int lbsp_version(const std::string& path);
+
+/// parse_order_method with the CLI's usage error.
+OrderMethod parse_method(const std::string& name);
+
+}  // namespace lucent::cli

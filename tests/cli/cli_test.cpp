@@ -1,0 +1,410 @@
+// End-to-end tests of the `lucent` command: every command's --help, error exits (one line on stderr,
+// no partial output), deterministic builds, truncated and corrupted .lbsp files, the order writer's
+// precision, and the order checker on pinwheel. Each test runs the executable in its own temp folder.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const char* exe = std::getenv("LUCENT_EXE");
+    ASSERT_NE(exe, nullptr) << "LUCENT_EXE is not set (run through ctest)";
+    exe_ = exe;
+    char tmpl[] = "/tmp/lucent-cli-XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  // Runs `lucent args...` in the temp folder.
+  Run lucent(const std::vector<std::string>& args) {
+    std::string cmd = "cd " + quote(dir_.string()) + " && " + quote(exe_);
+    for (const auto& a : args) cmd += " " + quote(a);
+    cmd += " >" + quote((dir_ / ".stdout").string()) + " 2>" + quote((dir_ / ".stderr").string());
+    int status = std::system(cmd.c_str());
+    Run r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_text(dir_ / ".stdout");
+    r.err = read_text(dir_ / ".stderr");
+    fs::remove(dir_ / ".stdout");
+    fs::remove(dir_ / ".stderr");
+    return r;
+  }
+
+  // Files in the temp folder other than `keep` (catches leftover temporaries and partial outputs).
+  std::vector<std::string> files_except(const std::vector<std::string>& keep) {
+    std::vector<std::string> extra;
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      std::string name = e.path().filename().string();
+      bool kept = false;
+      for (const auto& k : keep) kept = kept || k == name;
+      if (!kept) extra.push_back(name);
+    }
+    return extra;
+  }
+
+  static std::string pinwheel() {
+    fs::path scene = fs::path(LUCENT_SOURCE_DIR) / "data/scenes/pinwheel.json";
+    return fs::exists(scene) ? scene.string() : "gen:pinwheel";
+  }
+
+  // Builds pinwheel into `name` and returns the build's JSON statistics.
+  nlohmann::json build(const std::string& name, const std::string& input = pinwheel()) {
+    Run r = lucent({"build", input, "-o", name, "--json"});
+    EXPECT_EQ(r.code, 0) << r.err;
+    if (r.code != 0) return {};
+    return nlohmann::json::parse(r.out);
+  }
+
+  std::string exe_;
+  fs::path dir_;
+};
+
+// Exactly one line, "lucent: ...", on stderr.
+void expect_error_line(const Run& r, const std::string& mentions) {
+  ASSERT_FALSE(r.err.empty());
+  EXPECT_EQ(r.err.rfind("lucent: ", 0), 0u) << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line: " << r.err;
+  if (!mentions.empty()) EXPECT_NE(r.err.find(mentions), std::string::npos) << r.err;
+}
+
+// Two triangles crossing each other: a tiny valid mesh the test owns.
+const char* kCrossingOff =
+    "OFF\n6 2 0\n"
+    "-1 0 -1\n1 0 -1\n0 0 1\n"
+    "-1 -1 0\n1 -1 0\n0 1 0\n"
+    "3 0 1 2\n3 3 4 5\n";
+
+}  // namespace
+
+TEST_F(Cli, HelpOnEveryCommand) {
+  for (const char* cmd : {"", "build", "info", "order", "check", "export", "render", "compare"}) {
+    std::vector<std::string> args;
+    if (*cmd) args.push_back(cmd);
+    args.push_back("--help");
+    Run r = lucent(args);
+    EXPECT_EQ(r.code, 0) << cmd << ": " << r.err;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd << ": " << r.out;
+    if (*cmd) EXPECT_NE(r.out.find(cmd), std::string::npos) << r.out;
+  }
+}
+
+TEST_F(Cli, Version) {
+  Run r = lucent({"--version"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("lucent"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, UsageErrorsExitOne) {
+  expect_error_line(lucent({}), "");
+  EXPECT_EQ(lucent({}).code, 1);
+  EXPECT_EQ(lucent({"frobnicate"}).code, 1);
+  Run r = lucent({"build", "x.off"});  // no -o
+  EXPECT_EQ(r.code, 1);
+  expect_error_line(r, "");
+  EXPECT_EQ(lucent({"order", "x.lbsp", "--eye", "1,2"}).code, 1);
+  EXPECT_EQ(lucent({"order", "x.lbsp", "--eye", "1,2,3", "--ortho", "0,0,1"}).code, 1);
+}
+
+TEST_F(Cli, MissingInputNamesTheFileAndWritesNothing) {
+  struct Case {
+    std::vector<std::string> args;
+  } cases[] = {
+      {{"build", "missing.off", "-o", "out.lbsp"}},
+      {{"info", "missing.lbsp"}},
+      {{"order", "missing.lbsp", "--eye", "0,0,5", "-o", "out.ply"}},
+      {{"check", "missing.off", "--eye", "0,0,5"}},
+      {{"export", "missing.lbsp", "-o", "out.ply"}},
+  };
+  for (const auto& c : cases) {
+    Run r = lucent(c.args);
+    EXPECT_EQ(r.code, 2) << c.args[0] << ": " << r.err;
+    expect_error_line(r, "missing.");
+    EXPECT_TRUE(files_except({}).empty()) << c.args[0] << " left " << files_except({})[0];
+  }
+}
+
+TEST_F(Cli, MalformedMeshIsAnInputError) {
+  const std::pair<const char*, const char*> bad[] = {
+      {"garbage.off", "this is not a mesh\n"},
+      {"short.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n"},
+      {"range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"},
+      {"nan.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n"},
+      {"empty.ply", ""},
+  };
+  for (const auto& [name, text] : bad) {
+    write_text(dir_ / name, text);
+    Run r = lucent({"build", name, "-o", "out.lbsp"});
+    EXPECT_NE(r.code, 0) << name;
+    EXPECT_EQ(r.code, 2) << name << ": " << r.err;
+    expect_error_line(r, name);
+    EXPECT_FALSE(fs::exists(dir_ / "out.lbsp")) << name;
+    EXPECT_TRUE(files_except({name}).empty()) << name;
+    fs::remove(dir_ / name);
+  }
+}
+
+TEST_F(Cli, OutputFolderMissingIsAnIoError) {
+  write_text(dir_ / "x.off", kCrossingOff);
+  Run r = lucent({"build", "x.off", "-o", "no/such/folder/out.lbsp"});
+  EXPECT_EQ(r.code, 4) << r.err;
+  expect_error_line(r, "no/such/folder");
+}
+
+TEST_F(Cli, BuildTwiceIsByteIdentical) {
+  nlohmann::json a = build("a.lbsp");
+  nlohmann::json b = build("b.lbsp");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a["fragments"], b["fragments"]);
+  EXPECT_GE(a["fragments"].get<long>(), a["input_triangles"].get<long>());
+  std::string x = read_text(dir_ / "a.lbsp"), y = read_text(dir_ / "b.lbsp");
+  EXPECT_FALSE(x.empty());
+  EXPECT_TRUE(x == y) << "builds differ";
+  EXPECT_TRUE(files_except({"a.lbsp", "b.lbsp"}).empty());
+}
+
+TEST_F(Cli, BuildPrintsItsStatistics) {
+  Run r = lucent({"build", pinwheel(), "-o", "p.lbsp"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* key : {"input_triangles:", "dropped_degenerate:", "opaque_triangles:", "fragments:", "growth:",
+                          "depth:", "nodes:", "build_seconds:"})
+    EXPECT_NE(r.out.find(key), std::string::npos) << key << " missing in\n" << r.out;
+}
+
+TEST_F(Cli, OwnMeshFileBuildsAndOrders) {
+  write_text(dir_ / "crossing.off", kCrossingOff);
+  nlohmann::json s = build("c.lbsp", "crossing.off");
+  ASSERT_FALSE(s.empty());
+  EXPECT_EQ(s["input_triangles"], 2);
+  EXPECT_GT(s["fragments"].get<long>(), 2) << "intersecting triangles must be split";
+  Run r = lucent({"check", "crossing.off", "--eye", "0.3,0.2,5", "--eye", "3,1,-2", "--expect-zero"});
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("violations: 0"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, TruncatedOrCorruptedLbspIsRejected) {
+  ASSERT_FALSE(build("full.lbsp").empty());
+  const std::string bytes = read_text(dir_ / "full.lbsp");
+  ASSERT_GT(bytes.size(), 16u);
+  std::vector<std::size_t> lengths = {0, 3, 4, 8, 16, bytes.size() / 3, bytes.size() / 2, bytes.size() - 1};
+  for (std::size_t n : lengths) {
+    write_text(dir_ / "cut.lbsp", bytes.substr(0, n));
+    Run info = lucent({"info", "cut.lbsp"});
+    EXPECT_EQ(info.code, 2) << "length " << n << ": " << info.out;
+    expect_error_line(info, "cut.lbsp");
+    Run order = lucent({"order", "cut.lbsp", "--eye", "0,0,5", "-o", "o.ply"});
+    EXPECT_EQ(order.code, 2) << "length " << n;
+    expect_error_line(order, "cut.lbsp");
+    EXPECT_FALSE(fs::exists(dir_ / "o.ply"));
+  }
+  std::string flipped = bytes;
+  flipped[flipped.size() / 2] = char(flipped[flipped.size() / 2] ^ 0x5a);
+  write_text(dir_ / "flip.lbsp", flipped);
+  Run r = lucent({"info", "flip.lbsp"});
+  EXPECT_EQ(r.code, 2) << r.out;
+  expect_error_line(r, "flip.lbsp");
+  EXPECT_TRUE(files_except({"full.lbsp", "cut.lbsp", "flip.lbsp"}).empty());
+}
+
+TEST_F(Cli, InfoShowsCountsAndJson) {
+  nlohmann::json s = build("p.lbsp");
+  ASSERT_FALSE(s.empty());
+  Run r = lucent({"info", "p.lbsp", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["fragments"], s["fragments"]);
+  EXPECT_EQ(j["build"]["input_triangles"], s["input_triangles"]);
+  Run text = lucent({"info", "p.lbsp"});
+  ASSERT_EQ(text.code, 0);
+  for (const char* key : {"fragments:", "nodes:", "bounds_min:", "origin:", "build:", "objects:"})
+    EXPECT_NE(text.out.find(key), std::string::npos) << key;
+}
+
+namespace {
+
+struct Ply {
+  std::size_t vertices = 0, faces = 0;
+  std::vector<std::vector<std::string>> vertex_rows;
+  std::vector<std::vector<long>> face_rows;
+};
+
+Ply parse_ascii_ply(const std::string& text) {
+  Ply ply;
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "ply");
+  while (std::getline(in, line) && line != "end_header") {
+    std::istringstream words(line);
+    std::string w, kind;
+    std::size_t n = 0;
+    words >> w;
+    if (w == "format") {
+      words >> kind;
+      EXPECT_EQ(kind, "ascii");
+    }
+    if (w == "element" && (words >> kind >> n)) (kind == "vertex" ? ply.vertices : ply.faces) = n;
+  }
+  for (std::size_t v = 0; v < ply.vertices && std::getline(in, line); ++v) {
+    std::istringstream words(line);
+    std::vector<std::string> row;
+    for (std::string w; words >> w;) row.push_back(w);
+    ply.vertex_rows.push_back(row);
+  }
+  for (std::size_t f = 0; f < ply.faces && std::getline(in, line); ++f) {
+    std::istringstream words(line);
+    std::vector<long> row;
+    for (long x; words >> x;) row.push_back(x);
+    ply.face_rows.push_back(row);
+  }
+  return ply;
+}
+
+}  // namespace
+
+TEST_F(Cli, OrderWritesEveryFragmentAtDoublePrecision) {
+  nlohmann::json s = build("p.lbsp");
+  ASSERT_FALSE(s.empty());
+  Run info = lucent({"info", "p.lbsp", "--json"});
+  ASSERT_EQ(info.code, 0);
+  nlohmann::json j = nlohmann::json::parse(info.out);
+
+  for (const char* method : {"bsp", "unsorted", "object", "triangle"}) {
+    Run r = lucent({"order", "p.lbsp", "--eye", "0.25,7,0.5", "--method", method, "-o", "o.ply"});
+    ASSERT_EQ(r.code, 0) << method << ": " << r.err;
+    Ply ply = parse_ascii_ply(read_text(dir_ / "o.ply"));
+    EXPECT_EQ(ply.faces, s["fragments"].get<std::size_t>()) << method;
+    ASSERT_EQ(ply.face_rows.size(), ply.faces);
+    ASSERT_EQ(ply.vertex_rows.size(), ply.vertices);
+    for (const auto& row : ply.vertex_rows) {
+      ASSERT_GE(row.size(), 3u);
+      for (int k = 0; k < 3; ++k) {
+        char* end = nullptr;
+        double x = std::strtod(row[k].c_str(), &end);
+        EXPECT_EQ(*end, '\0') << row[k];
+        EXPECT_TRUE(std::isfinite(x));
+        EXPECT_GE(x, j["bounds_min"][k].get<double>() - 1e-6);
+        EXPECT_LE(x, j["bounds_max"][k].get<double>() + 1e-6);
+        char again[64];
+        std::snprintf(again, sizeof again, "%.17g", x);
+        EXPECT_EQ(std::strtod(again, nullptr), x) << "does not round-trip: " << row[k];
+      }
+    }
+    for (const auto& f : ply.face_rows) {
+      ASSERT_GE(f.size(), 4u);
+      EXPECT_EQ(f[0], 3);
+      for (int k = 1; k <= 3; ++k) EXPECT_LT(std::size_t(f[k]), ply.vertices);
+    }
+  }
+  for (const char* out : {"o.off", "o.obj"}) {
+    Run r = lucent({"order", "p.lbsp", "--ortho", "0,-1,0", "-o", out});
+    EXPECT_EQ(r.code, 0) << out << ": " << r.err;
+    EXPECT_TRUE(fs::exists(dir_ / out));
+  }
+  Run timed = lucent({"order", "p.lbsp", "--eye", "0,7,0", "--repeat", "5"});
+  EXPECT_EQ(timed.code, 0) << timed.err;
+  EXPECT_NE(timed.out.find("order_ms_median: "), std::string::npos) << timed.out;
+  EXPECT_EQ(lucent({"order", "p.lbsp", "--eye", "0,7,0", "-o", "o.stl"}).code, 1);
+}
+
+TEST_F(Cli, ExportWritesAllTriangles) {
+  nlohmann::json s = build("p.lbsp");
+  ASSERT_FALSE(s.empty());
+  Run r = lucent({"export", "p.lbsp", "-o", "split.ply"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  Ply ply = parse_ascii_ply(read_text(dir_ / "split.ply"));
+  EXPECT_EQ(ply.faces, s["fragments"].get<std::size_t>() + s["opaque_triangles"].get<std::size_t>());
+}
+
+namespace {
+long violations_in(const std::string& out) {
+  auto at = out.rfind("violations: ");
+  if (at == std::string::npos) return -1;
+  return std::atol(out.c_str() + at + 12);
+}
+}  // namespace
+
+TEST_F(Cli, CheckPinwheelBspIsExactTriangleSortIsNot) {
+  // From above along either axis a pinwheel's plane may face: the cyclic overlap defeats any sort.
+  const std::vector<std::string> eyes = {"--eye", "0.01,0.02,10", "--eye", "0.02,10,0.01", "--eye", "-0.1,-0.2,8"};
+  std::vector<std::string> bsp = {"check", pinwheel(), "--method", "bsp", "--expect-zero"};
+  bsp.insert(bsp.end(), eyes.begin(), eyes.end());
+  Run r = lucent(bsp);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(violations_in(r.out), 0) << r.out;
+
+  std::vector<std::string> tri = {"check", pinwheel(), "--method", "triangle"};
+  tri.insert(tri.end(), eyes.begin(), eyes.end());
+  Run t = lucent(tri);
+  EXPECT_EQ(t.code, 0) << t.err;
+  EXPECT_GT(violations_in(t.out), 0) << t.out;
+
+  tri.push_back("--expect-zero");
+  Run z = lucent(tri);
+  EXPECT_EQ(z.code, 5) << z.out;
+  expect_error_line(z, "violations");
+}
+
+TEST_F(Cli, CompareWritesPicturesAndMetrics) {
+  Run r = lucent({"compare", pinwheel(), "--methods", "bsp,triangle", "--size", "64x64", "-o", "cmp"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"peel.png", "bsp.png", "triangle.png", "diff-bsp.png", "sheet.png", "metrics.json"})
+    EXPECT_TRUE(fs::exists(dir_ / "cmp" / f)) << f;
+  nlohmann::json m = nlohmann::json::parse(read_text(dir_ / "cmp/metrics.json"));
+  EXPECT_EQ(m["reference"], "peel");
+  EXPECT_EQ(m["size"][0], 64);
+  bool saw_bsp = false;
+  for (const auto& row : m["methods"]) {
+    if (row["name"] != "bsp") continue;
+    saw_bsp = true;
+    EXPECT_LE(row["max_abs"].get<int>(), 2);
+  }
+  EXPECT_TRUE(saw_bsp);
+
+  Run one = lucent({"render", pinwheel(), "--method", "bsp", "--size", "32x32", "-o", "one.png"});
+  EXPECT_EQ(one.code, 0) << one.err;
+  EXPECT_TRUE(fs::exists(dir_ / "one.png"));
+  EXPECT_EQ(lucent({"render", pinwheel(), "--method", "nope", "-o", "x.png"}).code, 1);
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+}
