@@ -4,6 +4,7 @@
 // with --json) on stdout, and writes its output file atomically. Errors are thrown and mapped to an exit
 // code by main.cpp.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -86,12 +87,22 @@ const char* blend_name(uint8_t blend) {
 }
 
 // The world-space mesh of triangles `ids` of `model` (in that order), with only the vertices they use,
-// numbered in the model's vertex order so that two views give the same vertex list.
+// numbered in the model's vertex order so that two views give the same vertex list. Colours are what
+// flat shading draws: vertex colour times the object's base RGBA (a vertex takes the object of the
+// first triangle that uses it; the builder never shares a vertex between objects).
 OutputMesh model_triangles(const BspModel& model, const std::vector<uint32_t>& ids) {
   const std::size_t nv = model.vertex_count();
+  const bool objects = model.triangle_object.size() == model.triangle_count();
+  const bool sources = model.triangle_source.size() == model.triangle_count();
   std::vector<uint32_t> remap(nv, UINT32_MAX);
-  for (uint32_t t : ids)
-    for (int k = 0; k < 3; ++k) remap[model.indices[3 * std::size_t(t) + k]] = 0;
+  std::vector<uint32_t> vertex_object(nv, UINT32_MAX);
+  for (uint32_t t : ids) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = model.indices[3 * std::size_t(t) + k];
+      remap[v] = 0;
+      if (objects && vertex_object[v] == UINT32_MAX) vertex_object[v] = model.triangle_object[t];
+    }
+  }
   OutputMesh out;
   const bool colors = model.colors.size() == 4 * nv;
   for (std::size_t v = 0; v < nv; ++v) {
@@ -100,13 +111,17 @@ OutputMesh model_triangles(const BspModel& model, const std::vector<uint32_t>& i
     double p[3];
     world_position(model, v, p);
     out.positions.emplace_back(p[0], p[1], p[2]);
-    if (colors) {
-      const uint8_t* c = &model.colors[4 * v];
-      out.colors.push_back({c[0], c[1], c[2], c[3]});
+    const float* base = vertex_object[v] < model.objects.size() ? model.objects[vertex_object[v]].base_rgba : nullptr;
+    if (!colors && !base) continue;
+    std::array<uint8_t, 4> rgba{};
+    for (int k = 0; k < 4; ++k) {
+      double c = colors ? model.colors[4 * v + k] / 255.0 : 1.0;
+      if (base) c *= double(base[k]);
+      rgba[k] = uint8_t(std::lround(std::clamp(c, 0.0, 1.0) * 255.0));
     }
+    out.colors.push_back(rgba);
   }
-  const bool objects = model.triangle_object.size() == model.triangle_count();
-  const bool sources = model.triangle_source.size() == model.triangle_count();
+  if (out.colors.size() != out.positions.size()) out.colors.clear();
   out.triangles.reserve(ids.size());
   for (uint32_t t : ids) {
     const uint32_t* i = &model.indices[3 * std::size_t(t)];

@@ -62,7 +62,7 @@ void add_view_options(CLI::App* sub, ViewOptions& v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"lucent: translucent geometry drawn in a correct back-to-front order (exact BSP)"};
+  CLI::App app{"lucent: translucent geometry drawn in a correct back-to-front order (exact BSP)", "lucent"};
   app.set_version_flag("--version", std::string("lucent ") + LUCENT_VERSION);
   app.require_subcommand(1);
   app.fallthrough(false);

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
+struct RunResult {
   int code = -1;
   std::string out, err;
 };
@@ -58,12 +58,12 @@ class Cli : public ::testing::Test {
   }
 
   // Runs `lucent args...` in the temp folder.
-  Run lucent(const std::vector<std::string>& args) {
+  RunResult lucent(const std::vector<std::string>& args) {
     std::string cmd = "cd " + quote(dir_.string()) + " && " + quote(exe_);
     for (const auto& a : args) cmd += " " + quote(a);
     cmd += " >" + quote((dir_ / ".stdout").string()) + " 2>" + quote((dir_ / ".stderr").string());
     int status = std::system(cmd.c_str());
-    Run r;
+    RunResult r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     r.out = read_text(dir_ / ".stdout");
     r.err = read_text(dir_ / ".stderr");
@@ -91,7 +91,7 @@ class Cli : public ::testing::Test {
 
   // Builds pinwheel into `name` and returns the build's JSON statistics.
   nlohmann::json build(const std::string& name, const std::string& input = pinwheel()) {
-    Run r = lucent({"build", input, "-o", name, "--json"});
+    RunResult r = lucent({"build", input, "-o", name, "--json"});
     EXPECT_EQ(r.code, 0) << r.err;
     if (r.code != 0) return {};
     return nlohmann::json::parse(r.out);
@@ -102,11 +102,13 @@ class Cli : public ::testing::Test {
 };
 
 // Exactly one line, "lucent: ...", on stderr.
-void expect_error_line(const Run& r, const std::string& mentions) {
+void expect_error_line(const RunResult& r, const std::string& mentions) {
   ASSERT_FALSE(r.err.empty());
   EXPECT_EQ(r.err.rfind("lucent: ", 0), 0u) << r.err;
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line: " << r.err;
-  if (!mentions.empty()) EXPECT_NE(r.err.find(mentions), std::string::npos) << r.err;
+  if (!mentions.empty()) {
+    EXPECT_NE(r.err.find(mentions), std::string::npos) << r.err;
+  }
 }
 
 // Two triangles crossing each other: a tiny valid mesh the test owns.
@@ -123,15 +125,17 @@ TEST_F(Cli, HelpOnEveryCommand) {
     std::vector<std::string> args;
     if (*cmd) args.push_back(cmd);
     args.push_back("--help");
-    Run r = lucent(args);
+    RunResult r = lucent(args);
     EXPECT_EQ(r.code, 0) << cmd << ": " << r.err;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd << ": " << r.out;
-    if (*cmd) EXPECT_NE(r.out.find(cmd), std::string::npos) << r.out;
+    if (*cmd) {
+      EXPECT_NE(r.out.find(cmd), std::string::npos) << r.out;
+    }
   }
 }
 
 TEST_F(Cli, Version) {
-  Run r = lucent({"--version"});
+  RunResult r = lucent({"--version"});
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("lucent"), std::string::npos) << r.out;
 }
@@ -140,7 +144,7 @@ TEST_F(Cli, UsageErrorsExitOne) {
   expect_error_line(lucent({}), "");
   EXPECT_EQ(lucent({}).code, 1);
   EXPECT_EQ(lucent({"frobnicate"}).code, 1);
-  Run r = lucent({"build", "x.off"});  // no -o
+  RunResult r = lucent({"build", "x.off"});  // no -o
   EXPECT_EQ(r.code, 1);
   expect_error_line(r, "");
   EXPECT_EQ(lucent({"order", "x.lbsp", "--eye", "1,2"}).code, 1);
@@ -158,7 +162,7 @@ TEST_F(Cli, MissingInputNamesTheFileAndWritesNothing) {
       {{"export", "missing.lbsp", "-o", "out.ply"}},
   };
   for (const auto& c : cases) {
-    Run r = lucent(c.args);
+    RunResult r = lucent(c.args);
     EXPECT_EQ(r.code, 2) << c.args[0] << ": " << r.err;
     expect_error_line(r, "missing.");
     EXPECT_TRUE(files_except({}).empty()) << c.args[0] << " left " << files_except({})[0];
@@ -175,7 +179,7 @@ TEST_F(Cli, MalformedMeshIsAnInputError) {
   };
   for (const auto& [name, text] : bad) {
     write_text(dir_ / name, text);
-    Run r = lucent({"build", name, "-o", "out.lbsp"});
+    RunResult r = lucent({"build", name, "-o", "out.lbsp"});
     EXPECT_NE(r.code, 0) << name;
     EXPECT_EQ(r.code, 2) << name << ": " << r.err;
     expect_error_line(r, name);
@@ -187,7 +191,7 @@ TEST_F(Cli, MalformedMeshIsAnInputError) {
 
 TEST_F(Cli, OutputFolderMissingIsAnIoError) {
   write_text(dir_ / "x.off", kCrossingOff);
-  Run r = lucent({"build", "x.off", "-o", "no/such/folder/out.lbsp"});
+  RunResult r = lucent({"build", "x.off", "-o", "no/such/folder/out.lbsp"});
   EXPECT_EQ(r.code, 4) << r.err;
   expect_error_line(r, "no/such/folder");
 }
@@ -205,7 +209,7 @@ TEST_F(Cli, BuildTwiceIsByteIdentical) {
 }
 
 TEST_F(Cli, BuildPrintsItsStatistics) {
-  Run r = lucent({"build", pinwheel(), "-o", "p.lbsp"});
+  RunResult r = lucent({"build", pinwheel(), "-o", "p.lbsp"});
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* key : {"input_triangles:", "dropped_degenerate:", "opaque_triangles:", "fragments:", "growth:",
                           "depth:", "nodes:", "build_seconds:"})
@@ -218,7 +222,7 @@ TEST_F(Cli, OwnMeshFileBuildsAndOrders) {
   ASSERT_FALSE(s.empty());
   EXPECT_EQ(s["input_triangles"], 2);
   EXPECT_GT(s["fragments"].get<long>(), 2) << "intersecting triangles must be split";
-  Run r = lucent({"check", "crossing.off", "--eye", "0.3,0.2,5", "--eye", "3,1,-2", "--expect-zero"});
+  RunResult r = lucent({"check", "crossing.off", "--eye", "0.3,0.2,5", "--eye", "3,1,-2", "--expect-zero"});
   EXPECT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("violations: 0"), std::string::npos) << r.out;
 }
@@ -230,10 +234,10 @@ TEST_F(Cli, TruncatedOrCorruptedLbspIsRejected) {
   std::vector<std::size_t> lengths = {0, 3, 4, 8, 16, bytes.size() / 3, bytes.size() / 2, bytes.size() - 1};
   for (std::size_t n : lengths) {
     write_text(dir_ / "cut.lbsp", bytes.substr(0, n));
-    Run info = lucent({"info", "cut.lbsp"});
+    RunResult info = lucent({"info", "cut.lbsp"});
     EXPECT_EQ(info.code, 2) << "length " << n << ": " << info.out;
     expect_error_line(info, "cut.lbsp");
-    Run order = lucent({"order", "cut.lbsp", "--eye", "0,0,5", "-o", "o.ply"});
+    RunResult order = lucent({"order", "cut.lbsp", "--eye", "0,0,5", "-o", "o.ply"});
     EXPECT_EQ(order.code, 2) << "length " << n;
     expect_error_line(order, "cut.lbsp");
     EXPECT_FALSE(fs::exists(dir_ / "o.ply"));
@@ -241,7 +245,7 @@ TEST_F(Cli, TruncatedOrCorruptedLbspIsRejected) {
   std::string flipped = bytes;
   flipped[flipped.size() / 2] = char(flipped[flipped.size() / 2] ^ 0x5a);
   write_text(dir_ / "flip.lbsp", flipped);
-  Run r = lucent({"info", "flip.lbsp"});
+  RunResult r = lucent({"info", "flip.lbsp"});
   EXPECT_EQ(r.code, 2) << r.out;
   expect_error_line(r, "flip.lbsp");
   EXPECT_TRUE(files_except({"full.lbsp", "cut.lbsp", "flip.lbsp"}).empty());
@@ -250,12 +254,12 @@ TEST_F(Cli, TruncatedOrCorruptedLbspIsRejected) {
 TEST_F(Cli, InfoShowsCountsAndJson) {
   nlohmann::json s = build("p.lbsp");
   ASSERT_FALSE(s.empty());
-  Run r = lucent({"info", "p.lbsp", "--json"});
+  RunResult r = lucent({"info", "p.lbsp", "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["fragments"], s["fragments"]);
   EXPECT_EQ(j["build"]["input_triangles"], s["input_triangles"]);
-  Run text = lucent({"info", "p.lbsp"});
+  RunResult text = lucent({"info", "p.lbsp"});
   ASSERT_EQ(text.code, 0);
   for (const char* key : {"fragments:", "nodes:", "bounds_min:", "origin:", "build:", "objects:"})
     EXPECT_NE(text.out.find(key), std::string::npos) << key;
@@ -306,12 +310,12 @@ Ply parse_ascii_ply(const std::string& text) {
 TEST_F(Cli, OrderWritesEveryFragmentAtDoublePrecision) {
   nlohmann::json s = build("p.lbsp");
   ASSERT_FALSE(s.empty());
-  Run info = lucent({"info", "p.lbsp", "--json"});
+  RunResult info = lucent({"info", "p.lbsp", "--json"});
   ASSERT_EQ(info.code, 0);
   nlohmann::json j = nlohmann::json::parse(info.out);
 
   for (const char* method : {"bsp", "unsorted", "object", "triangle"}) {
-    Run r = lucent({"order", "p.lbsp", "--eye", "0.25,7,0.5", "--method", method, "-o", "o.ply"});
+    RunResult r = lucent({"order", "p.lbsp", "--eye", "0.25,7,0.5", "--method", method, "-o", "o.ply"});
     ASSERT_EQ(r.code, 0) << method << ": " << r.err;
     Ply ply = parse_ascii_ply(read_text(dir_ / "o.ply"));
     EXPECT_EQ(ply.faces, s["fragments"].get<std::size_t>()) << method;
@@ -338,11 +342,11 @@ TEST_F(Cli, OrderWritesEveryFragmentAtDoublePrecision) {
     }
   }
   for (const char* out : {"o.off", "o.obj"}) {
-    Run r = lucent({"order", "p.lbsp", "--ortho", "0,-1,0", "-o", out});
+    RunResult r = lucent({"order", "p.lbsp", "--ortho", "0,-1,0", "-o", out});
     EXPECT_EQ(r.code, 0) << out << ": " << r.err;
     EXPECT_TRUE(fs::exists(dir_ / out));
   }
-  Run timed = lucent({"order", "p.lbsp", "--eye", "0,7,0", "--repeat", "5"});
+  RunResult timed = lucent({"order", "p.lbsp", "--eye", "0,7,0", "--repeat", "5"});
   EXPECT_EQ(timed.code, 0) << timed.err;
   EXPECT_NE(timed.out.find("order_ms_median: "), std::string::npos) << timed.out;
   EXPECT_EQ(lucent({"order", "p.lbsp", "--eye", "0,7,0", "-o", "o.stl"}).code, 1);
@@ -351,7 +355,7 @@ TEST_F(Cli, OrderWritesEveryFragmentAtDoublePrecision) {
 TEST_F(Cli, ExportWritesAllTriangles) {
   nlohmann::json s = build("p.lbsp");
   ASSERT_FALSE(s.empty());
-  Run r = lucent({"export", "p.lbsp", "-o", "split.ply"});
+  RunResult r = lucent({"export", "p.lbsp", "-o", "split.ply"});
   ASSERT_EQ(r.code, 0) << r.err;
   Ply ply = parse_ascii_ply(read_text(dir_ / "split.ply"));
   EXPECT_EQ(ply.faces, s["fragments"].get<std::size_t>() + s["opaque_triangles"].get<std::size_t>());
@@ -370,24 +374,24 @@ TEST_F(Cli, CheckPinwheelBspIsExactTriangleSortIsNot) {
   const std::vector<std::string> eyes = {"--eye", "0.01,0.02,10", "--eye", "0.02,10,0.01", "--eye", "-0.1,-0.2,8"};
   std::vector<std::string> bsp = {"check", pinwheel(), "--method", "bsp", "--expect-zero"};
   bsp.insert(bsp.end(), eyes.begin(), eyes.end());
-  Run r = lucent(bsp);
+  RunResult r = lucent(bsp);
   EXPECT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_EQ(violations_in(r.out), 0) << r.out;
 
   std::vector<std::string> tri = {"check", pinwheel(), "--method", "triangle"};
   tri.insert(tri.end(), eyes.begin(), eyes.end());
-  Run t = lucent(tri);
+  RunResult t = lucent(tri);
   EXPECT_EQ(t.code, 0) << t.err;
   EXPECT_GT(violations_in(t.out), 0) << t.out;
 
   tri.push_back("--expect-zero");
-  Run z = lucent(tri);
+  RunResult z = lucent(tri);
   EXPECT_EQ(z.code, 5) << z.out;
   expect_error_line(z, "violations");
 }
 
 TEST_F(Cli, CompareWritesPicturesAndMetrics) {
-  Run r = lucent({"compare", pinwheel(), "--methods", "bsp,triangle", "--size", "64x64", "-o", "cmp"});
+  RunResult r = lucent({"compare", pinwheel(), "--methods", "bsp,triangle", "--size", "64x64", "-o", "cmp"});
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"peel.png", "bsp.png", "triangle.png", "diff-bsp.png", "sheet.png", "metrics.json"})
     EXPECT_TRUE(fs::exists(dir_ / "cmp" / f)) << f;
@@ -402,7 +406,7 @@ TEST_F(Cli, CompareWritesPicturesAndMetrics) {
   }
   EXPECT_TRUE(saw_bsp);
 
-  Run one = lucent({"render", pinwheel(), "--method", "bsp", "--size", "32x32", "-o", "one.png"});
+  RunResult one = lucent({"render", pinwheel(), "--method", "bsp", "--size", "32x32", "-o", "one.png"});
   EXPECT_EQ(one.code, 0) << one.err;
   EXPECT_TRUE(fs::exists(dir_ / "one.png"));
   EXPECT_EQ(lucent({"render", pinwheel(), "--method", "nope", "-o", "x.png"}).code, 1);
