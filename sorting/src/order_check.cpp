@@ -1,1 +1,293 @@
-// placeholder: owned by a helper, replaced soon
+// order_check.cpp — the exact order checker, the oracle of every order test.
+//
+// count_order_violations() counts pairs (A, B), A drawn before B, such that A occludes B: a set of rays
+// from the eye e of positive solid angle meets A and then B behind it: the "does P obscure Q" question of
+// depth sorting (Newell, Newell & Sancha 1972), answered exactly. Method: a conservative broad phase in
+// double (circular bounding cones from the eye), then an exact narrow phase that clips B to the far side
+// of A's plane and runs the separating-plane test on the two view cones, built only from CGAL Epeck
+// orientation predicates.
+//
+// Why the narrow phase is exact and complete:
+// - cone(T) = rays from e through T. If e lies on plane(T) (degenerate triangles included), cone(T) has no
+//   solid angle: T occludes nothing and nothing occludes it, so it takes part in no pair.
+// - A ray from e (not on plane(A)) crosses plane(A) once, at its point on A, and all it meets later lies
+//   strictly on the far side of plane(A). So A occludes B iff cone(A) and cone(B') overlap with positive
+//   solid angle, where B' is B clipped to the open far half-space of plane(A): a convex polygon of <= 4
+//   vertices, whose new vertices are B's edges cut by plane(A) (Epeck constructions of depth one).
+// - B' lies beyond plane(A) (cut points and touching vertices on it) and A on it, so both cones lie in
+//   the open half-space through e facing plane(A): there, central projection onto plane(A) is a valid
+//   perspective map, taking the cones to two convex polygons, A itself and the shadow of B'. Two convex
+//   polygons have disjoint interiors iff a line along an edge of one of them has each on its own closed
+//   side (the 2D separating-axis theorem; touching along an edge or at a vertex is no overlap). Lifted
+//   back, the candidates are the planes through e and an edge of A or of B': at most 7, each a genuine
+//   plane (e is on neither plane(A) nor plane(B)).
+// - Every test is orientation() on input points, the eye (a double, so exact) and depth-one cut points.
+//   Tests whose answer is 0 by construction (a point against a plane through itself, recognised by vertex
+//   index) are skipped: an exactly degenerate predicate is the slow case (~25 us).
+//
+// Broad phase: cone(T) lies inside the circular cone around axis(T) (the mean of the unit directions to
+// its vertices) whose half-angle is the largest angle to a vertex plus a bound on the rounding of those
+// directions. A circular cone is convex only below pi/2, so wider (or ill-conditioned) triangles get
+// half-angle pi and meet everything. Two cones can overlap only if angle(axes) <= the sum of half-angles;
+// sorting by the polar angle of the axis around a fixed direction prunes by the triangle inequality.
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+
+#include "lucent/build.hpp"
+#include "lucent/exact_points_impl.hpp"
+
+namespace lucent {
+
+ExactPoints::ExactPoints() : impl_(std::make_shared<const Impl>()) {}
+
+ExactPoints::ExactPoints(std::shared_ptr<const Impl> impl)
+    : impl_(impl ? std::move(impl) : std::make_shared<const Impl>()) {}
+
+ExactPoints ExactPoints::from_doubles(const std::vector<glm::dvec3>& points) {
+  auto impl = std::make_shared<Impl>();
+  impl->exact.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const glm::dvec3& p = points[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      throw std::invalid_argument("ExactPoints::from_doubles: point " + std::to_string(i) + " is not finite");
+    impl->exact.emplace_back(p.x, p.y, p.z);
+  }
+  impl->approx = points;
+  return ExactPoints(std::move(impl));
+}
+
+std::size_t ExactPoints::size() const {
+  return impl_->exact.size();
+}
+
+glm::dvec3 ExactPoints::approx(std::size_t i) const {
+  return impl_->approx[i];
+}
+
+namespace {
+
+using Point = ExactKernel::Point_3;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+/// A polygon vertex for the narrow phase: the point and what it is, so that known zeros are skipped.
+struct ConeVertex {
+  const Point* p;
+  int64_t id;  ///< input vertex index, or negative for a cut point (unique within one test)
+};
+
+/// Circular cone from the eye that contains cone(T).
+struct BoundingCone {
+  glm::dvec3 axis{0.0};
+  double half_angle = kPi;  ///< >= pi/2 means "meets everything"
+  double polar = 0.0;       ///< angle between axis and the sweep direction
+};
+
+double angle_between(const glm::dvec3& u, const glm::dvec3& v) {
+  // atan2 of |cross| and dot stays accurate for small and large angles alike (acos does not).
+  return std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
+}
+
+class OrderChecker {
+ public:
+  OrderChecker(const ExactPoints::Impl& points, const std::vector<Triangle>& tris, const glm::dvec3& eye)
+      : points_(points), tris_(tris), eye_d_(eye), eye_(eye.x, eye.y, eye.z), eye_side_(tris.size(), 0) {}
+
+  OrderCheckStats run(std::vector<std::pair<uint32_t, uint32_t>>* pairs) {
+    OrderCheckStats stats;
+    std::vector<uint32_t> live;  // draw positions of triangles that are not edge-on
+    for (uint32_t t = 0; t < tris_.size(); ++t) {
+      eye_side_[t] = side_of_plane(t);
+      if (eye_side_[t] != 0) live.push_back(t);
+    }
+    std::vector<BoundingCone> cones(tris_.size());
+    for (uint32_t t : live) cones[t] = bounding_cone(t);
+    set_polar_angles(live, cones);
+
+    auto visit = [&](uint32_t s, uint32_t t) {
+      ++stats.pairs_tested;
+      const uint32_t a = std::min(s, t), b = std::max(s, t);
+      if (occludes(a, b)) {
+        ++stats.violations;
+        if (pairs) pairs->emplace_back(a, b);
+      }
+    };
+
+    // Wide cones meet everything; the rest are swept in order of polar angle.
+    std::vector<uint32_t> wide, narrow;
+    double max_narrow = 0.0;
+    for (uint32_t t : live) {
+      if (cones[t].half_angle >= 0.5 * kPi) {
+        wide.push_back(t);
+      } else {
+        narrow.push_back(t);
+        max_narrow = std::max(max_narrow, cones[t].half_angle);
+      }
+    }
+    for (std::size_t i = 0; i < wide.size(); ++i) {
+      for (std::size_t j = i + 1; j < wide.size(); ++j) visit(wide[i], wide[j]);
+      for (uint32_t t : narrow) visit(wide[i], t);
+    }
+    std::sort(narrow.begin(), narrow.end(),
+              [&](uint32_t s, uint32_t t) { return cones[s].polar < cones[t].polar; });
+    constexpr double kAngleSlack = 1e-12;  // rounding of the angles computed here, generously
+    for (std::size_t i = 0; i < narrow.size(); ++i) {
+      const BoundingCone& ci = cones[narrow[i]];
+      const double reach = ci.polar + ci.half_angle + max_narrow + kAngleSlack;
+      for (std::size_t j = i + 1; j < narrow.size() && cones[narrow[j]].polar <= reach; ++j) {
+        const BoundingCone& cj = cones[narrow[j]];
+        if (angle_between(ci.axis, cj.axis) <= ci.half_angle + cj.half_angle + kAngleSlack)
+          visit(narrow[i], narrow[j]);
+      }
+    }
+    if (pairs) std::sort(pairs->begin(), pairs->end());
+    return stats;
+  }
+
+ private:
+  const Point& point(uint32_t v) const { return points_.exact[v]; }
+
+  /// Sign of the eye against plane(T): 0 when T is seen edge-on or degenerate.
+  int side_of_plane(uint32_t t) const {
+    const Triangle& T = tris_[t];
+    if (T[0] == T[1] || T[1] == T[2] || T[0] == T[2]) return 0;
+    return int(CGAL::orientation(point(T[0]), point(T[1]), point(T[2]), eye_));
+  }
+
+  BoundingCone bounding_cone(uint32_t t) const {
+    BoundingCone cone;
+    glm::dvec3 dir[3];
+    double error = 0.0;  // bound on the angle between each computed direction and the exact one
+    for (int k = 0; k < 3; ++k) {
+      const glm::dvec3 v = points_.approx[tris_[t][k]];
+      const glm::dvec3 d = v - eye_d_;
+      const double len = glm::length(d);
+      if (!(len > 0.0)) return cone;
+      dir[k] = d / len;
+      // approx is within one rounding of the point, the difference adds one more: relative to |d|.
+      const double scale = std::abs(v.x) + std::abs(v.y) + std::abs(v.z) + std::abs(eye_d_.x) +
+                           std::abs(eye_d_.y) + std::abs(eye_d_.z);
+      error = std::max(error, 8.0 * kEps * (1.0 + scale / len));
+    }
+    const glm::dvec3 sum = dir[0] + dir[1] + dir[2];
+    const double sum_len = glm::length(sum);
+    if (!(sum_len > 1e-3) || !(error < 1e-6)) return cone;
+    cone.axis = sum / sum_len;
+    double half = 0.0;
+    for (const glm::dvec3& d : dir) half = std::max(half, angle_between(cone.axis, d));
+    half += error;
+    if (half < 0.5 * kPi - 1e-6) cone.half_angle = half;
+    return cone;
+  }
+
+  /// Polar angle of each axis around a direction across the view, so the sweep runs across the image.
+  void set_polar_angles(const std::vector<uint32_t>& live, std::vector<BoundingCone>& cones) const {
+    glm::dvec3 mean(0.0);
+    for (uint32_t t : live)
+      if (cones[t].half_angle < 0.5 * kPi) mean += cones[t].axis;
+    glm::dvec3 across = glm::cross(mean, glm::dvec3(0.0, 0.0, 1.0));
+    if (glm::length(across) < 1e-9 * glm::length(mean)) across = glm::cross(mean, glm::dvec3(1.0, 0.0, 0.0));
+    if (!(glm::length(across) > 0.0)) across = glm::dvec3(1.0, 0.0, 0.0);
+    across = glm::normalize(across);
+    for (uint32_t t : live) cones[t].polar = angle_between(cones[t].axis, across);
+  }
+
+  /// orientation(e, P, Q, X), skipping the tests that are zero by construction.
+  int side(const ConeVertex& P, const ConeVertex& Q, const ConeVertex& X) const {
+    if (X.id == P.id || X.id == Q.id) return 0;
+    return int(CGAL::orientation(eye_, *P.p, *Q.p, *X.p));
+  }
+
+  /// Whether plane(e, P, Q) has all of a on one closed side and all of b on the other.
+  bool separates(const ConeVertex& P, const ConeVertex& Q, const ConeVertex* a, int na, const ConeVertex* b,
+                 int nb) const {
+    int side_a = 0;
+    for (int k = 0; k < na; ++k) {
+      const int s = side(P, Q, a[k]);
+      if (s == 0) continue;
+      if (side_a == 0)
+        side_a = s;
+      else if (s != side_a)
+        return false;
+    }
+    assert(side_a != 0);  // A on a plane through e would mean e on plane(A)
+    for (int k = 0; k < nb; ++k)
+      if (side(P, Q, b[k]) == side_a) return false;
+    return true;
+  }
+
+  /// Whether draw_order[a] occludes draw_order[b] (see the top of the file).
+  bool occludes(uint32_t a, uint32_t b) const {
+    const Triangle& A = tris_[a];
+    const Triangle& B = tris_[b];
+    const int far = -eye_side_[a];
+    int o[3];
+    bool any_far = false;
+    for (int k = 0; k < 3; ++k) {
+      const bool shared = B[k] == A[0] || B[k] == A[1] || B[k] == A[2];
+      o[k] = shared ? 0 : int(CGAL::orientation(point(A[0]), point(A[1]), point(A[2]), point(B[k])));
+      any_far = any_far || o[k] == far;
+    }
+    if (!any_far) return false;
+
+    // B' = B clipped to the far side of plane(A), in polygon order.
+    Point cut[2];
+    ConeVertex bv[4];
+    int nb = 0, ncut = 0;
+    for (int k = 0; k < 3; ++k) {
+      const int k1 = (k + 1) % 3;
+      if (o[k] != -far) bv[nb++] = {&point(B[k]), int64_t(B[k])};
+      if (o[k] != 0 && o[k1] == -o[k]) {
+        cut[ncut] = ExactKernel().construct_plane_line_intersection_point_3_object()(
+            point(A[0]), point(A[1]), point(A[2]), point(B[k]), point(B[k1]));
+        bv[nb++] = {&cut[ncut], -1 - ncut};
+        ++ncut;
+      }
+    }
+    const ConeVertex av[3] = {
+        {&point(A[0]), int64_t(A[0])}, {&point(A[1]), int64_t(A[1])}, {&point(A[2]), int64_t(A[2])}};
+
+    for (int k = 0; k < 3; ++k)
+      if (separates(av[k], av[(k + 1) % 3], av, 3, bv, nb)) return false;
+    for (int k = 0; k < nb; ++k)
+      if (separates(bv[k], bv[(k + 1) % nb], av, 3, bv, nb)) return false;
+    return true;
+  }
+
+  const ExactPoints::Impl& points_;
+  const std::vector<Triangle>& tris_;
+  glm::dvec3 eye_d_;
+  Point eye_;
+  std::vector<int> eye_side_;  ///< per draw position: side of the eye against plane(T), 0 = edge-on
+};
+
+}  // namespace
+
+OrderCheckStats count_order_violations(const ExactPoints& points, const std::vector<Triangle>& draw_order,
+                                       const glm::dvec3& eye,
+                                       std::vector<std::pair<uint32_t, uint32_t>>* violating_pairs) {
+  if (!std::isfinite(eye.x) || !std::isfinite(eye.y) || !std::isfinite(eye.z))
+    throw std::invalid_argument("count_order_violations: the eye is not finite");
+  const std::size_t n = points.size();
+  for (std::size_t t = 0; t < draw_order.size(); ++t)
+    for (uint32_t v : draw_order[t])
+      if (v >= n)
+        throw std::invalid_argument("count_order_violations: triangle " + std::to_string(t) +
+                                    " has vertex index " + std::to_string(v) + " >= " + std::to_string(n) +
+                                    " points");
+  if (violating_pairs) violating_pairs->clear();
+  return OrderChecker(points.impl(), draw_order, eye).run(violating_pairs);
+}
+
+OrderCheckStats count_order_violations(const ExactPoints& points, const std::vector<Triangle>& draw_order,
+                                       const glm::dvec3& eye) {
+  return count_order_violations(points, draw_order, eye, nullptr);
+}
+
+}  // namespace lucent
