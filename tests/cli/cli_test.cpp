@@ -3,6 +3,7 @@
 // precision, and the order checker on pinwheel. Each test runs the executable in its own temp folder.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -47,7 +48,7 @@ class Cli : public ::testing::Test {
   void SetUp() override {
     const char* exe = std::getenv("LUCENT_EXE");
     ASSERT_NE(exe, nullptr) << "LUCENT_EXE is not set (run through ctest)";
-    exe_ = exe;
+    exe_ = fs::absolute(exe).string();  // the commands run in a temp folder
     char tmpl[] = "/tmp/lucent-cli-XXXXXX";
     ASSERT_NE(mkdtemp(tmpl), nullptr);
     dir_ = tmpl;
@@ -411,4 +412,31 @@ TEST_F(Cli, CompareWritesPicturesAndMetrics) {
   EXPECT_TRUE(fs::exists(dir_ / "one.png"));
   EXPECT_EQ(lucent({"render", pinwheel(), "--method", "nope", "-o", "x.png"}).code, 1);
   EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+}
+
+TEST_F(Cli, FarFromOriginKeepsPrecision) {
+  // The crossing triangles moved to about 1e6: floats alone would be off by about 0.03 there.
+  const double offset[3] = {1e6 + 0.1, -2e6 + 0.3, 3e6 + 0.7};
+  const double local[6][3] = {{-1, 0, -1}, {1, 0, -1}, {0, 0, 1}, {-1, -1, 0}, {1, -1, 0}, {0, 1, 0}};
+  std::string off = "OFF\n6 2 0\n";
+  char line[128];
+  for (const auto& p : local) {
+    std::snprintf(line, sizeof line, "%.17g %.17g %.17g\n", p[0] + offset[0], p[1] + offset[1], p[2] + offset[2]);
+    off += line;
+  }
+  off += "3 0 1 2\n3 3 4 5\n";
+  write_text(dir_ / "far.off", off);
+  ASSERT_FALSE(build("far.lbsp", "far.off").empty());
+  RunResult r = lucent({"order", "far.lbsp", "--eye", "1000000.3,-1999999.5,3000005", "-o", "far.ply"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  Ply ply = parse_ascii_ply(read_text(dir_ / "far.ply"));
+  for (const auto& p : local) {
+    double best = 1e30;
+    for (const auto& row : ply.vertex_rows) {
+      double d = 0;
+      for (int k = 0; k < 3; ++k) d = std::max(d, std::fabs(std::strtod(row[k].c_str(), nullptr) - (p[k] + offset[k])));
+      best = std::min(best, d);
+    }
+    EXPECT_LT(best, 1e-6) << "input vertex lost precision";
+  }
 }
