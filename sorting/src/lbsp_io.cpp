@@ -1,1 +1,643 @@
-// placeholder: owned by a helper, replaced soon
+// lbsp_io.cpp — the .lbsp file: encode, decode with full validation, atomic write, read.
+//
+// The layout is specified in docs/lbsp-format.md. Everything is written field by field in little-endian
+// order, so the bytes depend only on the model (no struct padding, no host byte order). Checksums are
+// FNV-1a 64 (Fowler, Noll, Vo): each step h = (h ^ byte) * prime is a bijection of h, so any single
+// changed byte changes the checksum.
+//
+// Decoding runs in three phases so that nothing is allocated from an unvalidated number:
+//   1. header: magic, version, size, checksum, flags, count limits;
+//   2. framing: every section header is read and its tag, length (against the counts) and checksum are
+//      checked, and each length against the bytes actually present;
+//   3. parsing into a BspModel (allocations are now bounded by the file size), then
+//      validate_lbsp_model() checks every value, index, range, and proves the nodes form a tree.
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "lucent/runtime.hpp"
+
+namespace lucent {
+namespace {
+
+static_assert(std::numeric_limits<float>::is_iec559 && std::numeric_limits<double>::is_iec559,
+              ".lbsp stores IEEE-754 binary32 and binary64");
+
+constexpr char kMagic[4] = {'L', 'B', 'S', 'P'};
+constexpr uint32_t kVersion = 1;
+constexpr std::size_t kHeaderSize = 200;             // including the trailing 8-byte checksum
+constexpr std::size_t kHeaderChecked = kHeaderSize - 8;
+constexpr std::size_t kSectionHeaderSize = 20;       // tag, u64 length, u64 checksum
+constexpr std::size_t kNodeRecordSize = 48;
+constexpr std::size_t kObjectRecordMin = 28;         // an object with two empty strings
+
+constexpr uint32_t kFlagNormals = 1u << 0;
+constexpr uint32_t kFlagColors = 1u << 1;
+constexpr uint32_t kFlagUvs = 1u << 2;
+constexpr uint32_t kKnownFlags = kFlagNormals | kFlagColors | kFlagUvs;
+
+constexpr uint64_t kMaxVertices = std::numeric_limits<uint32_t>::max();   // indices are uint32
+constexpr uint64_t kMaxTriangles = std::numeric_limits<uint32_t>::max();  // triangle ids are uint32
+constexpr uint64_t kMaxNodes = std::numeric_limits<int32_t>::max();       // children are int32
+constexpr uint64_t kMaxObjects = std::numeric_limits<uint32_t>::max();
+constexpr uint32_t kMaxStringBytes = 4096;
+constexpr uint8_t kMaxBlend = 3;   // lucent::BlendMode::Additive (geometry.hpp; not included here)
+constexpr uint32_t kMaxKernel = 2;  // BuildInfo::kernel: 0 exact, 1 filtered, 2 double
+
+enum Section { kPositions, kNormals, kColors, kUvs, kIndices, kTriangleObject, kTriangleSource, kNodes,
+               kObjects, kSectionCount };
+constexpr char kSectionTag[kSectionCount][5] = {"POSN", "NORM", "COLR", "TXUV", "INDX",
+                                                "TOBJ", "TSRC", "NODE", "OBJS"};
+constexpr const char* kSectionName[kSectionCount] = {"positions", "normals", "colours",
+                                                     "uvs", "indices", "triangle_object",
+                                                     "triangle_source", "nodes", "objects"};
+
+uint64_t fnv1a64(const uint8_t* data, std::size_t size) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (std::size_t i = 0; i < size; ++i) {
+    h ^= data[i];
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+[[noreturn]] void fail(const std::string& name, const std::string& problem) {
+  throw LbspError(name + ": " + problem);
+}
+
+std::string str(uint64_t v) { return std::to_string(v); }
+
+// ---------------------------------------------------------------------------------------------------
+// Little-endian byte writer.
+
+class Writer {
+ public:
+  explicit Writer(std::vector<uint8_t>& out) : out_(out) {}
+  std::size_t size() const { return out_.size(); }
+  void u8(uint8_t v) { out_.push_back(v); }
+  void u16(uint16_t v) { put(v, 2); }
+  void u32(uint32_t v) { put(v, 4); }
+  void u64(uint64_t v) { put(v, 8); }
+  void i32(int32_t v) { u32(static_cast<uint32_t>(v)); }
+  void f32(float v) {
+    uint32_t bits;
+    std::memcpy(&bits, &v, 4);
+    u32(bits);
+  }
+  void f64(double v) {
+    uint64_t bits;
+    std::memcpy(&bits, &v, 8);
+    u64(bits);
+  }
+  void bytes(const void* p, std::size_t n) {
+    const uint8_t* b = static_cast<const uint8_t*>(p);
+    out_.insert(out_.end(), b, b + n);
+  }
+  void patch_u64(std::size_t at, uint64_t v) {
+    for (int k = 0; k < 8; ++k) out_[at + k] = static_cast<uint8_t>(v >> (8 * k));
+  }
+
+ private:
+  void put(uint64_t v, int n) {
+    for (int k = 0; k < n; ++k) out_.push_back(static_cast<uint8_t>(v >> (8 * k)));
+  }
+  std::vector<uint8_t>& out_;
+};
+
+// Little-endian reader over bytes whose length the caller has already checked.
+class Reader {
+ public:
+  explicit Reader(const uint8_t* p) : p_(p) {}
+  const uint8_t* position() const { return p_; }
+  uint8_t u8() { return *p_++; }
+  uint16_t u16() { return static_cast<uint16_t>(get(2)); }
+  uint32_t u32() { return static_cast<uint32_t>(get(4)); }
+  uint64_t u64() { return get(8); }
+  int32_t i32() { return static_cast<int32_t>(u32()); }
+  float f32() {
+    const uint32_t bits = u32();
+    float v;
+    std::memcpy(&v, &bits, 4);
+    return v;
+  }
+  double f64() {
+    const uint64_t bits = u64();
+    double v;
+    std::memcpy(&v, &bits, 8);
+    return v;
+  }
+  void skip(std::size_t n) { p_ += n; }
+
+ private:
+  uint64_t get(int n) {
+    uint64_t v = 0;
+    for (int k = 0; k < n; ++k) v |= static_cast<uint64_t>(p_[k]) << (8 * k);
+    p_ += n;
+    return v;
+  }
+  const uint8_t* p_;
+};
+
+// ---------------------------------------------------------------------------------------------------
+// Encoding.
+
+struct Counts {
+  uint64_t vertices = 0, triangles = 0, translucent = 0, nodes = 0, objects = 0;
+  uint32_t flags = 0;
+};
+
+// Payload size of each fixed-size section; objects are variable (their minimum is returned).
+uint64_t expected_section_bytes(Section s, const Counts& c) {
+  switch (s) {
+    case kPositions: return c.vertices * 12;
+    case kNormals: return (c.flags & kFlagNormals) ? c.vertices * 12 : 0;
+    case kColors: return (c.flags & kFlagColors) ? c.vertices * 4 : 0;
+    case kUvs: return (c.flags & kFlagUvs) ? c.vertices * 8 : 0;
+    case kIndices: return c.triangles * 12;
+    case kTriangleObject: return c.triangles * 4;
+    case kTriangleSource: return c.triangles * 4;
+    case kNodes: return c.nodes * kNodeRecordSize;
+    case kObjects: return c.objects * kObjectRecordMin;
+    default: return 0;
+  }
+}
+
+void write_string(Writer& w, const std::string& s) {
+  w.u32(static_cast<uint32_t>(s.size()));
+  w.bytes(s.data(), s.size());
+}
+
+void write_section_payload(Writer& w, Section s, const BspModel& m) {
+  switch (s) {
+    case kPositions: for (float v : m.positions) w.f32(v); break;
+    case kNormals: for (float v : m.normals) w.f32(v); break;
+    case kColors: w.bytes(m.colors.data(), m.colors.size()); break;
+    case kUvs: for (float v : m.uvs) w.f32(v); break;
+    case kIndices: for (uint32_t v : m.indices) w.u32(v); break;
+    case kTriangleObject: for (uint32_t v : m.triangle_object) w.u32(v); break;
+    case kTriangleSource: for (uint32_t v : m.triangle_source) w.u32(v); break;
+    case kNodes:
+      for (const BspNode& n : m.nodes) {
+        for (double p : n.plane) w.f64(p);
+        w.i32(n.front);
+        w.i32(n.back);
+        w.u32(n.first_triangle);
+        w.u32(n.triangle_count);
+      }
+      break;
+    case kObjects:
+      for (const BspObject& o : m.objects) {
+        write_string(w, o.name);
+        for (float c : o.base_rgba) w.f32(c);
+        w.u8(o.blend);
+        w.u8(o.translucent ? 1 : 0);
+        w.u16(0);  // reserved
+        write_string(w, o.texture);
+      }
+      break;
+    default: break;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Decoding.
+
+struct Frame {
+  const uint8_t* payload = nullptr;
+  uint64_t length = 0;
+};
+
+void check_finite(const std::string& name, const double* v, int n, const char* what) {
+  for (int k = 0; k < n; ++k)
+    if (!std::isfinite(v[k])) fail(name, std::string(what) + " is not finite");
+}
+
+std::string read_string(Reader& r, const uint8_t* end, const std::string& name, uint64_t object,
+                        const char* field) {
+  if (end - r.position() < 4) fail(name, "truncated: object " + str(object) + " " + field);
+  const uint32_t len = r.u32();
+  if (len > kMaxStringBytes)
+    fail(name, "object " + str(object) + " " + field + " is " + str(len) + " bytes (limit " +
+                   str(kMaxStringBytes) + ")");
+  if (static_cast<uint64_t>(end - r.position()) < len)
+    fail(name, "truncated: object " + str(object) + " " + field + " needs " + str(len) + " bytes, " +
+                   str(static_cast<uint64_t>(end - r.position())) + " left");
+  std::string s(reinterpret_cast<const char*>(r.position()), len);
+  r.skip(len);
+  return s;
+}
+
+void parse_floats(const Frame& f, std::vector<float>& out) {
+  out.resize(f.length / 4);
+  Reader r(f.payload);
+  for (float& v : out) v = r.f32();
+}
+
+void parse_u32s(const Frame& f, std::vector<uint32_t>& out) {
+  out.resize(f.length / 4);
+  Reader r(f.payload);
+  for (uint32_t& v : out) v = r.u32();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------------
+
+void validate_lbsp_model(const BspModel& m, const std::string& name) {
+  // Array sizes agree with each other and fit the file's integer types.
+  if (m.positions.size() % 3 != 0) fail(name, "positions size " + str(m.positions.size()) + " is not 3 per vertex");
+  const uint64_t nv = m.positions.size() / 3;
+  if (nv > kMaxVertices) fail(name, "vertex count " + str(nv) + " exceeds " + str(kMaxVertices));
+  if (!m.normals.empty() && m.normals.size() != 3 * nv)
+    fail(name, "normals size " + str(m.normals.size()) + " is neither 0 nor 3 per vertex");
+  if (!m.colors.empty() && m.colors.size() != 4 * nv)
+    fail(name, "colours size " + str(m.colors.size()) + " is neither 0 nor 4 per vertex");
+  if (!m.uvs.empty() && m.uvs.size() != 2 * nv)
+    fail(name, "uvs size " + str(m.uvs.size()) + " is neither 0 nor 2 per vertex");
+  if (m.indices.size() % 3 != 0) fail(name, "indices size " + str(m.indices.size()) + " is not 3 per triangle");
+  const uint64_t nt = m.indices.size() / 3;
+  if (nt > kMaxTriangles) fail(name, "triangle count " + str(nt) + " exceeds " + str(kMaxTriangles));
+  if (m.triangle_object.size() != nt)
+    fail(name, "triangle_object has " + str(m.triangle_object.size()) + " entries for " + str(nt) + " triangles");
+  if (m.triangle_source.size() != nt)
+    fail(name, "triangle_source has " + str(m.triangle_source.size()) + " entries for " + str(nt) + " triangles");
+  if (m.translucent_triangles > nt)
+    fail(name, "translucent triangle count " + str(m.translucent_triangles) + " exceeds triangle count " + str(nt));
+  const uint64_t nn = m.nodes.size();
+  if (nn > kMaxNodes) fail(name, "node count " + str(nn) + " exceeds " + str(kMaxNodes));
+  if (m.objects.size() > kMaxObjects) fail(name, "object count " + str(m.objects.size()) + " exceeds limit");
+
+  // Header values.
+  check_finite(name, m.origin, 3, "origin");
+  check_finite(name, m.bounds_min, 3, "bounds_min");
+  check_finite(name, m.bounds_max, 3, "bounds_max");
+  for (int k = 0; k < 3; ++k)
+    if (m.bounds_min[k] > m.bounds_max[k]) fail(name, "bounds_min exceeds bounds_max on axis " + str(k));
+  if (m.info.kernel > kMaxKernel) fail(name, "unknown kernel " + str(m.info.kernel));
+  if (!std::isfinite(m.info.epsilon) || m.info.epsilon < 0) fail(name, "epsilon is not a finite value >= 0");
+  if (!std::isfinite(m.info.build_seconds) || m.info.build_seconds < 0)
+    fail(name, "build_seconds is not a finite value >= 0");
+
+  // Vertex attributes.
+  for (std::size_t i = 0; i < m.positions.size(); ++i)
+    if (!std::isfinite(m.positions[i])) fail(name, "vertex " + str(i / 3) + " has a non-finite position");
+  for (std::size_t i = 0; i < m.normals.size(); ++i)
+    if (!std::isfinite(m.normals[i])) fail(name, "vertex " + str(i / 3) + " has a non-finite normal");
+  for (std::size_t i = 0; i < m.uvs.size(); ++i)
+    if (!std::isfinite(m.uvs[i])) fail(name, "vertex " + str(i / 2) + " has a non-finite uv");
+
+  // Triangles.
+  for (std::size_t i = 0; i < m.indices.size(); ++i)
+    if (m.indices[i] >= nv)
+      fail(name, "triangle " + str(i / 3) + " has vertex index " + str(m.indices[i]) + " (vertex count " +
+                     str(nv) + ")");
+  for (std::size_t t = 0; t < nt; ++t)
+    if (m.triangle_object[t] >= m.objects.size())
+      fail(name, "triangle " + str(t) + " has object " + str(m.triangle_object[t]) + " (object count " +
+                     str(m.objects.size()) + ")");
+
+  // Objects.
+  for (std::size_t o = 0; o < m.objects.size(); ++o) {
+    const BspObject& obj = m.objects[o];
+    for (const std::string* s : {&obj.name, &obj.texture}) {
+      if (s->size() > kMaxStringBytes)
+        fail(name, "object " + str(o) + " has a string of " + str(s->size()) + " bytes (limit " +
+                       str(kMaxStringBytes) + ")");
+      if (s->find('\0') != std::string::npos) fail(name, "object " + str(o) + " has a string with a NUL byte");
+    }
+    for (float c : obj.base_rgba)
+      if (!std::isfinite(c)) fail(name, "object " + str(o) + " has a non-finite base colour");
+    if (obj.blend > kMaxBlend) fail(name, "object " + str(o) + " has unknown blend mode " + str(obj.blend));
+  }
+
+  // Nodes: each one on its own, then the ranges together, then the shape.
+  if (nn == 0) {
+    if (m.root != kNoChild) fail(name, "root is " + str(m.root) + " but there are no nodes");
+    if (m.translucent_triangles != 0)
+      fail(name, str(m.translucent_triangles) + " translucent triangles but no nodes");
+    return;
+  }
+  if (m.root < 0 || static_cast<uint64_t>(m.root) >= nn)
+    fail(name, "root " + std::to_string(m.root) + " is out of range (node count " + str(nn) + ")");
+  for (std::size_t i = 0; i < nn; ++i) {
+    const BspNode& n = m.nodes[i];
+    for (double p : n.plane)
+      if (!std::isfinite(p)) fail(name, "node " + str(i) + " has a non-finite plane");
+    if (n.plane[0] == 0 && n.plane[1] == 0 && n.plane[2] == 0)
+      fail(name, "node " + str(i) + " has a zero plane normal");
+    for (int32_t child : {n.front, n.back})
+      if (child != kNoChild && (child < 0 || static_cast<uint64_t>(child) >= nn))
+        fail(name, "node " + str(i) + " has child " + std::to_string(child) + " (node count " + str(nn) + ")");
+    if (static_cast<uint64_t>(n.first_triangle) + n.triangle_count > m.translucent_triangles)
+      fail(name, "node " + str(i) + " range [" + str(n.first_triangle) + ", " +
+                     str(static_cast<uint64_t>(n.first_triangle) + n.triangle_count) +
+                     ") exceeds the translucent triangles (" + str(m.translucent_triangles) + ")");
+  }
+
+  // Ranges disjoint and covering every translucent triangle once.
+  std::vector<uint8_t> covered(m.translucent_triangles, 0);
+  for (std::size_t i = 0; i < nn; ++i) {
+    const BspNode& n = m.nodes[i];
+    for (uint32_t k = 0; k < n.triangle_count; ++k) {
+      const uint32_t t = n.first_triangle + k;
+      if (covered[t]) fail(name, "node " + str(i) + " range overlaps another node's at triangle " + str(t));
+      covered[t] = 1;
+    }
+  }
+  for (std::size_t t = 0; t < covered.size(); ++t)
+    if (!covered[t]) fail(name, "translucent triangle " + str(t) + " is in no node's range");
+
+  // A tree: walking from the root, every node is discovered exactly once (one parent, so no cycle and no
+  // shared subtree), and every node is discovered (no orphans).
+  std::vector<uint8_t> visited(nn, 0);
+  std::vector<int32_t> stack;
+  stack.push_back(m.root);
+  visited[m.root] = 1;
+  std::size_t reached = 1;
+  while (!stack.empty()) {
+    const int32_t i = stack.back();
+    stack.pop_back();
+    for (int32_t child : {m.nodes[i].back, m.nodes[i].front}) {
+      if (child == kNoChild) continue;
+      if (visited[child])
+        fail(name, "node " + std::to_string(child) + " is reached a second time (from node " + std::to_string(i) +
+                       "): the nodes are not a tree (cycle or shared subtree)");
+      visited[child] = 1;
+      ++reached;
+      stack.push_back(child);
+    }
+  }
+  if (reached != nn)
+    for (std::size_t i = 0; i < nn; ++i)
+      if (!visited[i]) fail(name, "node " + str(i) + " is not reachable from the root");
+}
+
+std::vector<uint8_t> encode_lbsp(const BspModel& m) {
+  validate_lbsp_model(m, "encode_lbsp");  // never write a file that would not load
+
+  Counts c;
+  c.vertices = m.vertex_count();
+  c.triangles = m.triangle_count();
+  c.translucent = m.translucent_triangles;
+  c.nodes = m.nodes.size();
+  c.objects = m.objects.size();
+  c.flags = (m.normals.empty() ? 0 : kFlagNormals) | (m.colors.empty() ? 0 : kFlagColors) |
+            (m.uvs.empty() ? 0 : kFlagUvs);
+
+  std::vector<uint8_t> bytes;
+  uint64_t total = kHeaderSize;
+  for (int s = 0; s < kSectionCount; ++s)
+    total += kSectionHeaderSize + expected_section_bytes(static_cast<Section>(s), c);
+  bytes.reserve(total);
+  Writer w(bytes);
+
+  w.bytes(kMagic, 4);
+  w.u32(kVersion);
+  w.u32(static_cast<uint32_t>(kHeaderSize));
+  w.u32(c.flags);
+  w.u64(c.vertices);
+  w.u64(c.triangles);
+  w.u64(c.translucent);
+  w.u64(c.nodes);
+  w.u64(c.objects);
+  w.i32(m.root);
+  w.u32(kSectionCount);
+  for (double v : m.bounds_min) w.f64(v);
+  for (double v : m.bounds_max) w.f64(v);
+  for (double v : m.origin) w.f64(v);
+  w.u32(m.info.kernel);
+  w.u32(m.info.candidates);
+  w.u64(m.info.seed);
+  w.f64(m.info.epsilon);
+  w.u64(m.info.input_triangles);
+  w.u64(m.info.dropped_degenerate);
+  w.u32(m.info.depth);
+  w.u32(0);  // reserved, keeps the doubles after it 8-byte aligned
+  w.f64(m.info.build_seconds);
+  w.u64(fnv1a64(bytes.data(), kHeaderChecked));
+
+  for (int s = 0; s < kSectionCount; ++s) {
+    w.bytes(kSectionTag[s], 4);
+    const std::size_t length_at = w.size();
+    w.u64(0);  // length and checksum, patched once the payload is written
+    w.u64(0);
+    const std::size_t start = w.size();
+    write_section_payload(w, static_cast<Section>(s), m);
+    w.patch_u64(length_at, w.size() - start);
+    w.patch_u64(length_at + 8, fnv1a64(bytes.data() + start, w.size() - start));
+  }
+  return bytes;
+}
+
+BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& name) {
+  // Phase 1: header.
+  if (size < 4) fail(name, "truncated: header needs " + str(kHeaderSize) + " bytes, " + str(size) + " left");
+  if (std::memcmp(data, kMagic, 4) != 0) fail(name, "not an .lbsp file (bad magic)");
+  if (size < 8) fail(name, "truncated: header needs " + str(kHeaderSize) + " bytes, " + str(size) + " left");
+  Reader r(data + 4);
+  const uint32_t version = r.u32();
+  if (version != kVersion)
+    fail(name, "unsupported format version " + str(version) + " (this reader knows " + str(kVersion) + ")");
+  if (size < kHeaderSize)
+    fail(name, "truncated: header needs " + str(kHeaderSize) + " bytes, " + str(size) + " left");
+  const uint32_t header_size = r.u32();
+  if (header_size != kHeaderSize)
+    fail(name, "header size " + str(header_size) + " is not " + str(kHeaderSize) + " (version 1)");
+  Reader checksum_reader(data + kHeaderChecked);
+  if (checksum_reader.u64() != fnv1a64(data, kHeaderChecked)) fail(name, "header checksum mismatch");
+
+  BspModel m;
+  Counts c;
+  c.flags = r.u32();
+  if (c.flags & ~kKnownFlags) fail(name, "unknown flag bits " + str(c.flags & ~kKnownFlags));
+  c.vertices = r.u64();
+  c.triangles = r.u64();
+  c.translucent = r.u64();
+  c.nodes = r.u64();
+  c.objects = r.u64();
+  m.root = r.i32();
+  const uint32_t section_count = r.u32();
+  for (double& v : m.bounds_min) v = r.f64();
+  for (double& v : m.bounds_max) v = r.f64();
+  for (double& v : m.origin) v = r.f64();
+  m.info.kernel = r.u32();
+  m.info.candidates = r.u32();
+  m.info.seed = r.u64();
+  m.info.epsilon = r.f64();
+  m.info.input_triangles = r.u64();
+  m.info.dropped_degenerate = r.u64();
+  m.info.depth = r.u32();
+  if (r.u32() != 0) fail(name, "reserved header field is not zero");
+  m.info.build_seconds = r.f64();
+
+  // Limits first, so that the section sizes computed from the counts cannot overflow.
+  if (c.vertices > kMaxVertices) fail(name, "vertex count " + str(c.vertices) + " exceeds " + str(kMaxVertices));
+  if (c.triangles > kMaxTriangles)
+    fail(name, "triangle count " + str(c.triangles) + " exceeds " + str(kMaxTriangles));
+  if (c.translucent > c.triangles)
+    fail(name, "translucent triangle count " + str(c.translucent) + " exceeds triangle count " + str(c.triangles));
+  if (c.nodes > kMaxNodes) fail(name, "node count " + str(c.nodes) + " exceeds " + str(kMaxNodes));
+  if (c.objects > kMaxObjects) fail(name, "object count " + str(c.objects) + " exceeds " + str(kMaxObjects));
+  if (c.vertices == 0 && c.flags != 0) fail(name, "attribute flags set without vertices");
+  if (section_count != kSectionCount)
+    fail(name, "section count " + str(section_count) + " is not " + str(kSectionCount) + " (version 1)");
+  m.translucent_triangles = static_cast<uint32_t>(c.translucent);
+
+  // Phase 2: framing. Each length is checked against the counts and the remaining bytes, and each
+  // checksum verified, before anything is allocated.
+  Frame frames[kSectionCount];
+  std::size_t pos = kHeaderSize;
+  for (int s = 0; s < kSectionCount; ++s) {
+    const std::string section = std::string("section '") + kSectionName[s] + "'";
+    if (size - pos < kSectionHeaderSize)
+      fail(name, "truncated: " + section + " header needs " + str(kSectionHeaderSize) + " bytes, " +
+                     str(size - pos) + " left");
+    if (std::memcmp(data + pos, kSectionTag[s], 4) != 0)
+      fail(name, "expected " + section + " (tag " + kSectionTag[s] + ") at byte " + str(pos));
+    Reader sr(data + pos + 4);
+    const uint64_t length = sr.u64();
+    const uint64_t checksum = sr.u64();
+    pos += kSectionHeaderSize;
+    const uint64_t expected = expected_section_bytes(static_cast<Section>(s), c);
+    if (s == kObjects ? length < expected : length != expected)
+      fail(name, section + " is " + str(length) + " bytes, expected " + (s == kObjects ? "at least " : "") +
+                     str(expected));
+    if (length > size - pos)
+      fail(name, "truncated: " + section + " needs " + str(length) + " bytes, " + str(size - pos) + " left");
+    if (fnv1a64(data + pos, length) != checksum) fail(name, section + " checksum mismatch");
+    frames[s].payload = data + pos;
+    frames[s].length = length;
+    pos += length;
+  }
+  if (pos != size) fail(name, str(size - pos) + " trailing bytes after the last section");
+
+  // Phase 3: parse (sizes are now backed by bytes that are present), then validate the values.
+  parse_floats(frames[kPositions], m.positions);
+  parse_floats(frames[kNormals], m.normals);
+  m.colors.assign(frames[kColors].payload, frames[kColors].payload + frames[kColors].length);
+  parse_floats(frames[kUvs], m.uvs);
+  parse_u32s(frames[kIndices], m.indices);
+  parse_u32s(frames[kTriangleObject], m.triangle_object);
+  parse_u32s(frames[kTriangleSource], m.triangle_source);
+
+  m.nodes.resize(c.nodes);
+  Reader nr(frames[kNodes].payload);
+  for (BspNode& n : m.nodes) {
+    for (double& p : n.plane) p = nr.f64();
+    n.front = nr.i32();
+    n.back = nr.i32();
+    n.first_triangle = nr.u32();
+    n.triangle_count = nr.u32();
+  }
+
+  m.objects.resize(c.objects);
+  Reader orr(frames[kObjects].payload);
+  const uint8_t* objects_end = frames[kObjects].payload + frames[kObjects].length;
+  for (uint64_t o = 0; o < c.objects; ++o) {
+    BspObject& obj = m.objects[o];
+    obj.name = read_string(orr, objects_end, name, o, "name");
+    if (objects_end - orr.position() < 20) fail(name, "truncated: object " + str(o) + " fields");
+    for (float& v : obj.base_rgba) v = orr.f32();
+    obj.blend = orr.u8();
+    const uint8_t translucent = orr.u8();
+    if (translucent > 1) fail(name, "object " + str(o) + " has translucent flag " + str(translucent));
+    obj.translucent = translucent != 0;
+    if (orr.u16() != 0) fail(name, "object " + str(o) + " reserved field is not zero");
+    obj.texture = read_string(orr, objects_end, name, o, "texture");
+  }
+  if (orr.position() != objects_end)
+    fail(name, "section 'objects' has " + str(static_cast<uint64_t>(objects_end - orr.position())) +
+                   " unused bytes");
+
+  validate_lbsp_model(m, name);
+  return m;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Files. POSIX calls, because the atomic replace needs O_EXCL, fsync and rename.
+
+namespace {
+
+[[noreturn]] void fail_io(const std::string& path, const std::string& what, int err) {
+  throw std::runtime_error(path + ": " + what + ": " + std::strerror(err));
+}
+
+std::string folder_of(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+}  // namespace
+
+void write_lbsp(const BspModel& model, const std::string& path) {
+  const std::vector<uint8_t> bytes = encode_lbsp(model);  // may throw; nothing touched yet
+
+  // The temporary lives next to the target so that rename() is atomic (same file system).
+  static std::atomic<uint64_t> counter{0};
+  std::string tmp;
+  int fd = -1;
+  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
+    tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno != EEXIST) fail_io(path, "cannot create temporary file " + tmp, errno);
+  }
+  if (fd < 0) fail_io(path, "cannot create a temporary file", EEXIST);
+
+  auto abandon = [&](const std::string& what) {
+    const int err = errno;
+    if (fd >= 0) ::close(fd);
+    ::unlink(tmp.c_str());
+    fail_io(path, what, err);
+  };
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) abandon("cannot write " + tmp);
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) abandon("cannot flush " + tmp);
+  const int fd_closing = fd;
+  fd = -1;
+  if (::close(fd_closing) != 0) abandon("cannot close " + tmp);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) abandon("cannot rename " + tmp + " over the target");
+
+  // Make the rename itself durable; failing here leaves a complete file, so it is not an error.
+  const int dir = ::open(folder_of(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
+  }
+}
+
+BspModel read_lbsp(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw LbspError(path + ": cannot open: " + std::strerror(errno));
+  struct stat st;
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw LbspError(path + ": not a regular file");
+  }
+  std::vector<uint8_t> bytes(static_cast<std::size_t>(st.st_size));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // a shrinking file is reported as truncated below
+    done += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  return decode_lbsp(bytes.data(), done, path);
+}
+
+}  // namespace lucent

@@ -10,7 +10,7 @@
 // either is correct (no ray from a point on the plane crosses it). The output is a uint32_t index buffer
 // (three vertex indices per triangle) ready for GL_ELEMENT_ARRAY_BUFFER; callers own it.
 //
-// File format (.lbsp, little-endian; see README "File format"): header (magic "LBSP", version, counts,
+// File format (.lbsp, little-endian; specified in docs/lbsp-format.md): header (magic "LBSP", version, counts,
 // bounds, build options, header checksum), then sections, each with its own checksum: origin (double),
 // vertex positions (float, relative to the origin), normals, colours (RGBA8), UVs, triangles (three
 // uint32 vertex indices each), per-triangle object and source ids, nodes, objects. read_lbsp validates
@@ -99,6 +99,11 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
 void write_lbsp(const BspModel& model, const std::string& path);
 /// Reads and validates. Throws LbspError naming the file.
 BspModel read_lbsp(const std::string& path);
+/// Checks everything decode_lbsp checks on a model in memory (array sizes, finite values, indices,
+/// object ids, node children and ranges, and that the nodes form one tree from root); encode_lbsp calls
+/// it first, so no invalid file is ever written. Throws LbspError "<name>: <problem>". Attribute arrays
+/// (normals, colors, uvs) may each be empty; otherwise they hold exactly one entry per vertex.
+void validate_lbsp_model(const BspModel& model, const std::string& name);
 
 /// The orders the project compares. Only Bsp is correct; the others are what engines do.
 enum class OrderMethod : uint8_t {
@@ -126,6 +131,14 @@ void back_to_front_triangles(const BspModel& model, const View& view, OrderMetho
 /// The same order as a GL index buffer: 3 vertex indices per triangle, written into `out`.
 void back_to_front_indices(const BspModel& model, const View& view, OrderMethod method,
                            std::vector<uint32_t>& out);
+
+/// The engine-style orders only (Unsorted, Object, Triangle; Bsp throws std::invalid_argument), as
+/// triangle ids like back_to_front_triangles, which calls it for those methods. Deterministic: ties are
+/// broken by triangle or object id. Object depth is taken at the area-weighted centroid of the object's
+/// translucent triangles (splitting leaves it unchanged); perspective depth is the distance from the eye,
+/// orthographic depth is dot(point, direction).
+void baseline_back_to_front(const BspModel& model, const View& view, OrderMethod method,
+                            std::vector<uint32_t>& out);
 
 /// World-space position of vertex v in double: origin + stored float offset (exact).
 inline void world_position(const BspModel& model, std::size_t v, double out[3]) {

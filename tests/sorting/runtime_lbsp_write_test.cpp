@@ -1,0 +1,134 @@
+// write_lbsp / read_lbsp on disk: atomic replacement, failures that leave the target intact and no
+// temporary behind, and read errors that name the file.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "lucent/runtime.hpp"
+#include "runtime_test_model.hpp"
+
+namespace lucent::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+class LbspFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tmpl = (fs::temp_directory_path() / "lucent-rt-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override {
+    fs::permissions(dir_, fs::perms::owner_all, fs::perm_options::add);
+    fs::remove_all(dir_);
+  }
+
+  std::vector<std::string> entries() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  static std::string contents(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }
+  static void put_file(const fs::path& p, const std::string& bytes) {
+    std::ofstream(p, std::ios::binary) << bytes;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(LbspFiles, WritesAndReadsBack) {
+  const BspModel m = three_node_model();
+  const std::string path = (dir_ / "scene.lbsp").string();
+  write_lbsp(m, path);
+  expect_same_model(read_lbsp(path), m);
+  EXPECT_EQ(entries(), (std::vector<std::string>{"scene.lbsp"}));
+  const std::vector<uint8_t> bytes = encode_lbsp(m);
+  EXPECT_EQ(contents(path), std::string(bytes.begin(), bytes.end()));
+}
+
+TEST_F(LbspFiles, ReplacesAnExistingFile) {
+  const std::string path = (dir_ / "scene.lbsp").string();
+  put_file(path, "old contents");
+  const BspModel m = chain_model(10);
+  write_lbsp(m, path);
+  expect_same_model(read_lbsp(path), m);
+  EXPECT_EQ(entries(), (std::vector<std::string>{"scene.lbsp"}));
+}
+
+TEST_F(LbspFiles, MissingFolderFailsAndCreatesNothing) {
+  const std::string path = (dir_ / "missing" / "scene.lbsp").string();
+  EXPECT_THROW(write_lbsp(three_node_model(), path), std::runtime_error);
+  EXPECT_TRUE(entries().empty());
+}
+
+TEST_F(LbspFiles, FailedRenameLeavesTargetAndNoTemporary) {
+  // The target is a non-empty folder: the temporary is written, then rename() must fail.
+  const fs::path target = dir_ / "scene.lbsp";
+  fs::create_directory(target);
+  put_file(target / "keep", "x");
+  try {
+    write_lbsp(three_node_model(), target.string());
+    ADD_FAILURE() << "writing over a folder succeeded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(target.string() + ": cannot rename"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::is_directory(target));
+  EXPECT_EQ(contents(target / "keep"), "x");
+  EXPECT_EQ(entries(), (std::vector<std::string>{"scene.lbsp"}));
+}
+
+TEST_F(LbspFiles, ReadOnlyFolderLeavesTargetIntact) {
+  const fs::path target = dir_ / "scene.lbsp";
+  put_file(target, "previous");
+  fs::permissions(dir_, fs::perms::owner_read | fs::perms::owner_exec);
+  if (::access(dir_.c_str(), W_OK) == 0) GTEST_SKIP() << "running as root: permissions are not enforced";
+  EXPECT_THROW(write_lbsp(three_node_model(), target.string()), std::runtime_error);
+  EXPECT_EQ(contents(target), "previous");
+  EXPECT_EQ(entries(), (std::vector<std::string>{"scene.lbsp"}));
+}
+
+TEST_F(LbspFiles, InvalidModelLeavesTargetIntact) {
+  const fs::path target = dir_ / "scene.lbsp";
+  put_file(target, "previous");
+  BspModel bad = three_node_model();
+  bad.indices[0] = 1000;
+  EXPECT_THROW(write_lbsp(bad, target.string()), LbspError);
+  EXPECT_EQ(contents(target), "previous");
+  EXPECT_EQ(entries(), (std::vector<std::string>{"scene.lbsp"}));
+}
+
+TEST_F(LbspFiles, ReadErrorsNameTheFile) {
+  const std::string missing = (dir_ / "none.lbsp").string();
+  try {
+    read_lbsp(missing);
+    ADD_FAILURE();
+  } catch (const LbspError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(missing + ": cannot open", 0), 0u) << e.what();
+  }
+  EXPECT_THROW(read_lbsp(dir_.string()), LbspError);  // a folder
+
+  const std::string path = (dir_ / "cut.lbsp").string();
+  const std::vector<uint8_t> bytes = encode_lbsp(three_node_model());
+  put_file(path, std::string(bytes.begin(), bytes.begin() + 300));
+  try {
+    read_lbsp(path);
+    ADD_FAILURE();
+  } catch (const LbspError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ": truncated", 0), 0u) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace lucent::test
