@@ -1,7 +1,17 @@
-# lucent_render: OSMesa context, draw passes, depth peeling, image metrics, PNG. GL/osmesa.h stays in
-# gl_context.cpp.
+# lucent_render: OSMesa context, draw passes, depth peeling, image metrics, PNG, comparisons.
+# GL/osmesa.h stays in gl_context.cpp; the other files call GL through gl_functions.hpp.
 add_library(lucent_render
   src/gl_context.cpp
+  src/renderer.cpp
+  src/camera.cpp
+  src/draw_passes.cpp
+  src/depth_peel.cpp
+  src/front_to_back_peel.cpp
+  src/depth_complexity.cpp
+  src/image_metrics.cpp
+  src/png_io.cpp
+  src/contact_sheet.cpp
+  src/compare.cpp
 )
 target_include_directories(lucent_render PUBLIC include)
 target_link_libraries(lucent_render PUBLIC lucent_runtime lucent_geometry PRIVATE PkgConfig::OSMESA PNG::PNG)

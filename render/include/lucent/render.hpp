@@ -194,7 +194,7 @@ ImageMetrics compare_images(const Image& a, const Image& b);
 Image diff_heat_map(const Image& a, const Image& b);
 
 /// Images side by side, `columns` per row (0: all in one row), each with its label printed above it in a
-/// built-in 5x7 font (lowercase letters, digits and ":-._ "). Cells are as large as the largest image.
+/// built-in 5x7 font (letters, drawn as capitals, digits and ":-._ "). Cells are as large as the largest image.
 Image contact_sheet(const std::vector<Image>& images, const std::vector<std::string>& labels, int columns = 0);
 
 /// Writes an 8-bit RGBA PNG atomically (a temporary file in the same folder, renamed when complete).

@@ -1,0 +1,187 @@
+// Method dispatch and the comparison harness: render each method, measure it against the reference,
+// write the pictures, metrics.json and the table.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "lucent/render.hpp"
+
+namespace lucent {
+
+namespace {
+
+constexpr const char* kPeelFront = "peel-front:";
+
+// K of "peel-front:K", or 0 when `method` is not of that form.
+int peel_front_layers(const std::string& method) {
+  const std::string prefix = kPeelFront;
+  if (method.compare(0, prefix.size(), prefix) != 0) return 0;
+  const std::string k = method.substr(prefix.size());
+  if (k.empty() || k.size() > 6 || k.find_first_not_of("0123456789") != std::string::npos) return -1;
+  return std::stoi(k);
+}
+
+bool is_order_method(const std::string& m) {
+  return m == "bsp" || m == "unsorted" || m == "object" || m == "triangle";
+}
+
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", unsigned(c));
+      out += buf;
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  const std::string temp = path + ".tmp";
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out) throw std::runtime_error(path + ": cannot write");
+  }
+  std::error_code error;
+  std::filesystem::rename(temp, path, error);
+  if (error) throw std::runtime_error(path + ": cannot rename into place: " + error.message());
+}
+
+}  // namespace
+
+void check_method_name(const std::string& method) {
+  if (is_order_method(method) || method == "peel" || peel_front_layers(method) >= 1) return;
+  throw std::invalid_argument("unknown method '" + method +
+                              "' (expected bsp, unsorted, object, triangle, peel or peel-front:K with K >= 1)");
+}
+
+bool method_needs_bsp(const std::string& method) { return method == "bsp"; }
+
+MethodResult render_method(Renderer& renderer, const std::string& method, const BspModel& original,
+                           const BspModel* bsp, const Camera& camera, const RenderSettings& settings,
+                           int max_layers) {
+  check_method_name(method);
+  MethodResult out;
+  if (is_order_method(method)) {
+    const OrderMethod order_method = parse_order_method(method);
+    const BspModel* model = &original;
+    if (order_method == OrderMethod::Bsp) {
+      if (!bsp) throw std::invalid_argument("method bsp needs the BSP model");
+      model = bsp;
+    }
+    std::vector<uint32_t> order;
+    order.reserve(model->translucent_triangles);
+    const View view = view_of(camera);
+    const auto start = std::chrono::steady_clock::now();
+    back_to_front_triangles(*model, view, order_method, order);
+    out.order_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    RenderResult r = renderer.draw_sorted(*model, camera, order, settings);
+    out.image = std::move(r.image);
+    out.stats = r.stats;
+  } else if (method == "peel") {
+    RenderResult r = renderer.peel_back_to_front(original, camera, settings, max_layers);
+    out.image = std::move(r.image);
+    out.stats = r.stats;
+  } else {
+    RenderResult r = renderer.peel_front_to_back(original, camera, settings, peel_front_layers(method));
+    out.image = std::move(r.image);
+    out.stats = r.stats;
+  }
+  return out;
+}
+
+std::vector<CompareRow> compare_methods(const BspModel& original, const BspModel& bsp,
+                                        const CompareOptions& options) {
+  check_method_name(options.reference);
+  std::vector<std::string> names{options.reference};
+  for (const std::string& m : options.methods) {
+    check_method_name(m);
+    bool seen = false;
+    for (const std::string& n : names) seen = seen || n == m;
+    if (!seen) names.push_back(m);
+  }
+
+  Renderer renderer;
+  std::vector<CompareRow> rows;
+  std::vector<Image> images, diffs;
+  for (const std::string& name : names) {
+    MethodResult r = render_method(renderer, name, original, &bsp, options.camera, options.settings,
+                                   options.max_layers);
+    CompareRow row;
+    row.name = name;
+    row.order_ms = r.order_ms;
+    row.draw_ms = r.stats.draw_ms;
+    row.passes = r.stats.passes;
+    row.triangles = r.stats.triangles;
+    row.metrics = compare_images(r.image, images.empty() ? r.image : images.front());
+    rows.push_back(row);
+    images.push_back(std::move(r.image));
+  }
+
+  if (!options.out_dir.empty()) {
+    std::filesystem::create_directories(options.out_dir);
+    const std::filesystem::path dir(options.out_dir);
+    std::vector<std::string> labels;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      diffs.push_back(diff_heat_map(images[i], images.front()));
+      write_png((dir / (rows[i].name + ".png")).string(), images[i]);
+      write_png((dir / ("diff-" + rows[i].name + ".png")).string(), diffs.back());
+      labels.push_back(rows[i].name);
+    }
+    for (std::size_t i = 0; i < rows.size(); ++i) labels.push_back("diff " + rows[i].name);
+    std::vector<Image> all = images;
+    all.insert(all.end(), diffs.begin(), diffs.end());
+    write_png((dir / "sheet.png").string(), contact_sheet(all, labels, int(rows.size())));
+    write_text_atomically((dir / "metrics.json").string(), compare_json(rows, options));
+  }
+  return rows;
+}
+
+std::string compare_json(const std::vector<CompareRow>& rows, const CompareOptions& options) {
+  std::string s = "{\"reference\": " + json_string(options.reference) + ", \"size\": [" +
+                  std::to_string(options.settings.width) + ", " + std::to_string(options.settings.height) +
+                  "], \"methods\": [";
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const CompareRow& r = rows[i];
+    s += i ? ",\n  " : "\n  ";
+    s += "{\"name\": " + json_string(r.name) + ", \"order_ms\": " + json_number(r.order_ms) +
+         ", \"draw_ms\": " + json_number(r.draw_ms) + ", \"passes\": " + std::to_string(r.passes) +
+         ", \"triangles\": " + std::to_string(r.triangles) + ", \"max_abs\": " + std::to_string(r.metrics.max_abs) +
+         ", \"rmse\": " + json_number(r.metrics.rmse) + ", \"psnr\": " + json_number(r.metrics.psnr) +
+         ", \"frac_gt1\": " + json_number(r.metrics.frac_gt1) + ", \"frac_gt2\": " + json_number(r.metrics.frac_gt2) +
+         ", \"frac_gt8\": " + json_number(r.metrics.frac_gt8) + "}";
+  }
+  s += "\n]}\n";
+  return s;
+}
+
+std::string format_compare_table(const std::vector<CompareRow>& rows) {
+  std::string s;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-16s %10s %10s %7s %11s %8s %9s %9s\n", "method", "order ms", "draw ms",
+                "passes", "triangles", "max err", "RMSE", ">2 px %");
+  s += line;
+  for (const CompareRow& r : rows) {
+    std::snprintf(line, sizeof line, "%-16s %10.3f %10.3f %7d %11zu %8d %9.3f %9.3f\n", r.name.c_str(), r.order_ms,
+                  r.draw_ms, r.passes, r.triangles, r.metrics.max_abs, r.metrics.rmse, 100.0 * r.metrics.frac_gt2);
+    s += line;
+  }
+  return s;
+}
+
+}  // namespace lucent

@@ -1,0 +1,106 @@
+// Front-to-back depth peeling, after C. Everitt, "Interactive order-independent transparency", NVIDIA
+// technical report, 2001.
+//
+// Pass k keeps per pixel the nearest fragment strictly behind layer k-1 (depth test GL_LESS, the
+// previous layer's depth read as a texture) and in front of the opaque depth. Layers are summed with
+// the "under" operator in float targets: C += T * P, T *= t, where P is the fragment's premultiplied
+// contribution and t its transmittance in the active blend mode (over: P = a*c, t = 1 - a; transmit:
+// P = c, t = a*|n.v|; additive: P = a*c, t = 1). A second target tracks coverage and alpha
+// transmittance for the alpha channel. Finally colour = C + T * opaque image. Stopping after k layers
+// drops what lies behind them, so the image approaches the exact one as k grows.
+#include <stdexcept>
+
+#include "renderer_impl.hpp"
+
+namespace lucent {
+
+RenderResult Renderer::peel_front_to_back(const BspModel& model, const Camera& camera,
+                                          const RenderSettings& settings, int layers) {
+  if (layers < 1) throw std::invalid_argument("peel-front: layers must be at least 1");
+  gl::ensure_context();
+  Impl& r = *impl_;
+  const Impl::GpuModel& gpu = r.upload(model);
+  RenderResult result;
+  gl::Finish();
+  const auto start = Clock::now();
+  result.stats.triangles = r.begin_frame(model, gpu, camera, settings);
+
+  const float identity[4] = {0, 0, 0, 1};  // nothing accumulated, everything transmitted
+  gl::BindFramebuffer(GL_FRAMEBUFFER, r.accum_fbo);
+  gl::ClearBufferfv(GL_COLOR, 0, identity);
+  gl::ClearBufferfv(GL_COLOR, 1, identity);
+
+  const float near_depth = 1.0f;
+  GLuint previous = 0;
+  for (int layer = 0; layer < layers && gpu.translucent > 0; ++layer) {
+    const GLuint target = r.layer_depth[layer & 1];
+    gl::BindFramebuffer(GL_FRAMEBUFFER, r.layer_fbo);
+    gl::FramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, target, 0);
+    gl::DepthMask(GL_TRUE);
+    gl::ClearBufferfv(GL_COLOR, 0, identity);  // pixels without a fragment add nothing
+    gl::ClearBufferfv(GL_COLOR, 1, identity);
+    gl::ClearBufferfv(GL_DEPTH, 0, &near_depth);
+    gl::Enable(GL_DEPTH_TEST);
+    gl::DepthFunc(GL_LESS);
+    gl::Disable(GL_BLEND);
+    gl::UseProgram(r.program);
+    gl::Uniform1i(r.uniform(false, "u_pass"), kPassPeelFront);
+    gl::Uniform1i(r.uniform(false, "u_has_prev"), previous ? 1 : 0);
+    gl::ActiveTexture(GL_TEXTURE1);
+    gl::BindTexture(GL_TEXTURE_2D, previous);
+    gl::ActiveTexture(GL_TEXTURE2);
+    gl::BindTexture(GL_TEXTURE_2D, r.main_depth);
+    gl::BindVertexArray(gpu.vao);
+    gl::BeginQuery(GL_ANY_SAMPLES_PASSED, r.query);
+    r.draw_model_range(gpu, 0, gpu.translucent, settings, false);
+    gl::EndQuery(GL_ANY_SAMPLES_PASSED);
+    result.stats.passes += 1;
+    result.stats.triangles += gpu.translucent;
+    GLuint any = 0;
+    gl::GetQueryObjectuiv(r.query, GL_QUERY_RESULT, &any);
+    if (!any) break;
+
+    // Under: C += T_dst * P, T_dst *= t (destination alpha holds T).
+    gl::BindFramebuffer(GL_FRAMEBUFFER, r.accum_fbo);
+    gl::Disable(GL_DEPTH_TEST);
+    gl::Enable(GL_BLEND);
+    gl::BlendEquation(GL_FUNC_ADD);
+    gl::BlendFuncSeparate(GL_DST_ALPHA, GL_ONE, GL_ZERO, GL_SRC_ALPHA);
+    gl::ActiveTexture(GL_TEXTURE3);
+    gl::BindTexture(GL_TEXTURE_2D, r.layer_color[0]);
+    gl::ActiveTexture(GL_TEXTURE4);
+    gl::BindTexture(GL_TEXTURE_2D, r.layer_color[1]);
+    r.draw_full_screen(kCompositeAccumulate, 0);
+    gl::Disable(GL_BLEND);
+    gl::ActiveTexture(GL_TEXTURE1);
+    gl::BindTexture(GL_TEXTURE_2D, 0);
+    previous = target;
+  }
+
+  // Over the opaque image: rgb = C + T * D; alpha = coverage + T_alpha * A, in two masked steps.
+  gl::BindFramebuffer(GL_FRAMEBUFFER, r.main_fbo);
+  gl::Disable(GL_DEPTH_TEST);
+  gl::Enable(GL_BLEND);
+  gl::BlendEquation(GL_FUNC_ADD);
+  gl::ActiveTexture(GL_TEXTURE3);
+  gl::BindTexture(GL_TEXTURE_2D, r.accum_color[0]);
+  gl::ActiveTexture(GL_TEXTURE4);
+  gl::BindTexture(GL_TEXTURE_2D, r.accum_color[1]);
+  gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
+  gl::BlendFuncSeparate(GL_ONE, GL_SRC_ALPHA, GL_ZERO, GL_ONE);
+  r.draw_full_screen(kCompositeFinalColor, 0);
+  gl::ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
+  gl::BlendFuncSeparate(GL_ZERO, GL_ONE, GL_ZERO, GL_SRC_ALPHA);
+  r.draw_full_screen(kCompositeFinalAlphaT, 0);
+  gl::BlendFuncSeparate(GL_ZERO, GL_ONE, GL_ONE, GL_ONE);
+  r.draw_full_screen(kCompositeFinalAlphaC, 0);
+  gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  gl::Disable(GL_BLEND);
+  gl::Finish();
+  result.stats.draw_ms = ms_since(start);
+  gl::check("front-to-back peeling");
+  result.image = r.read_back();
+  return result;
+}
+
+}  // namespace lucent

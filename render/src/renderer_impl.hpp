@@ -1,0 +1,98 @@
+// Internal: the state one Renderer keeps on the GL side, shared by its passes (draw_passes.cpp,
+// depth_peel.cpp, front_to_back_peel.cpp). renderer.cpp owns the set-up, uploads and readback.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "frame.hpp"
+#include "gl_functions.hpp"
+#include "lucent/render.hpp"
+
+namespace lucent {
+
+/// What the fragment shader writes (uniform u_pass).
+enum PassKind : int {
+  kPassOpaque = 0,         ///< (c, 1), no blending
+  kPassBlend = 1,          ///< the mode's (colour, alpha) for the blend unit
+  kPassDepthBuffered = 2,  ///< translucent drawn as opaque: (mode colour, 1)
+  kPassPeelBack = 3,       ///< Mammen layer: discard z >= previous layer; mode colour + mode id
+  kPassPeelFront = 4,      ///< Everitt layer: discard z <= previous layer or behind opaque; (P, t)
+};
+
+/// What the full-screen shader does (uniform u_composite).
+enum CompositeKind : int {
+  kCompositeLayer = 0,        ///< copy the peeled layer where its mode is u_mode (blended by the caller)
+  kCompositeAccumulate = 1,   ///< pass the front layer's (P, t) to both targets, blended "under"
+  kCompositeFinalColor = 2,   ///< (C, T) of the front-to-back sum, blended (ONE, SRC_ALPHA)
+  kCompositeFinalAlphaT = 3,  ///< alpha = T_alpha, blended (ZERO, SRC_ALPHA)
+  kCompositeFinalAlphaC = 4,  ///< alpha = coverage, blended (ONE, ONE)
+};
+
+/// A contiguous stretch of triangles that share the GL state (blend mode, texture).
+struct DrawRun {
+  uint32_t first = 0;  ///< first triangle position (in the order, or in the model)
+  uint32_t count = 0;
+  int mode = 0;        ///< BlendMode value
+  GLuint texture = 0;  ///< 0: untextured
+};
+
+struct Renderer::Impl {
+  struct GpuModel {
+    uint64_t hash = 0;
+    uint64_t last_use = 0;
+    GLuint vao = 0, vbo = 0;
+    uint32_t triangles = 0, translucent = 0;
+    std::vector<uint8_t> triangle_mode;     ///< object's blend mode, per triangle
+    std::vector<GLuint> triangle_texture;  ///< object's texture (0: none), per triangle
+  };
+
+  std::vector<GpuModel> models;
+  uint64_t use_counter = 0;
+  std::map<std::string, GLuint> textures;
+
+  GLuint program = 0, composite_program = 0, empty_vao = 0, index_buffer = 0, query = 0;
+  std::map<std::string, GLint> uniforms;  ///< "p:name" for program, "c:name" for composite
+
+  int width = 0, height = 0;
+  GLuint main_fbo = 0, main_color = 0, main_depth = 0;      ///< RGBA8 + DEPTH32F_STENCIL8
+  GLuint layer_fbo = 0, layer_color[2] = {0, 0}, layer_depth[2] = {0, 0};  ///< RGBA32F x2, DEPTH32F x2
+  GLuint accum_fbo = 0, accum_color[2] = {0, 0};            ///< RGBA32F x2 (front-to-back sums)
+
+  std::vector<uint32_t> index_scratch;
+  std::vector<DrawRun> run_scratch;
+
+  Impl();
+  ~Impl();
+
+  const GpuModel& upload(const BspModel& model);
+  GLuint texture(const std::string& path);
+  void resize(int w, int h);
+
+  GLint uniform(bool composite, const char* name);
+  /// Binds the main FBO, clears it to the background, sets the camera and shading uniforms, and draws
+  /// the opaque triangles. Returns the opaque triangle count.
+  std::size_t begin_frame(const BspModel& model, const GpuModel& gpu, const Camera& camera,
+                          const RenderSettings& settings);
+  int effective_mode(const GpuModel& gpu, uint32_t triangle, const RenderSettings& settings) const;
+  /// Runs over triangles [first, first + count) of the model, drawn with glDrawArrays.
+  void draw_model_range(const GpuModel& gpu, uint32_t first, uint32_t count, const RenderSettings& settings,
+                        bool set_blend);
+  /// Runs over `order` (translucent triangle ids), drawn through the index buffer.
+  void draw_order(const GpuModel& gpu, const std::vector<uint32_t>& order, const RenderSettings& settings,
+                  bool set_blend);
+  void draw_full_screen(int composite, int mode);
+  /// Sets the blend function of a mode for kPassBlend / kCompositeLayer.
+  static void set_blend(int mode);
+  Image read_back();
+};
+
+using Clock = std::chrono::steady_clock;
+inline double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+}  // namespace lucent
