@@ -11,7 +11,7 @@
 // (three vertex indices per triangle) ready for GL_ELEMENT_ARRAY_BUFFER; callers own it.
 //
 // File format (.lbsp, little-endian; specified in docs/lbsp-format.md): header (magic "LBSP", version, counts,
-// bounds, build options, header checksum), then sections, each with its own checksum: origin (double),
+// bounds, origin (double), build options, header checksum), then sections, each with its own checksum:
 // vertex positions (float, relative to the origin), normals, colours (RGBA8), UVs, triangles (three
 // uint32 vertex indices each), per-triangle object and source ids, nodes, objects. read_lbsp validates
 // every count, index, range and checksum before use, proves the nodes form a tree, and throws LbspError.
