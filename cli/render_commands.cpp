@@ -125,7 +125,7 @@ Models load_models(const std::string& input, const ViewOptions& v, bool need_bsp
 Camera choose_camera(const Models& m, const ViewOptions& v) {
   Camera cam;
   if (!v.eye.empty()) {
-    cam.name = "eye";
+    cam.name.clear();
     cam.eye = parse_vec3(v.eye, "--eye");
     if (!v.target.empty()) {
       cam.target = parse_vec3(v.target, "--target");
