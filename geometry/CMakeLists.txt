@@ -2,6 +2,10 @@
 # (CGAL). CGAL is confined to exact_kernel.cpp; OpenMesh to mesh_io.cpp.
 add_library(lucent_geometry
   src/mesh_io.cpp
+  src/obj_reader.cpp
+  src/off_reader.cpp
+  src/ply_reader.cpp
+  src/mesh_ops.cpp
   src/scene_json.cpp
   src/generators.cpp
   src/validate.cpp

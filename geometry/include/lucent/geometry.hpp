@@ -48,6 +48,9 @@ struct Mesh {
   std::vector<glm::vec4> colors;   ///< RGBA in [0,1], optional
   std::vector<glm::vec2> uvs;      ///< texture coordinates, optional
   std::vector<std::array<uint32_t, 3>> triangles;
+  /// Optional: index into group_names per triangle (OBJ `g`/`o` lines); empty or triangles.size() long.
+  std::vector<uint32_t> triangle_group;
+  std::vector<std::string> group_names;  ///< group names in order of first appearance
 };
 
 struct Object {
@@ -105,6 +108,9 @@ struct LoadOptions {
 
 /// Reads OBJ, PLY, OFF or STL through OpenMesh, with per-vertex or per-face RGBA where the format
 /// carries it (per-face colours become per-vertex by unwelding). Throws InputError.
+/// Coordinates are kept exactly as the file's doubles: OBJ, ASCII OFF and PLY (ASCII and binary) are
+/// read by lucent's own parsers, because OpenMesh rounds them to float; STL and binary OFF go through
+/// OpenMesh. Polygons are fan-triangulated; OBJ `g`/`o` names fill triangle_group and group_names.
 Mesh load_mesh(const std::string& path);
 
 /// Reads a scene: a .json scene file (see data/scenes/README.md) or a bare mesh file, which becomes one
