@@ -122,6 +122,28 @@ TEST(MeshIo, TruncatedBinaryPlyAtEveryLength) {
     expect_input_error([&] { load_mesh(dir.write("cut.ply", full.substr(0, n))); }, {"cut.ply"});
 }
 
+// Every prefix of a valid file either loads or is an InputError naming the file: never a crash or
+// another exception.
+TEST(MeshIo, EveryTruncatedTextFileLoadsOrFailsCleanly) {
+  TempDir dir;
+  const std::pair<const char*, std::string> files[] = {
+      {"cut.off", "COFF\n4 2 0\n0 0 0 1 0 0 1\n1 0 0 0 1 0 1\n1 1 0 0 0 1 1\n0 1 0 1 1 1 1\n3 0 1 2\n3 0 2 3 1 0 0\n"},
+      {"cut.obj", "o a\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1\nf -1 -2 -3\n"},
+      {"cut.ply",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
+       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"},
+  };
+  for (const auto& [name, full] : files)
+    for (std::size_t n = 0; n < full.size(); ++n) {
+      const std::string path = dir.write(name, full.substr(0, n));
+      try {
+        load_mesh(path);
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+      }
+    }
+}
+
 TEST(MeshIo, ObjCornerFormsNegativeIndicesAndPolygons) {
   TempDir dir;
   const std::string obj =
