@@ -120,6 +120,8 @@ std::vector<CompareRow> compare_methods(const BspModel& original, const BspModel
   std::vector<CompareRow> rows;
   std::vector<Image> images, diffs;
   for (const std::string& name : names) {
+    if (options.warm_up)
+      render_method(renderer, name, original, &bsp, options.camera, options.settings, options.max_layers);
     MethodResult r = render_method(renderer, name, original, &bsp, options.camera, options.settings,
                                    options.max_layers);
     CompareRow row;

@@ -11,6 +11,7 @@ RenderResult Renderer::draw_sorted(const BspModel& model, const Camera& camera, 
   Impl& r = *impl_;
   const Impl::GpuModel& gpu = r.upload(model);
   RenderResult result;
+  r.resize(settings.width, settings.height);  // allocation is not drawing: keep it out of draw_ms
   gl::Finish();
   const auto start = Clock::now();
   result.stats.triangles = r.begin_frame(model, gpu, camera, settings) + order.size();
@@ -35,6 +36,7 @@ RenderResult Renderer::draw_depth_buffered(const BspModel& model, const Camera& 
   Impl& r = *impl_;
   const Impl::GpuModel& gpu = r.upload(model);
   RenderResult result;
+  r.resize(settings.width, settings.height);  // allocation is not drawing: keep it out of draw_ms
   gl::Finish();
   const auto start = Clock::now();
   result.stats.triangles = r.begin_frame(model, gpu, camera, settings) + gpu.translucent;

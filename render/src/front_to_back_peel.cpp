@@ -21,6 +21,7 @@ RenderResult Renderer::peel_front_to_back(const BspModel& model, const Camera& c
   Impl& r = *impl_;
   const Impl::GpuModel& gpu = r.upload(model);
   RenderResult result;
+  r.resize(settings.width, settings.height);  // allocation is not drawing: keep it out of draw_ms
   gl::Finish();
   const auto start = Clock::now();
   result.stats.triangles = r.begin_frame(model, gpu, camera, settings);

@@ -17,14 +17,17 @@ layout(location = 0) in vec3 a_position;  // relative to the model origin
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec4 a_color;     // vertex colour x material base colour
 layout(location = 3) in vec2 a_uv;
+layout(location = 4) in vec3 a_face_normal;
 uniform mat4 u_mvp;
 out vec3 v_position;
 out vec3 v_normal;
 out vec4 v_color;
 out vec2 v_uv;
+flat out vec3 v_face_normal;
 void main() {
   v_position = a_position;
   v_normal = a_normal;
+  v_face_normal = a_face_normal;
   v_color = a_color;
   v_uv = a_uv;
   gl_Position = u_mvp * vec4(a_position, 1.0);
@@ -37,6 +40,7 @@ in vec3 v_position;
 in vec3 v_normal;
 in vec4 v_color;
 in vec2 v_uv;
+flat in vec3 v_face_normal;
 uniform int u_pass;          // PassKind
 uniform int u_mode;          // BlendMode
 uniform int u_shading;       // 0 flat, 1 lit
@@ -71,7 +75,9 @@ void main() {
   if (u_pass == 0) { o_color = vec4(c, 1.0); return; }
   vec4 m;  // what the blend unit receives in this mode
   if (u_mode == 1) m = vec4(c * a, a);
-  else if (u_mode == 2) m = vec4(c, a * abs(dot(n, to_eye)));
+  // Transmit uses the face normal: the factor then does not depend on how the builder interpolated
+  // vertex normals at split points, so split fragments transmit exactly like the triangle they cut.
+  else if (u_mode == 2) m = vec4(c, a * abs(dot(v_face_normal, to_eye)));
   else m = vec4(c, a);
   if (u_pass == 1) { o_color = m; return; }
   if (u_pass == 2) { o_color = vec4(m.rgb, 1.0); return; }
@@ -221,7 +227,7 @@ void check_framebuffer(const char* what) {
 }
 
 constexpr std::size_t kCachedModels = 4;
-constexpr int kVertexFloats = 12;  // position 3, normal 3, colour 4, uv 2
+constexpr int kVertexFloats = 15;  // position 3, normal 3, colour 4, uv 2, face normal 3
 
 }  // namespace
 
@@ -327,6 +333,9 @@ GLint Renderer::Impl::uniform(bool composite, const char* name) {
 }
 
 void Renderer::Impl::resize(int w, int h) {
+  if (w < 0 || h < 0 || w > 16384 || h > 16384)
+    throw std::invalid_argument("render: image size " + std::to_string(w) + "x" + std::to_string(h) +
+                                " is outside 1..16384");
   if (w == width && h == height) return;
   if (main_fbo) {
     gl::DeleteFramebuffers(1, &main_fbo);
@@ -469,6 +478,9 @@ const Renderer::Impl::GpuModel& Renderer::Impl::upload(const BspModel& model) {
       }
       out[10] = has_uvs ? model.uvs[2 * v[k]] : 0.0f;
       out[11] = has_uvs ? model.uvs[2 * v[k] + 1] : 0.0f;
+      out[12] = float(face.x);
+      out[13] = float(face.y);
+      out[14] = float(face.z);
     }
   }
 
@@ -478,8 +490,8 @@ const Renderer::Impl::GpuModel& Renderer::Impl::upload(const BspModel& model) {
   gl::BindBuffer(GL_ARRAY_BUFFER, gpu.vbo);
   gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
   const GLsizei stride = kVertexFloats * sizeof(float);
-  const int sizes[4] = {3, 3, 4, 2}, offsets[4] = {0, 3, 6, 10};
-  for (GLuint a = 0; a < 4; ++a) {
+  const int sizes[5] = {3, 3, 4, 2, 3}, offsets[5] = {0, 3, 6, 10, 12};
+  for (GLuint a = 0; a < 5; ++a) {
     gl::EnableVertexAttribArray(a);
     gl::VertexAttribPointer(a, sizes[a], GL_FLOAT, GL_FALSE, stride,
                             reinterpret_cast<const void*>(std::size_t(offsets[a]) * sizeof(float)));

@@ -20,8 +20,10 @@
 //   premultiplied  writes (a*c, a),        colour (ONE, ONE_MINUS_SRC_ALPHA),       alpha (ONE, ONE_MINUS_SRC_ALPHA)
 //   transmit       writes (c, a*|n.v|),    colour (ONE, SRC_ALPHA) — the a + t(b) model; alpha channel kept
 //   additive       writes (c, a),          colour (SRC_ALPHA, ONE) — order independent; alpha channel kept
-// so with an opaque background (alpha 1, the default) every image is opaque. n is the vertex normal
-// (interpolated, normalised) or, where the model has none, the face normal; v points to the eye.
+// so with an opaque background (alpha 1, the default) every image is opaque. In transmit, n is the
+// triangle's face normal (so a split fragment transmits exactly like the triangle it came from) and v
+// points to the eye. Lit shading uses the vertex normals (interpolated, normalised; the face normal
+// where the model has none).
 //
 // Shading: Flat (colour = vertex colour x object base RGBA x texel, unlit: use it for reference
 // comparisons) or Lit (the same times ambient + (1 - ambient) * |n.l| for one directional light).
@@ -230,6 +232,7 @@ struct CompareOptions {
   RenderSettings settings;
   std::string out_dir;  ///< where the pictures and metrics.json go; empty: write nothing
   int max_layers = 64;  ///< cap of "peel"
+  bool warm_up = true;  ///< draw each method once untimed first: llvmpipe compiles shaders on first use
 };
 
 struct CompareRow {

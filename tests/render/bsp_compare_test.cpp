@@ -1,0 +1,238 @@
+// BSP order against the depth-peeled reference on generated scenes and the shared meshes (issue 3,
+// "What it must show"): flat shading, over and transmit, three default cameras, 256x256. Also the
+// controls: cheap sorts fail visibly, additive is order independent, alpha = 1 equals the depth
+// buffer, peel passes equal the CPU depth complexity + 1 on stack scenes, and compare_methods' files.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "lucent/build.hpp"
+#include "lucent/render.hpp"
+
+namespace lucent {
+namespace {
+
+struct Prepared {
+  Scene scene;
+  BspModel original;
+  BspModel bsp;
+};
+
+// Scenes are built once per process (several tests use the same ones).
+const Prepared& prepared(const std::string& name) {
+  static std::map<std::string, Prepared> cache;
+  auto it = cache.find(name);
+  if (it != cache.end()) return it->second;
+  Prepared p;
+  if (name.size() > 4 && name.compare(name.size() - 4, 4, ".off") == 0) {
+    LoadOptions options;
+    options.color_by = ColorBy::Face;
+    p.scene = load_scene("../shared/data/meshes/" + name, options);
+  } else {
+    p.scene = generate_scene(name);
+  }
+  p.original = flat_model(p.scene);
+  p.bsp = build_bsp(p.scene).model;
+  return cache.emplace(name, std::move(p)).first->second;
+}
+
+RenderSettings settings_for(BlendMode mode, int size = 256) {
+  RenderSettings s;
+  s.width = s.height = size;
+  s.shading = Shading::Flat;
+  s.blend = int(mode);
+  return s;
+}
+
+Image draw_method(Renderer& r, const std::string& method, const Prepared& p, const Camera& camera,
+                  const RenderSettings& s) {
+  return render_method(r, method, p.original, &p.bsp, camera, s).image;
+}
+
+const std::vector<std::string> kScenes = {"pinwheel", "crossing", "nested-shells", "soup", "stack",
+                                          "teapot_npm.off", "bones.off", "mask_cone.off", "pig.off"};
+
+std::string test_name(const ::testing::TestParamInfo<std::string>& param) {
+  std::string n = param.param;
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
+}
+
+class BspAgainstPeel : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(BspAgainstPeel, OverAndTransmitMatchPeeling) {
+  const Prepared& p = prepared(GetParam());
+  Renderer r;
+  const std::vector<Camera> cameras = default_cameras(p.scene.bounds());
+  ASSERT_EQ(cameras.size(), 3u);
+  for (BlendMode mode : {BlendMode::Over, BlendMode::Transmit}) {
+    for (const Camera& camera : cameras) {
+      const RenderSettings s = settings_for(mode);
+      const RenderResult peel = r.peel_back_to_front(p.original, camera, s);
+      const Image bsp = draw_method(r, "bsp", p, camera, s);
+      const ImageMetrics m = compare_images(bsp, peel.image);
+      const std::string what = GetParam() + " " + blend_name(mode) + " camera " + camera.name;
+      std::printf("  %-34s passes %3d  max %3d  rmse %.4f  >2: %.5f%%\n", what.c_str(), peel.stats.passes, m.max_abs,
+                  m.rmse, 100.0 * m.frac_gt2);
+      EXPECT_LT(peel.stats.passes, 64) << what;  // all layers peeled: the reference is complete
+      // Everywhere but at most 0.1% of the pixels the BSP image is within 2 of the reference. The
+      // exceptions are rasterisation, not order: pixel centres within about 1/256 pixel (llvmpipe's
+      // subpixel grid) of an edge, where a split fragment's float vertex moves the edge, and pixels
+      // on an intersection line, where float split points swap two layers' coverage.
+      EXPECT_LE(m.frac_gt2, 0.001) << what;
+      EXPECT_LE(m.frac_gt1, 0.002) << what;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, BspAgainstPeel, ::testing::ValuesIn(kScenes), test_name);
+
+TEST(CheapSorts, TriangleAndObjectOrderFailVisibly) {
+  Renderer r;
+  // Default nested shells (3 shells, 24 segments) are sorted correctly by triangle distance from every
+  // camera tried; coarse shells close together are not. Object order fails on the default ones.
+  const std::pair<const char*, const char*> cases[] = {{"pinwheel", "{}"}, {"crossing", "{}"},
+                                                       {"nested-shells", "{}"},
+                                                       {"nested-shells", R"({"segments": 6, "shells": 4})"}};
+  for (const auto& [name, params] : cases) {
+    Prepared p;
+    p.scene = generate_scene(name, params);
+    p.original = flat_model(p.scene);
+    // Each method is wrong somewhere: take the worst over the scene's own and the default cameras.
+    std::vector<Camera> cameras = p.scene.cameras;
+    for (const Camera& c : default_cameras(p.scene.bounds())) cameras.push_back(c);
+    for (const char* method : {"triangle", "object"}) {
+      if (std::string(params) != "{}" && std::string(method) == "object") continue;
+      if (std::string(name) == "nested-shells" && std::string(params) == "{}" && std::string(method) == "triangle")
+        continue;
+      int worst = 0;
+      for (const Camera& camera : cameras) {
+        const RenderSettings s = settings_for(BlendMode::Over);
+        const Image peel = r.peel_back_to_front(p.original, camera, s).image;
+        worst = std::max(worst, compare_images(render_method(r, method, p.original, nullptr, camera, s).image,
+                                               peel).max_abs);
+      }
+      std::printf("  %-14s %-30s %-9s worst max %d\n", name, params, method, worst);
+      EXPECT_GT(worst, 32) << name << " " << method;
+    }
+  }
+}
+
+TEST(Controls, AdditiveMethodsAgree) {
+  // Additive blending is order independent up to the 8-bit framebuffer's rounding at each step.
+  Renderer r;
+  for (const char* name : {"pinwheel", "crossing", "nested-shells", "soup", "bones.off"}) {
+    const Prepared& p = prepared(name);
+    for (const Camera& camera : default_cameras(p.scene.bounds())) {
+      const RenderSettings s = settings_for(BlendMode::Additive);
+      const std::vector<std::string> methods{"peel", "unsorted", "object", "triangle", "peel-front:64", "bsp"};
+      std::vector<Image> images;
+      for (const std::string& m : methods) images.push_back(draw_method(r, m, p, camera, s));
+      for (std::size_t i = 0; i < images.size(); ++i)
+        for (std::size_t j = i + 1; j < images.size(); ++j) {
+          const ImageMetrics m = compare_images(images[i], images[j]);
+          std::printf("  %-14s %s %-13s vs %-13s max %3d  >1: %.5f%%\n", name, camera.name.c_str(),
+                      methods[i].c_str(), methods[j].c_str(), m.max_abs, 100.0 * m.frac_gt1);
+          // The same triangles in any order: within 1 except rounding build-ups on deep pixels.
+          EXPECT_LE(m.frac_gt1, 0.001) << name << " " << methods[i] << " vs " << methods[j];
+          if (methods[j] != "bsp") {
+            EXPECT_LE(m.max_abs, 2) << name << " " << methods[i] << " vs " << methods[j];
+          }
+        }
+    }
+  }
+}
+
+// Alpha 1 everywhere: BSP order and peeling reproduce the depth buffer exactly; the cheap orders draw
+// hidden fragments last somewhere, and the test sees it.
+TEST(Controls, OpaqueAlphaBspAndPeelEqualDepthBuffer) {
+  Renderer r;
+  for (const char* name : {"pinwheel", "crossing", "nested-shells"}) {
+    Prepared p = prepared(name);  // copy: alphas are changed below
+    for (BspModel* m : {&p.original, &p.bsp}) {
+      for (BspObject& o : m->objects) o.base_rgba[3] = 1.0f;
+      for (std::size_t v = 0; v < m->colors.size(); v += 4) m->colors[v + 3] = 255;
+    }
+    const RenderSettings s = settings_for(BlendMode::Over);
+    int unsorted_worst = 0;
+    std::vector<Camera> cameras = p.scene.cameras;
+    for (const Camera& c : default_cameras(p.scene.bounds())) cameras.push_back(c);
+    for (const Camera& camera : cameras) {
+      // Each against the depth buffer of its own triangles: the BSP's fragments rasterise a few edge
+      // pixels differently from the input (see BspAgainstPeel), which is not an order error.
+      const Image depth = r.draw_depth_buffered(p.original, camera, s).image;
+      const Image bsp_depth = r.draw_depth_buffered(p.bsp, camera, s).image;
+      EXPECT_EQ(compare_images(draw_method(r, "peel", p, camera, s), depth).max_abs, 0)
+          << name << " peel, camera " << camera.name;
+      const ImageMetrics bsp = compare_images(draw_method(r, "bsp", p, camera, s), bsp_depth);
+      EXPECT_EQ(bsp.max_abs, 0) << name << " bsp, camera " << camera.name;
+      EXPECT_LE(compare_images(bsp_depth, depth).frac_gt2, 0.001) << name << " camera " << camera.name;
+      for (const char* cheap : {"unsorted", "triangle", "object"})
+        unsorted_worst = std::max(unsorted_worst, compare_images(draw_method(r, cheap, p, camera, s), depth).max_abs);
+    }
+    EXPECT_GT(unsorted_worst, 32) << name;
+  }
+}
+
+TEST(DepthPeel, StackScenePassesEqualCpuDepthComplexityPlusOne) {
+  Renderer r;
+  for (int layers : {1, 3, 8, 13}) {
+    const Scene scene = generate_scene("stack", "{\"layers\": " + std::to_string(layers) + "}");
+    const BspModel original = flat_model(scene);
+    for (const Camera& camera : scene.cameras) {
+      const RenderSettings s = settings_for(BlendMode::Over, 128);
+      const int complexity = depth_complexity(original, camera, s);
+      const RenderResult peel = r.peel_back_to_front(original, camera, s);
+      EXPECT_EQ(peel.stats.passes, complexity + 1) << layers << " layers, camera " << camera.name;
+      if (camera.name == "top") {
+        EXPECT_EQ(complexity, layers);
+      }
+    }
+  }
+}
+
+TEST(Compare, WritesPicturesMetricsAndTable) {
+  const Prepared& p = prepared("pinwheel");
+  CompareOptions options;
+  options.camera = p.scene.cameras.front();
+  options.settings = settings_for(BlendMode::Over, 128);
+  options.settings.blend = -1;
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "lucent_compare_test";
+  std::filesystem::remove_all(dir);
+  options.out_dir = dir.string();
+  const std::vector<CompareRow> rows = compare_methods(p.original, p.bsp, options);
+  ASSERT_EQ(rows.size(), 6u);
+  EXPECT_EQ(rows[0].name, "peel");
+  EXPECT_EQ(rows[0].metrics.max_abs, 0);
+  EXPECT_GE(rows[0].passes, 2);
+  for (const CompareRow& row : rows) {
+    EXPECT_TRUE(std::filesystem::exists(dir / (row.name + ".png"))) << row.name;
+    EXPECT_TRUE(std::filesystem::exists(dir / ("diff-" + row.name + ".png"))) << row.name;
+  }
+  EXPECT_EQ(rows[1].name, "bsp");
+  EXPECT_LE(rows[1].metrics.max_abs, 2);
+  EXPECT_EQ(rows[1].passes, 1);
+  EXPECT_GT(rows[4].metrics.max_abs, 32);  // triangle order on the pinwheel's top view
+  const Image sheet = read_png((dir / "sheet.png").string());
+  EXPECT_GE(sheet.width, 6 * 128);
+  EXPECT_GE(sheet.height, 2 * 128);
+  std::ifstream json_file(dir / "metrics.json");
+  std::stringstream json;
+  json << json_file.rdbuf();
+  EXPECT_NE(json.str().find("\"reference\": \"peel\""), std::string::npos) << json.str();
+  EXPECT_NE(json.str().find("\"size\": [128, 128]"), std::string::npos);
+  EXPECT_NE(json.str().find("\"name\": \"peel-front:4\""), std::string::npos);
+  EXPECT_NE(json.str().find("\"psnr\": null"), std::string::npos);  // the reference against itself
+  const std::string table = format_compare_table(rows);
+  std::printf("%s", table.c_str());
+  EXPECT_NE(table.find("peel-front:4"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace lucent
