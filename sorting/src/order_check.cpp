@@ -29,13 +29,15 @@
 // its vertices) whose half-angle is the largest angle to a vertex plus a bound on the rounding of those
 // directions. A circular cone is convex only below pi/2, so wider (or ill-conditioned) triangles get
 // half-angle pi and meet everything. Two cones can overlap only if angle(axes) <= the sum of half-angles;
-// sorting by the polar angle of the axis around a fixed direction prunes by the triangle inequality.
+// a grid over the axes (one per size class of half-angle) finds those pairs without testing all n^2.
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 
@@ -86,13 +88,57 @@ struct ConeVertex {
 struct BoundingCone {
   glm::dvec3 axis{0.0};
   double half_angle = kPi;  ///< >= pi/2 means "meets everything"
-  double polar = 0.0;       ///< angle between axis and the sweep direction
+  double cos_half = -1.0, sin_half = 0.0;
 };
 
 double angle_between(const glm::dvec3& u, const glm::dvec3& v) {
   // atan2 of |cross| and dot stays accurate for small and large angles alike (acos does not).
   return std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
 }
+
+/// Unit vectors bucketed in a uniform 3D grid: find those within one cell of a query point.
+class AxisGrid {
+ public:
+  double cell = 1.0;
+
+  void add(const glm::dvec3& axis, uint32_t id) { entries_.emplace_back(key(cell_of(axis)), id); }
+
+  void finish() {
+    std::sort(entries_.begin(), entries_.end());
+    for (uint32_t i = 0; i < entries_.size(); ++i)
+      if (i == 0 || entries_[i].first != entries_[i - 1].first) first_.emplace(entries_[i].first, i);
+  }
+
+  template <class Fn>
+  void for_each_near(const glm::dvec3& axis, Fn&& fn) const {
+    if (entries_.empty()) return;
+    const Cell c = cell_of(axis);
+    for (int64_t x = c[0] - 1; x <= c[0] + 1; ++x)
+      for (int64_t y = c[1] - 1; y <= c[1] + 1; ++y)
+        for (int64_t z = c[2] - 1; z <= c[2] + 1; ++z) {
+          const uint64_t k = key({x, y, z});
+          const auto found = first_.find(k);
+          if (found == first_.end()) continue;
+          for (uint32_t i = found->second; i < entries_.size() && entries_[i].first == k; ++i)
+            fn(entries_[i].second);
+        }
+  }
+
+ private:
+  using Cell = std::array<int64_t, 3>;
+  Cell cell_of(const glm::dvec3& v) const {
+    return {int64_t(std::floor(v.x / cell)), int64_t(std::floor(v.y / cell)),
+            int64_t(std::floor(v.z / cell))};
+  }
+  // Axes are unit vectors and cells >= 1e-6, so each index fits in 21 bits with an offset.
+  static uint64_t key(const Cell& c) {
+    constexpr int64_t kOffset = int64_t(1) << 20;
+    return (uint64_t(c[0] + kOffset) << 42) | (uint64_t(c[1] + kOffset) << 21) | uint64_t(c[2] + kOffset);
+  }
+
+  std::vector<std::pair<uint64_t, uint32_t>> entries_;  ///< (cell key, id), sorted
+  std::unordered_map<uint64_t, uint32_t> first_;        ///< cell key -> first entry
+};
 
 class OrderChecker {
  public:
@@ -108,7 +154,6 @@ class OrderChecker {
     }
     std::vector<BoundingCone> cones(tris_.size());
     for (uint32_t t : live) cones[t] = bounding_cone(t);
-    set_polar_angles(live, cones);
 
     auto visit = [&](uint32_t s, uint32_t t) {
       ++stats.pairs_tested;
@@ -119,31 +164,42 @@ class OrderChecker {
       }
     };
 
-    // Wide cones meet everything; the rest are swept in order of polar angle.
+    // Wide cones meet everything.
     std::vector<uint32_t> wide, narrow;
-    double max_narrow = 0.0;
-    for (uint32_t t : live) {
-      if (cones[t].half_angle >= 0.5 * kPi) {
-        wide.push_back(t);
-      } else {
-        narrow.push_back(t);
-        max_narrow = std::max(max_narrow, cones[t].half_angle);
-      }
-    }
+    for (uint32_t t : live) (cones[t].half_angle >= 0.5 * kPi ? wide : narrow).push_back(t);
     for (std::size_t i = 0; i < wide.size(); ++i) {
       for (std::size_t j = i + 1; j < wide.size(); ++j) visit(wide[i], wide[j]);
       for (uint32_t t : narrow) visit(wide[i], t);
     }
-    std::sort(narrow.begin(), narrow.end(),
-              [&](uint32_t s, uint32_t t) { return cones[s].polar < cones[t].polar; });
-    constexpr double kAngleSlack = 1e-12;  // rounding of the angles computed here, generously
-    for (std::size_t i = 0; i < narrow.size(); ++i) {
-      const BoundingCone& ci = cones[narrow[i]];
-      const double reach = ci.polar + ci.half_angle + max_narrow + kAngleSlack;
-      for (std::size_t j = i + 1; j < narrow.size() && cones[narrow[j]].polar <= reach; ++j) {
-        const BoundingCone& cj = cones[narrow[j]];
-        if (angle_between(ci.axis, cj.axis) <= ci.half_angle + cj.half_angle + kAngleSlack)
-          visit(narrow[i], narrow[j]);
+
+    // Narrow cones: angle(axes) <= h_s + h_t bounds the chord |axis_s - axis_t|, hence every coordinate
+    // difference. Axes go into 3D grids, one per size class k (cell c_k = kMinCell * 2^k holds h <=
+    // 0.45 c_k), so the neighbours of s in any class k at or above its own lie within one cell of its
+    // own: 27 cells. Each pair is found from its smaller class (from both ends within one class).
+    constexpr double kMinCell = 1e-6;
+    auto size_class = [&](double h) {
+      int k = 0;
+      for (double cell = kMinCell; h > 0.45 * cell; cell *= 2.0) ++k;
+      return k;
+    };
+    std::vector<int> size_class_of(tris_.size(), 0);
+    int classes = 0;
+    for (uint32_t t : narrow)
+      classes = std::max(classes, (size_class_of[t] = size_class(cones[t].half_angle)) + 1);
+    std::vector<AxisGrid> grids(classes);
+    for (int k = 0; k < classes; ++k) grids[k].cell = std::ldexp(kMinCell, k);
+    for (uint32_t t : narrow) grids[size_class_of[t]].add(cones[t].axis, t);
+    for (AxisGrid& grid : grids) grid.finish();
+    for (uint32_t s : narrow) {
+      const BoundingCone& cs = cones[s];
+      for (int k = size_class_of[s]; k < classes; ++k) {
+        grids[k].for_each_near(cs.axis, [&](uint32_t t) {
+          if (size_class_of[t] == size_class_of[s] && t <= s) return;
+          const BoundingCone& ct = cones[t];
+          // dot >= cos(h_s + h_t), less a bound on the rounding of both sides: conservative.
+          const double cos_sum = cs.cos_half * ct.cos_half - cs.sin_half * ct.sin_half;
+          if (glm::dot(cs.axis, ct.axis) >= cos_sum - 1e-14) visit(s, t);
+        });
       }
     }
     if (pairs) std::sort(pairs->begin(), pairs->end());
@@ -182,20 +238,12 @@ class OrderChecker {
     double half = 0.0;
     for (const glm::dvec3& d : dir) half = std::max(half, angle_between(cone.axis, d));
     half += error;
-    if (half < 0.5 * kPi - 1e-6) cone.half_angle = half;
+    if (half < 0.5 * kPi - 1e-6) {
+      cone.half_angle = half;
+      cone.cos_half = std::cos(half);
+      cone.sin_half = std::sin(half);
+    }
     return cone;
-  }
-
-  /// Polar angle of each axis around a direction across the view, so the sweep runs across the image.
-  void set_polar_angles(const std::vector<uint32_t>& live, std::vector<BoundingCone>& cones) const {
-    glm::dvec3 mean(0.0);
-    for (uint32_t t : live)
-      if (cones[t].half_angle < 0.5 * kPi) mean += cones[t].axis;
-    glm::dvec3 across = glm::cross(mean, glm::dvec3(0.0, 0.0, 1.0));
-    if (glm::length(across) < 1e-9 * glm::length(mean)) across = glm::cross(mean, glm::dvec3(1.0, 0.0, 0.0));
-    if (!(glm::length(across) > 0.0)) across = glm::dvec3(1.0, 0.0, 0.0);
-    across = glm::normalize(across);
-    for (uint32_t t : live) cones[t].polar = angle_between(cones[t].axis, across);
   }
 
   /// orientation(e, P, Q, X), skipping the tests that are zero by construction.

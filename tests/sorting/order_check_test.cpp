@@ -294,6 +294,17 @@ TEST(OrderCheck, DegenerateTrianglesOccludeNothing) {
   EXPECT_EQ(violations(soup, {{3, 3, 4}, {0, 1, 2}}, eye), 0u);  // repeated index
 }
 
+// Coplanar overlapping triangles are at the same depth: neither is behind the other. The same triangle
+// drawn twice is the extreme case.
+TEST(OrderCheck, CoplanarOverlapIsNoViolation) {
+  Soup soup{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2, 0.2, 0}, {1.2, 0.2, 0}, {0.2, 1.2, 0}},
+            {{0, 1, 2}, {3, 4, 5}}};
+  const glm::dvec3 eye(0.3, 0.2, 5.0);
+  EXPECT_EQ(violations(soup, soup.triangles, eye), 0u);
+  EXPECT_EQ(violations(soup, reversed(soup.triangles), eye), 0u);
+  EXPECT_EQ(violations(soup, {{0, 1, 2}, {0, 1, 2}}, eye), 0u);
+}
+
 TEST(OrderCheck, CrossingTrianglesViolateInEitherOrder) {
   // A in z = 0, B upright in y = 0.2, passing through A: each hides part of the other from an oblique eye.
   Soup soup{{{-1, -1, 0}, {2, -1, 0}, {-1, 2, 0}, {0, 0.2, -1}, {1, 0.2, -1}, {0.5, 0.2, 1}},
@@ -385,7 +396,8 @@ TEST(OrderCheck, RejectsBadInput) {
 
 // --- metamorphic relations and the cross-check against ray sampling ----------------------------------
 
-const glm::dvec3 kSoupEyes[] = {{0.5, 0.5, 3.0}, {-2.0, 0.3, 0.7}, {2.5, 2.5, -1.5}, {0.5, 0.45, 0.55}};
+const glm::dvec3 kSoupEyes[] = {
+    {0.5, 0.5, 3.0}, {-2.0, 0.3, 0.7}, {2.5, 2.5, -1.5}, {0.5, 0.45, 0.55}, {0.3, 0.6, 2e5}};
 
 TEST(OrderCheck, MetamorphicRelationsOnRandomSoups) {
   for (uint32_t seed = 1; seed <= 4; ++seed) {
