@@ -196,6 +196,121 @@ TEST(DepthPeel, StackScenePassesEqualCpuDepthComplexityPlusOne) {
   }
 }
 
+// A checker alpha texture on a quad that another quad cuts through: the builder splits the textured
+// quad, and the pattern must stay where it was (split fragments carry interpolated UVs).
+TEST(Textures, AlphaPatternStaysInPlaceAfterSplitting) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "lucent_bsp_texture_test";
+  std::filesystem::create_directories(dir);
+  const std::string png = (dir / "checker.png").string();
+  Image checker(8, 8);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      uint8_t* t = checker.pixel(x, y);
+      t[0] = uint8_t(255 - 20 * x);
+      t[1] = uint8_t(40 + 25 * y);
+      t[2] = 200;
+      t[3] = (x + y) % 2 ? 40 : 255;
+    }
+  write_png(png, checker);
+
+  Scene scene;
+  scene.source = "textured crossing";
+  for (int k = 0; k < 2; ++k) {
+    Object o;
+    o.name = k == 0 ? "textured" : "cutter";
+    const double sign = k == 0 ? 1.0 : -1.0;
+    for (const glm::dvec2& c : {glm::dvec2(-1, -1), glm::dvec2(1, -1), glm::dvec2(1, 1), glm::dvec2(-1, 1)}) {
+      o.mesh.positions.push_back({0.8 * c.x, c.y, sign * 0.5 * c.x});
+      o.mesh.uvs.push_back(glm::vec2(float(0.5 * (c.x + 1)), float(0.5 * (c.y + 1))));
+    }
+    o.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+    o.material.base_rgba = k == 0 ? glm::vec4(1.0f, 1.0f, 1.0f, 0.9f) : glm::vec4(0.2f, 0.9f, 0.3f, 0.4f);
+    if (k == 0) o.material.texture = png;
+    scene.objects.push_back(o);
+  }
+  validate_scene(scene);
+  const BuildResult built = build_bsp(scene);
+  EXPECT_GT(built.stats.splits, 0u);
+  const BspModel original = flat_model(scene);
+  Renderer r;
+  RenderSettings s = settings_for(BlendMode::Over, 128);
+  s.blend = -1;
+  for (const Camera& camera : default_cameras(scene.bounds())) {
+    const Image peel = r.peel_back_to_front(original, camera, s).image;
+    const Image bsp = render_method(r, "bsp", original, &built.model, camera, s).image;
+    const ImageMetrics m = compare_images(bsp, peel);
+    std::printf("  textured crossing camera %s: max %d, >2: %.4f%%\n", camera.name.c_str(), m.max_abs,
+                100.0 * m.frac_gt2);
+    EXPECT_LE(m.frac_gt2, 0.001) << camera.name;
+    // The texture is there: without it the picture changes a lot.
+    BspModel plain = original;
+    for (BspObject& o : plain.objects) o.texture.clear();
+    EXPECT_GT(compare_images(r.peel_back_to_front(plain, camera, s).image, peel).max_abs, 100) << camera.name;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// Peeling's own error, on builder output: two coplanar squares that overlap are at exactly equal depth
+// where they overlap, so depth peeling keeps one of the two fragments there (one layer per depth) and
+// drops the other. The BSP keeps both in one node and blends both, like any valid sorted draw. The
+// reference is wrong here, not the BSP, and the BSP output is left alone.
+TEST(DepthPeel, KnownLimitCoplanarOverlapBspBlendsBothPeelingKeepsOne) {
+  Scene scene;
+  scene.source = "coplanar overlap";
+  const glm::vec4 colors[2] = {{1.0f, 0.2f, 0.1f, 0.5f}, {0.1f, 0.3f, 1.0f, 0.5f}};
+  for (int k = 0; k < 2; ++k) {
+    Object o;
+    o.name = k == 0 ? "left" : "right";
+    const double cx = k == 0 ? -0.25 : 0.25;
+    o.mesh.positions = {{cx - 0.5, -0.5, 0.0}, {cx + 0.5, -0.5, 0.0}, {cx + 0.5, 0.5, 0.0}, {cx - 0.5, 0.5, 0.0}};
+    o.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+    o.material.base_rgba = colors[k];
+    scene.objects.push_back(o);
+  }
+  validate_scene(scene);
+  const BspModel original = flat_model(scene);
+  const BspModel bsp = build_bsp(scene).model;
+  Renderer r;
+  const RenderSettings s = settings_for(BlendMode::Over, 128);
+  // Head on, every fragment of the plane has the same window depth, bit for bit: peeling loses one
+  // square wherever they overlap. Oblique, the interpolated depths of the two squares' triangles differ
+  // in the last bits at some pixels, so peeling separates some overlap pixels and merges others.
+  for (const glm::dvec3& eye : {glm::dvec3(0.0, 0.0, 3.0), glm::dvec3(0.4, 0.3, 3.0)}) {
+    Camera camera;
+    camera.eye = eye;
+    camera.target = {0.0, 0.0, 0.0};
+    const bool head_on = eye.x == 0.0;
+    std::vector<uint32_t> count;
+    EXPECT_EQ(depth_complexity(original, camera, s, &count), 2);
+    const RenderResult peel = r.peel_back_to_front(original, camera, s);
+    if (head_on) {
+      EXPECT_EQ(peel.stats.passes, 2);  // one layer found, then nothing: the CPU counts two
+    }
+    const Image bsp_image = render_method(r, "bsp", original, &bsp, camera, s).image;
+    // Submission order is a valid back-to-front order for coplanar surfaces; so is the reverse.
+    const Image a = r.draw_sorted(original, camera, {0, 1, 2, 3}, s).image;
+    const Image b = r.draw_sorted(original, camera, {2, 3, 0, 1}, s).image;
+    EXPECT_LE(std::min(compare_images(bsp_image, a).frac_gt2, compare_images(bsp_image, b).frac_gt2), 0.001);
+    int overlap = 0, peel_wrong = 0;
+    for (int y = 0; y < 128; ++y)
+      for (int x = 0; x < 128; ++x) {
+        if (count[std::size_t(y) * 128 + std::size_t(x)] != 2) continue;
+        overlap += 1;
+        // Wrong = unlike both valid compositing orders (a layer was lost), not merely unlike the BSP's.
+        int da = 0, db = 0;
+        for (int c = 0; c < 4; ++c) {
+          da = std::max(da, std::abs(int(peel.image.pixel(x, y)[c]) - int(a.pixel(x, y)[c])));
+          db = std::max(db, std::abs(int(peel.image.pixel(x, y)[c]) - int(b.pixel(x, y)[c])));
+        }
+        peel_wrong += std::min(da, db) > 32;
+      }
+    std::printf("  coplanar overlap, %s: %d pixels with two fragments, peeling wrong by > 32 on %d, %d passes\n",
+                head_on ? "head on" : "oblique", overlap, peel_wrong, peel.stats.passes);
+    EXPECT_GT(overlap, 1000);
+    EXPECT_GT(peel_wrong, head_on ? overlap - overlap / 100 : 0);  // oblique: 50 of 1294 when written
+  }
+}
+
 TEST(Compare, WritesPicturesMetricsAndTable) {
   const Prepared& p = prepared("pinwheel");
   CompareOptions options;
