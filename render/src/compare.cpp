@@ -1,5 +1,6 @@
 // Method dispatch and the comparison harness: render each method, measure it against the reference,
 // write the pictures, metrics.json and the table.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -122,8 +123,17 @@ std::vector<CompareRow> compare_methods(const BspModel& original, const BspModel
   for (const std::string& name : names) {
     if (options.warm_up)
       render_method(renderer, name, original, &bsp, options.camera, options.settings, options.max_layers);
-    MethodResult r = render_method(renderer, name, original, &bsp, options.camera, options.settings,
-                                   options.max_layers);
+    MethodResult r;
+    for (int run = 0; run < std::max(1, options.timed_runs); ++run) {
+      MethodResult again = render_method(renderer, name, original, &bsp, options.camera, options.settings,
+                                         options.max_layers);
+      // Every run draws the same pixels; the fastest is the least disturbed by other work on the machine.
+      if (run > 0) {
+        again.order_ms = std::min(again.order_ms, r.order_ms);
+        again.stats.draw_ms = std::min(again.stats.draw_ms, r.stats.draw_ms);
+      }
+      r = std::move(again);
+    }
     CompareRow row;
     row.name = name;
     row.order_ms = r.order_ms;

@@ -233,6 +233,7 @@ struct CompareOptions {
   std::string out_dir;  ///< where the pictures and metrics.json go; empty: write nothing
   int max_layers = 64;  ///< cap of "peel"
   bool warm_up = true;  ///< draw each method once untimed first: llvmpipe compiles shaders on first use
+  int timed_runs = 3;   ///< timed draws per method (>= 1); the fastest order_ms and draw_ms are reported
 };
 
 struct CompareRow {
