@@ -103,6 +103,7 @@ struct CompareCommand {
   std::string output_dir;
   std::string methods;  ///< comma list; empty = every method
   std::string reference = "peel";
+  int runs = 3;  ///< timed draws per method; the fastest is reported
   ViewOptions view;
 };
 

@@ -125,6 +125,9 @@ int main(int argc, char** argv) {
   compare_cmd->add_option("INPUT", compare.input, std::string(kInputHelp) + ", or .lbsp")->required();
   compare_cmd->add_option("--methods", compare.methods, "comma list (default: bsp,unsorted,object,triangle,peel-front:4)");
   compare_cmd->add_option("--reference", compare.reference, "reference method")->capture_default_str();
+  compare_cmd->add_option("--runs", compare.runs, "timed draws per method after a warm-up; the fastest is reported")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   compare_cmd->add_option("-o,--output", compare.output_dir, "output folder (created)")->required();
   add_view_options(compare_cmd, compare.view);
 

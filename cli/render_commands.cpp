@@ -196,6 +196,7 @@ int run_compare(const CompareCommand& c) {
   options.reference = c.reference;
   options.settings = parse_settings(c.view);
   options.max_layers = c.view.max_layers;
+  options.timed_runs = c.runs;
 
   // The folder is created by compare_methods; its parent must exist and it must not be a file.
   std::error_code ec;
