@@ -366,24 +366,12 @@ std::vector<Triangle> as_triangles(const BspModel& model, const std::vector<uint
   return out;
 }
 
-std::vector<std::string> split_list(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    std::size_t end = text.find(',', start);
-    if (end == std::string::npos) end = text.size();
-    if (end > start) out.push_back(text.substr(start, end - start));
-    start = end + 1;
-  }
-  return out;
-}
-
 }  // namespace
 
 int run_check(const CheckCommand& c) {
   reject_lbsp_input(c.input, "check");
   std::vector<OrderMethod> methods;
-  for (const std::string& m : split_list(c.method)) methods.push_back(parse_method(m));
+  for (const std::string& m : split_commas(c.method)) methods.push_back(parse_method(m));
   if (methods.empty()) throw CliError(kExitUsage, "--method is empty");
 
   std::vector<glm::dvec3> eyes;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "lucent/geometry.hpp"
 #include "lucent/runtime.hpp"
@@ -23,6 +24,9 @@ BspModel read_model(const std::string& path);
 
 /// The .lbsp format version from the header (magic "LBSP" then a uint32), or -1 when unreadable.
 int lbsp_version(const std::string& path);
+
+/// "a,b,,c" -> {"a", "b", "c"}.
+std::vector<std::string> split_commas(const std::string& text);
 
 /// parse_order_method with the CLI's usage error.
 OrderMethod parse_method(const std::string& name);
