@@ -17,3 +17,6 @@ add_subdirectory(geometry)
 add_subdirectory(sorting)
 add_subdirectory(render)
 add_subdirectory(cli)
+
+# The builder's suite (owned with sorting/src/bsp_build.cpp).
+lucent_test(bsp_build_test SOURCES sorting/bsp_build_test.cpp LIBS lucent_build)

@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <numeric>
 #include <string>
 #include <unordered_map>
@@ -107,7 +108,9 @@ class Builder {
   void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
   uint32_t vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane);
   uint32_t intern(const VertexDef& def);
+  const glm::dvec3& position_of(uint32_t vertex);
   void repair_tjunctions();
+  std::vector<std::vector<uint32_t>> vertex_planes(const std::vector<uint32_t>& geom) const;
   void emit_model(BuildResult& result);
   void progress(const char* phase, double fraction) const {
     if (options_.progress) options_.progress(phase, fraction);
@@ -120,6 +123,7 @@ class Builder {
   std::vector<InputTriangle> tris_;
   std::unique_ptr<Kernel> kernel_;
   std::vector<VertexDef> defs_;
+  std::vector<glm::dvec3> positions_;  // cache of kernel_->position, NaN until computed
   std::unordered_map<VertexDef, uint32_t, VertexDefHash> def_ids_;
   PolygonStore store_;
   std::vector<BuildNode> nodes_;
@@ -133,6 +137,7 @@ class Builder {
     std::vector<uint64_t> line;
   };
   std::vector<std::vector<FinalPolygon>> final_;
+  std::vector<uint32_t> merged_into_;  // union-find result of repair_tjunctions: vertex -> canonical vertex
 };
 
 // ---------------------------------------------------------------------------------------------------
@@ -224,7 +229,11 @@ void Builder::merge_coplanar_planes() {
         break;
       }
     }
-    if (t.plane == own) cell.push_back(own);
+    if (t.plane == own) {
+      cell.push_back(own);
+    } else {
+      for (uint32_t p : t.point) kernel_->add_point_on_plane(t.plane, p);
+    }
   }
 }
 
@@ -238,6 +247,13 @@ uint32_t Builder::intern(const VertexDef& def) {
   defs_.push_back(def);
   def_ids_.emplace(def, id);
   return id;
+}
+
+const glm::dvec3& Builder::position_of(uint32_t vertex) {
+  if (positions_.size() < defs_.size()) positions_.resize(defs_.size(), glm::dvec3(std::nan("")));
+  glm::dvec3& p = positions_[vertex];
+  if (std::isnan(p.x)) p = kernel_->position(defs_[vertex]);
+  return p;
 }
 
 uint32_t Builder::vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane) {
@@ -474,9 +490,9 @@ void Builder::repair_tjunctions() {
     std::sort(vs.begin(), vs.end());
     vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
     // Dominant axis from the two approximate extremes; it is exactly non-zero for any real edge.
-    glm::dvec3 a = kernel_->position(defs_[vs.front()]), d(0.0);
+    glm::dvec3 a = position_of(vs.front()), d(0.0);
     for (uint32_t v : vs) {
-      glm::dvec3 e = kernel_->position(defs_[v]) - a;
+      glm::dvec3 e = position_of(v) - a;
       if (glm::length(e) > glm::length(d)) d = e;
     }
     glm::dvec3 ad = glm::abs(d);
@@ -492,6 +508,8 @@ void Builder::repair_tjunctions() {
       }
     }
   }
+  merged_into_.resize(parent.size());
+  for (uint32_t v = 0; v < parent.size(); ++v) merged_into_[v] = find(v);
   for (auto& vs : line_vertices) {
     for (auto& v : vs) v = find(v);
     vs.erase(std::unique(vs.begin(), vs.end()), vs.end());  // merged ones are adjacent after sorting
@@ -592,6 +610,7 @@ void Builder::emit_model(BuildResult& result) {
   };
   std::unordered_map<OutKey, uint32_t, OutKeyHash> out_ids;
   std::vector<VertexDef> out_defs;
+  std::vector<uint32_t> out_geom;
   auto output_vertex = [&](uint32_t tri, uint32_t g) -> uint32_t {
     const InputTriangle& t = tris_[tri];
     const VertexDef& d = defs_[g];
@@ -615,7 +634,7 @@ void Builder::emit_model(BuildResult& result) {
     auto it = out_ids.find(key);
     if (it != out_ids.end()) return it->second;
 
-    glm::dvec3 pos = kernel_->position(d);
+    glm::dvec3 pos = position_of(g);
     detail::VertexAttributes va;
     const auto& A = attrs[obj];
     if (corner >= 0) {
@@ -651,6 +670,7 @@ void Builder::emit_model(BuildResult& result) {
     uint32_t id = assembler.add_vertex(pos, va);
     out_ids.emplace(key, id);
     out_defs.push_back(d);
+    out_geom.push_back(g);
     return id;
   };
 
@@ -709,8 +729,60 @@ void Builder::emit_model(BuildResult& result) {
       opaque_points.emplace_back(w[0], w[1], w[2]);
     }
     // Opaque vertices are not in the tree; their exact positions are their stored ones.
-    result.exact_vertices = kernel_->exact_points(out_defs, opaque_points);
+    result.exact_vertices = kernel_->exact_points(out_defs, opaque_points, vertex_planes(out_geom));
   }
+}
+
+// Planes known to contain each geometric vertex, by construction: the planes of the triangles at an
+// input point, the cutting plane and every plane through both end points of a cut edge, the three
+// planes of a three-plane vertex, and the union over vertices merged into one.
+std::vector<std::vector<uint32_t>> Builder::vertex_planes(const std::vector<uint32_t>& geom) const {
+  std::vector<std::vector<uint32_t>> at_point(points_.size());
+  for (const InputTriangle& t : tris_)
+    for (uint32_t p : t.point) at_point[p].push_back(t.plane);
+  for (auto& l : at_point) {
+    std::sort(l.begin(), l.end());
+    l.erase(std::unique(l.begin(), l.end()), l.end());
+  }
+  std::vector<std::vector<uint32_t>> own(defs_.size());
+  auto planes_of = [&](uint32_t g) -> std::vector<uint32_t>& {
+    auto& l = own[g];
+    if (!l.empty()) return l;
+    const VertexDef& d = defs_[g];
+    switch (d.kind) {
+      case VertexKind::Input: l = at_point[d.a]; break;
+      case VertexKind::EdgePlane:
+        std::set_intersection(at_point[d.a].begin(), at_point[d.a].end(), at_point[d.b].begin(),
+                              at_point[d.b].end(), std::back_inserter(l));
+        l.push_back(d.c);
+        break;
+      case VertexKind::ThreePlane: l = {d.a, d.b, d.c}; break;
+    }
+    std::sort(l.begin(), l.end());
+    l.erase(std::unique(l.begin(), l.end()), l.end());
+    return l;
+  };
+  // Canonical vertex -> union of the planes of every definition merged into it.
+  std::unordered_map<uint32_t, std::vector<uint32_t>> merged;
+  for (uint32_t v = 0; v < merged_into_.size(); ++v) {
+    if (merged_into_[v] == v) continue;
+    auto& m = merged[merged_into_[v]];
+    const auto& l = planes_of(v);
+    m.insert(m.end(), l.begin(), l.end());
+  }
+  std::vector<std::vector<uint32_t>> out;
+  out.reserve(geom.size());
+  for (uint32_t g : geom) {
+    std::vector<uint32_t> l = planes_of(g);
+    auto it = merged.find(g);
+    if (it != merged.end()) {
+      l.insert(l.end(), it->second.begin(), it->second.end());
+      std::sort(l.begin(), l.end());
+      l.erase(std::unique(l.begin(), l.end()), l.end());
+    }
+    out.push_back(std::move(l));
+  }
+  return out;
 }
 
 BuildResult Builder::run() {
@@ -735,6 +807,8 @@ BuildResult Builder::run() {
   info.dropped_degenerate = stats_.dropped_degenerate;
   info.depth = static_cast<uint32_t>(stats_.depth);
   info.build_seconds = 0.0;  // kept out of the file so that builds are byte-identical
+  stats_.side_tests = kernel_->stats().side_tests;
+  stats_.exact_fallbacks = kernel_->stats().exact_fallbacks;
   result.stats = stats_;
   progress("done", 1.0);
   return result;

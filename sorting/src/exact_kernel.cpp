@@ -16,9 +16,12 @@
 
 #include <CGAL/Exact_rational.h>
 #include <CGAL/Interval_nt.h>
+#include <CGAL/intersections.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "lucent/exact_points_impl.hpp"
 
@@ -151,8 +154,16 @@ struct Kernel::Impl {
   const std::vector<glm::dvec3>& points;
   std::vector<std::array<uint32_t, 3>> plane_points;
   std::vector<Plane<Interval>> interval_planes;
+  std::vector<std::vector<uint32_t>> extra_points;  // sorted; input points known to lie on the plane
+  // Point-plane pairs the interval filter could not decide: almost always exact zeros met again and
+  // again (a vertex shared by many fragments), so remember the rational answer.
+  std::unordered_map<uint64_t, int8_t> undecided;
 
-  explicit Impl(const std::vector<glm::dvec3>& pts) : points(pts) {}
+  double magnitude = 0.0;  // largest input coordinate, the scale positions are judged against
+
+  explicit Impl(const std::vector<glm::dvec3>& pts) : points(pts) {
+    for (const auto& p : pts) magnitude = std::max({magnitude, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+  }
 
   Plane<Rational> rational_plane(uint32_t id) const {
     const auto& t = plane_points[id];
@@ -180,6 +191,7 @@ Kernel::~Kernel() = default;
 
 uint32_t Kernel::add_plane(uint32_t a, uint32_t b, uint32_t c) {
   impl_->plane_points.push_back({a, b, c});
+  impl_->extra_points.emplace_back();
   CGAL::Protect_FPU_rounding<true> rounding;
   impl_->interval_planes.push_back(
       make_plane<Interval>(impl_->points[a], impl_->points[b], impl_->points[c]));
@@ -195,6 +207,8 @@ const std::array<uint32_t, 3>& Kernel::plane_points(uint32_t plane) const {
 int Kernel::side_of_point(uint32_t plane, uint32_t point) {
   const auto& t = impl_->plane_points[plane];
   if (point == t[0] || point == t[1] || point == t[2]) return 0;
+  const auto& extra = impl_->extra_points[plane];
+  if (!extra.empty() && std::binary_search(extra.begin(), extra.end(), point)) return 0;
   ++stats_.side_tests;
   int s;
   {
@@ -202,17 +216,29 @@ int Kernel::side_of_point(uint32_t plane, uint32_t point) {
     s = certain_sign(value_at(impl_->interval_planes[plane], to_vec<Interval>(impl_->points[point])));
   }
   if (s != 2) return s;
+  const uint64_t key = (uint64_t(plane) << 32) | point;
+  auto it = impl_->undecided.find(key);
+  if (it != impl_->undecided.end()) return it->second;
   ++stats_.exact_fallbacks;
-  return rational_sign(value_at(impl_->rational_plane(plane), to_vec<Rational>(impl_->points[point])));
+  s = rational_sign(value_at(impl_->rational_plane(plane), to_vec<Rational>(impl_->points[point])));
+  impl_->undecided.emplace(key, static_cast<int8_t>(s));
+  return s;
 }
 
 int Kernel::side(uint32_t plane, const VertexDef& v) {
   switch (v.kind) {
     case VertexKind::Input:
       return side_of_point(plane, v.a);
-    case VertexKind::EdgePlane:
+    case VertexKind::EdgePlane: {
       if (v.c == plane) return 0;
+      // The point is strictly between a and b, so P there is a positive mix of P(a) and P(b): their
+      // signs decide unless they are strictly opposite. This also settles the common degenerate case
+      // of a neighbour's plane through the whole edge without any rational arithmetic.
+      int sa = side_of_point(plane, v.a), sb = side_of_point(plane, v.b);
+      if (sa == 0) return sb;
+      if (sb == 0 || sa == sb) return sa;
       break;
+    }
     case VertexKind::ThreePlane:
       if (v.a == plane || v.b == plane || v.c == plane) return 0;
       break;
@@ -233,6 +259,14 @@ int Kernel::side(uint32_t plane, const VertexDef& v) {
   Rational num = signed_value(impl_->rational_plane(plane), v, impl_->rational_plane_of(),
                               impl_->rational_point_of(), &den);
   return rational_sign(num) * rational_sign(den);
+}
+
+void Kernel::add_point_on_plane(uint32_t plane, uint32_t point) {
+  const auto& t = impl_->plane_points[plane];
+  if (point == t[0] || point == t[1] || point == t[2]) return;
+  auto& extra = impl_->extra_points[plane];
+  auto it = std::lower_bound(extra.begin(), extra.end(), point);
+  if (it == extra.end() || *it != point) extra.insert(it, point);
 }
 
 bool Kernel::same_plane(uint32_t p, uint32_t q) {
@@ -267,11 +301,14 @@ glm::dvec3 Kernel::position(const VertexDef& v) {
     CGAL::Protect_FPU_rounding<true> rounding;
     c = coordinates<Interval>(v, impl_->interval_plane_of(), impl_->interval_point_of());
   }
-  // Accept the interval midpoint when it is within a few ulps; otherwise round the exact value.
-  auto tight = [](const Interval& x) {
+  // Accept the interval midpoint when the interval is narrow (positions are stored as float offsets, so
+  // 2^-40 relative is far below what is kept); otherwise round the exact value. Either way the result
+  // depends on the definition only.
+  const double scale = std::max(impl_->magnitude, 1e-300);
+  auto tight = [scale](const Interval& x) {
     double m = 0.5 * (x.inf() + x.sup());
     return std::isfinite(x.inf()) && std::isfinite(x.sup()) &&
-           x.sup() - x.inf() <= 4.0 * std::ldexp(1.0, -52) * std::max(1e-300, std::fabs(m));
+           x.sup() - x.inf() <= std::ldexp(1.0, -40) * std::max(scale, std::fabs(m));
   };
   if (tight(c.x) && tight(c.y) && tight(c.z))
     return {0.5 * (c.x.inf() + c.x.sup()), 0.5 * (c.y.inf() + c.y.sup()), 0.5 * (c.z.inf() + c.z.sup())};
@@ -292,17 +329,45 @@ std::array<double, 4> Kernel::plane_equation(uint32_t plane) const {
   return out;
 }
 
-ExactPoints Kernel::exact_points(const std::vector<VertexDef>& defs, const std::vector<glm::dvec3>& extra) {
+ExactPoints Kernel::exact_points(const std::vector<VertexDef>& defs, const std::vector<glm::dvec3>& extra,
+                                 std::vector<std::vector<uint32_t>> planes_hint) {
+  // Lazy exact constructions (CGAL Epeck) from the input: each point is one construction deep, and its
+  // exact value is only computed if a predicate of the checker cannot decide on intervals.
+  using EK = ExactKernel;
   auto impl = std::make_shared<ExactPoints::Impl>();
   impl->exact.reserve(defs.size() + extra.size());
   impl->approx.reserve(defs.size() + extra.size());
+  std::vector<std::unique_ptr<EK::Plane_3>> planes(impl_->plane_points.size());
+  auto point = [&](uint32_t id) {
+    const glm::dvec3& p = impl_->points[id];
+    return EK::Point_3(p.x, p.y, p.z);
+  };
+  auto plane = [&](uint32_t id) -> const EK::Plane_3& {
+    if (!planes[id]) {
+      const auto& t = impl_->plane_points[id];
+      planes[id] = std::make_unique<EK::Plane_3>(point(t[0]), point(t[1]), point(t[2]));
+    }
+    return *planes[id];
+  };
   for (const VertexDef& v : defs) {
-    if (v.kind == VertexKind::Input) {
-      const glm::dvec3& p = impl_->points[v.a];
-      impl->exact.emplace_back(p.x, p.y, p.z);
-    } else {
-      Vec<Rational> r = impl_->rational_coordinates(v);
-      impl->exact.emplace_back(ExactKernel::FT(r.x), ExactKernel::FT(r.y), ExactKernel::FT(r.z));
+    switch (v.kind) {
+      case VertexKind::Input:
+        impl->exact.push_back(point(v.a));
+        break;
+      case VertexKind::EdgePlane: {
+        auto x = CGAL::intersection(plane(v.c), EK::Line_3(point(v.a), point(v.b)));
+        const EK::Point_3* p = x ? boost::get<EK::Point_3>(&*x) : nullptr;
+        if (!p) throw std::logic_error("exact_points: edge parallel to its cutting plane");
+        impl->exact.push_back(*p);
+        break;
+      }
+      case VertexKind::ThreePlane: {
+        auto x = CGAL::intersection(plane(v.a), plane(v.b), plane(v.c));
+        const EK::Point_3* p = x ? boost::get<EK::Point_3>(&*x) : nullptr;
+        if (!p) throw std::logic_error("exact_points: three planes without a common point");
+        impl->exact.push_back(*p);
+        break;
+      }
     }
     impl->approx.push_back(position(v));
   }
@@ -310,7 +375,22 @@ ExactPoints Kernel::exact_points(const std::vector<VertexDef>& defs, const std::
     impl->exact.emplace_back(p.x, p.y, p.z);
     impl->approx.push_back(p);
   }
+  if (!planes_hint.empty()) {
+    planes_hint.resize(impl->exact.size());
+    impl->planes = std::move(planes_hint);
+  }
   return ExactPoints(std::move(impl));
 }
 
 }  // namespace lucent::exact
+
+namespace lucent {
+
+std::size_t count_zero_area(const ExactPoints& points, const std::vector<Triangle>& triangles) {
+  const auto& p = points.impl().exact;
+  std::size_t n = 0;
+  for (const Triangle& t : triangles) n += CGAL::collinear(p.at(t[0]), p.at(t[1]), p.at(t[2]));
+  return n;
+}
+
+}  // namespace lucent

@@ -56,6 +56,9 @@ class Kernel {
   int side_of_point(uint32_t plane, uint32_t point);
   /// True when planes p and q are the same geometric plane (either orientation).
   bool same_plane(uint32_t p, uint32_t q);
+  /// Records that an input point lies exactly on the plane (known by construction, e.g. the corners of
+  /// triangles merged into it), so that its side test is answered without evaluation.
+  void add_point_on_plane(uint32_t plane, uint32_t point);
 
   /// Exact comparison of coordinate `axis` (0, 1, 2) of two vertices: -1, 0, +1.
   int compare_coordinate(int axis, const VertexDef& u, const VertexDef& v);
@@ -67,7 +70,9 @@ class Kernel {
   std::array<double, 4> plane_equation(uint32_t plane) const;
 
   /// Exact points for the order checker: one per definition, then the `extra` points (exact doubles).
-  ExactPoints exact_points(const std::vector<VertexDef>& defs, const std::vector<glm::dvec3>& extra = {});
+  /// `planes` (empty, or one sorted list per definition) are the plane ids known to contain each point.
+  ExactPoints exact_points(const std::vector<VertexDef>& defs, const std::vector<glm::dvec3>& extra = {},
+                           std::vector<std::vector<uint32_t>> planes = {});
 
   const KernelStats& stats() const { return stats_; }
 

@@ -82,7 +82,21 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 struct ConeVertex {
   const Point* p;
   int64_t id;  ///< input vertex index, or negative for a cut point (unique within one test)
+  const uint32_t* planes = nullptr;  ///< sorted ids of planes known to contain the point (hints)
+  uint32_t plane_count = 0;
 };
+
+/// Number of plane ids common to three sorted lists (stops counting at 2: collinear).
+int common_planes(const ConeVertex& a, const ConeVertex& b, const ConeVertex& c) {
+  int n = 0;
+  for (uint32_t i = 0; i < a.plane_count && n < 2; ++i) {
+    const uint32_t id = a.planes[i];
+    if (std::binary_search(b.planes, b.planes + b.plane_count, id) &&
+        std::binary_search(c.planes, c.planes + c.plane_count, id))
+      ++n;
+  }
+  return n;
+}
 
 /// Circular cone from the eye that contains cone(T).
 struct BoundingCone {
@@ -143,7 +157,22 @@ class AxisGrid {
 class OrderChecker {
  public:
   OrderChecker(const ExactPoints::Impl& points, const std::vector<Triangle>& tris, const glm::dvec3& eye)
-      : points_(points), tris_(tris), eye_d_(eye), eye_(eye.x, eye.y, eye.z), eye_side_(tris.size(), 0) {}
+      : points_(points), tris_(tris), eye_d_(eye), eye_(eye.x, eye.y, eye.z), eye_side_(tris.size(), 0) {
+    // With plane hints, a plane common to a triangle's three vertices is its plane: points known to
+    // be on it need no predicate.
+    if (!points_.planes.empty()) {
+      tri_plane_.assign(tris.size(), kNoPlane);
+      for (std::size_t t = 0; t < tris.size(); ++t) {
+        const auto &p0 = points_.planes[tris[t][0]], &p1 = points_.planes[tris[t][1]],
+                   &p2 = points_.planes[tris[t][2]];
+        for (uint32_t id : p0)
+          if (std::binary_search(p1.begin(), p1.end(), id) && std::binary_search(p2.begin(), p2.end(), id)) {
+            tri_plane_[t] = id;
+            break;
+          }
+      }
+    }
+  }
 
   OrderCheckStats run(std::vector<std::pair<uint32_t, uint32_t>>* pairs) {
     OrderCheckStats stats;
@@ -246,9 +275,26 @@ class OrderChecker {
     return cone;
   }
 
-  /// orientation(e, P, Q, X), skipping the tests that are zero by construction.
+  ConeVertex cone_vertex(uint32_t v) const {
+    ConeVertex c{&point(v), int64_t(v)};
+    if (!points_.planes.empty()) {
+      c.planes = points_.planes[v].data();
+      c.plane_count = static_cast<uint32_t>(points_.planes[v].size());
+    }
+    return c;
+  }
+
+  bool on_plane(uint32_t v, uint32_t plane) const {
+    if (plane == kNoPlane) return false;
+    const auto& l = points_.planes[v];
+    return std::binary_search(l.begin(), l.end(), plane);
+  }
+
+  /// orientation(e, P, Q, X), skipping the tests that are zero by construction: X is P or Q, or the
+  /// three are known to lie on two common planes (a line).
   int side(const ConeVertex& P, const ConeVertex& Q, const ConeVertex& X) const {
     if (X.id == P.id || X.id == Q.id) return 0;
+    if (X.plane_count && common_planes(P, Q, X) >= 2) return 0;
     return int(CGAL::orientation(eye_, *P.p, *Q.p, *X.p));
   }
 
@@ -278,7 +324,8 @@ class OrderChecker {
     int o[3];
     bool any_far = false;
     for (int k = 0; k < 3; ++k) {
-      const bool shared = B[k] == A[0] || B[k] == A[1] || B[k] == A[2];
+      const bool shared = B[k] == A[0] || B[k] == A[1] || B[k] == A[2] ||
+                          (!tri_plane_.empty() && on_plane(B[k], tri_plane_[a]));
       o[k] = shared ? 0 : int(CGAL::orientation(point(A[0]), point(A[1]), point(A[2]), point(B[k])));
       any_far = any_far || o[k] == far;
     }
@@ -286,20 +333,33 @@ class OrderChecker {
 
     // B' = B clipped to the far side of plane(A), in polygon order.
     Point cut[2];
+    // A cut point lies on plane(A) and on every plane containing both ends of B's cut edge.
+    uint32_t cut_planes[2][8];
     ConeVertex bv[4];
     int nb = 0, ncut = 0;
     for (int k = 0; k < 3; ++k) {
       const int k1 = (k + 1) % 3;
-      if (o[k] != -far) bv[nb++] = {&point(B[k]), int64_t(B[k])};
+      if (o[k] != -far) bv[nb++] = cone_vertex(B[k]);
       if (o[k] != 0 && o[k1] == -o[k]) {
         cut[ncut] = ExactKernel().construct_plane_line_intersection_point_3_object()(
             point(A[0]), point(A[1]), point(A[2]), point(B[k]), point(B[k1]));
-        bv[nb++] = {&cut[ncut], -1 - ncut};
+        ConeVertex c{&cut[ncut], -1 - ncut};
+        if (!tri_plane_.empty()) {
+          uint32_t* out = cut_planes[ncut];
+          uint32_t n = 0;
+          const auto &l0 = points_.planes[B[k]], &l1 = points_.planes[B[k1]];
+          if (tri_plane_[a] != kNoPlane) out[n++] = tri_plane_[a];
+          for (uint32_t id : l0)
+            if (n < 8 && id != tri_plane_[a] && std::binary_search(l1.begin(), l1.end(), id)) out[n++] = id;
+          std::sort(out, out + n);
+          c.planes = out;
+          c.plane_count = n;
+        }
+        bv[nb++] = c;
         ++ncut;
       }
     }
-    const ConeVertex av[3] = {
-        {&point(A[0]), int64_t(A[0])}, {&point(A[1]), int64_t(A[1])}, {&point(A[2]), int64_t(A[2])}};
+    const ConeVertex av[3] = {cone_vertex(A[0]), cone_vertex(A[1]), cone_vertex(A[2])};
 
     for (int k = 0; k < 3; ++k)
       if (separates(av[k], av[(k + 1) % 3], av, 3, bv, nb)) return false;
@@ -313,6 +373,8 @@ class OrderChecker {
   glm::dvec3 eye_d_;
   Point eye_;
   std::vector<int> eye_side_;  ///< per draw position: side of the eye against plane(T), 0 = edge-on
+  static constexpr uint32_t kNoPlane = 0xffffffffu;
+  std::vector<uint32_t> tri_plane_;  ///< with plane hints: a plane known to contain the triangle
 };
 
 }  // namespace

@@ -54,6 +54,8 @@ struct BuildStats {
   std::size_t tjunction_vertices = 0;  ///< vertices inserted into neighbours' edges
   std::size_t nodes = 0;
   std::size_t depth = 0;
+  std::size_t side_tests = 0;       ///< exact side-of-plane predicates evaluated
+  std::size_t exact_fallbacks = 0;  ///< predicates the interval filter could not decide (rationals used)
   double seconds = 0.0;
   double growth() const { return input_triangles ? double(fragments) / double(input_triangles) : 0.0; }
 };
@@ -91,6 +93,9 @@ BuildResult build_bsp(const Scene& scene, const BuildOptions& options = {});
 BspModel flat_model(const Scene& scene);
 
 using Triangle = std::array<uint32_t, 3>;
+
+/// Number of triangles whose three points are exactly collinear (zero area).
+std::size_t count_zero_area(const ExactPoints& points, const std::vector<Triangle>& triangles);
 
 struct OrderCheckStats {
   std::size_t pairs_tested = 0;  ///< pairs that passed the conservative broad phase

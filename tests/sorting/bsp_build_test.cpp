@@ -1,0 +1,138 @@
+// The exact BSP builder: order correctness (0 violations for many eyes, checked exactly), the checker
+// failing where it must, splitting invariants (area, no zero-area fragments, closedness), determinism.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "lucent/build.hpp"
+#include "lucent/geometry.hpp"
+#include "support/invariants.hpp"
+
+namespace lucent {
+namespace {
+
+using test::mesh_path;
+
+void expect_valid_build(const Scene& scene, const BuildResult& r) {
+  const BspModel& m = r.model;
+  EXPECT_TRUE(test::finite_and_in_range(m));
+  EXPECT_EQ(r.stats.fragments, m.translucent_triangles);
+  EXPECT_GE(r.stats.fragments, r.stats.input_triangles);
+  EXPECT_EQ(r.exact_vertices.size(), m.vertex_count());
+  EXPECT_EQ(count_zero_area(r.exact_vertices, test::translucent_triangles(m)), 0u) << scene.source;
+  // Relative area error per input triangle: the fragments' vertices are rounded to double once, so a few
+  // ulps of the triangle's size, far below 1e-9.
+  EXPECT_LT(test::max_area_error(scene, r), 1e-9) << scene.source;
+}
+
+void expect_zero_violations(const Scene& scene, const BuildResult& r, std::size_t eyes = 24) {
+  for (const glm::dvec3& eye : test::test_eyes(scene, r, eyes)) {
+    EXPECT_EQ(test::violations(r.model, r.exact_vertices, OrderMethod::Bsp, eye), 0u)
+        << r.model.objects.size() << " objects, eye " << eye.x << "," << eye.y << "," << eye.z;
+  }
+}
+
+class GeneratedScenes : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GeneratedScenes, BspOrderHasNoViolations) {
+  Scene scene = generate_scene(GetParam());
+  BuildResult r = build_bsp(scene);
+  expect_valid_build(scene, r);
+  expect_zero_violations(scene, r);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, GeneratedScenes,
+                         ::testing::Values("pinwheel", "crossing", "nested-shells", "soup", "stack"));
+
+class SharedMeshes : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SharedMeshes, BspOrderHasNoViolations) {
+  Scene scene = load_scene(mesh_path(GetParam()), LoadOptions{ColorBy::Face});
+  BuildResult r = build_bsp(scene);
+  expect_valid_build(scene, r);
+  expect_zero_violations(scene, r, 20);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, SharedMeshes,
+                         ::testing::Values("tetra_intersected_by_triangle.off", "pig.off", "teapot_npm.off",
+                                           "mask_cone.off", "bones.off", "elephant.off"),
+                         [](const ::testing::TestParamInfo<std::string>& p) {
+                           std::string n = p.param.substr(0, p.param.find('.'));
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+TEST(BspBuild, ClosedInputsStayClosed) {
+  for (const char* name : {"elephant.off", "bones.off"}) {
+    Scene scene = load_scene(mesh_path(name), LoadOptions{ColorBy::Face});
+    Scene flat = scene;
+    ASSERT_EQ(test::open_edges(flat_model(flat)), 0u) << name << " is closed as input";
+    BuildResult r = build_bsp(scene);
+    EXPECT_GT(r.stats.splits, 0u) << name << " needs splits for the test to mean something";
+    EXPECT_EQ(test::open_edges(r.model), 0u) << name;
+  }
+}
+
+TEST(BspBuild, CheckerFailsOnReversedBspOrder) {
+  Scene scene = generate_scene("stack");
+  BuildResult r = build_bsp(scene);
+  View view;
+  glm::dvec3 eye(0.3, 0.2, 10.0);
+  for (int k = 0; k < 3; ++k) view.eye[k] = eye[k];
+  std::vector<uint32_t> order;
+  back_to_front_triangles(r.model, view, OrderMethod::Bsp, order);
+  auto tris = test::triangles_in_order(r.model, order);
+  EXPECT_EQ(count_order_violations(r.exact_vertices, tris, eye).violations, 0u);
+  std::reverse(tris.begin(), tris.end());
+  EXPECT_GT(count_order_violations(r.exact_vertices, tris, eye).violations, 0u);
+}
+
+TEST(BspBuild, TriangleSortFailsOnPinwheelFromAbove) {
+  Scene scene = generate_scene("pinwheel");
+  BspModel flat = flat_model(scene);
+  ExactPoints points = test::scene_points(scene);
+  const Camera& above = scene.cameras.at(0);
+  std::size_t tri = test::violations(flat, points, OrderMethod::Triangle, above.eye);
+  std::size_t obj = test::violations(flat, points, OrderMethod::Object, above.eye);
+  EXPECT_GT(tri, 0u);
+  EXPECT_GT(obj, 0u);
+  BuildResult r = build_bsp(scene);
+  EXPECT_GT(r.stats.splits, 0u) << "a cycle can only be broken by splitting";
+  EXPECT_EQ(test::violations(r.model, r.exact_vertices, OrderMethod::Bsp, above.eye), 0u);
+}
+
+TEST(BspBuild, Deterministic) {
+  Scene scene = load_scene(mesh_path("teapot_npm.off"), LoadOptions{ColorBy::Face});
+  BuildResult a = build_bsp(scene), b = build_bsp(scene);
+  EXPECT_EQ(encode_lbsp(a.model), encode_lbsp(b.model));
+  BuildOptions other;
+  other.seed = 99;
+  BuildResult c = build_bsp(scene, other);
+  expect_zero_violations(scene, c, 6);
+}
+
+TEST(BspBuild, OpaqueObjectsStayOutOfTheTree) {
+  Scene scene = generate_scene("crossing");
+  ASSERT_GE(scene.objects.size(), 2u);
+  scene.objects[1].translucent = false;
+  BuildResult r = build_bsp(scene);
+  EXPECT_EQ(r.stats.opaque_triangles, scene.objects[1].mesh.triangles.size());
+  EXPECT_EQ(r.model.opaque_triangles(), scene.objects[1].mesh.triangles.size());
+  EXPECT_EQ(r.stats.splits, 0u) << "one translucent quad alone needs no split";
+  for (uint32_t t = 0; t < r.model.translucent_triangles; ++t) EXPECT_EQ(r.model.triangle_object[t], 0u);
+}
+
+TEST(BspBuild, FragmentLimitIsAClearError) {
+  Scene scene = generate_scene("soup");
+  BuildOptions o;
+  o.max_fragments = scene.translucent_triangle_count() + 1;
+  try {
+    build_bsp(scene, o);
+    FAIL() << "expected BuildError";
+  } catch (const BuildError& e) {
+    EXPECT_NE(std::string(e.what()).find("max-fragments"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace lucent
