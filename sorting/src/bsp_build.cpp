@@ -646,7 +646,9 @@ void Builder::emit_model(BuildResult& result) {
       s = std::min(1.0, std::max(0.0, s));
       const auto &ap = A[key.a], &aq = A[key.b];
       float f = static_cast<float>(s);
-      va.normal = glm::normalize(glm::mix(ap.normal, aq.normal, f));
+      // Not renormalised: the rasteriser interpolates the parent's normals linearly, so the split
+      // vertex must carry exactly that linear value for lit shading to match.
+      va.normal = glm::mix(ap.normal, aq.normal, f);
       va.color = glm::mix(ap.color, aq.color, f);
       va.uv = glm::mix(ap.uv, aq.uv, f);
     } else {
@@ -662,8 +664,7 @@ void Builder::emit_model(BuildResult& result) {
       auto blend = [&](auto x0, auto x1, auto x2) {
         return x0 * float(w0) + x1 * float(w1) + x2 * float(w2);
       };
-      glm::vec3 nrm = blend(a0.normal, a1.normal, a2.normal);
-      va.normal = glm::length(nrm) > 0 ? glm::normalize(nrm) : a0.normal;
+      va.normal = blend(a0.normal, a1.normal, a2.normal);  // linear, as above
       va.color = glm::clamp(blend(a0.color, a1.color, a2.color), 0.0f, 1.0f);
       va.uv = blend(a0.uv, a1.uv, a2.uv);
     }

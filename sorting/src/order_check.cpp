@@ -277,7 +277,7 @@ class OrderChecker {
 
   ConeVertex cone_vertex(uint32_t v) const {
     ConeVertex c{&point(v), int64_t(v)};
-    if (!points_.planes.empty()) {
+    if (!tri_plane_.empty()) {
       c.planes = points_.planes[v].data();
       c.plane_count = static_cast<uint32_t>(points_.planes[v].size());
     }
