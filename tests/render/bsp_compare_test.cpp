@@ -86,6 +86,16 @@ TEST_P(BspAgainstPeel, OverAndTransmitMatchPeeling) {
       // on an intersection line, where float split points swap two layers' coverage.
       EXPECT_LE(m.frac_gt2, 0.001) << what;
       EXPECT_LE(m.frac_gt1, 0.002) << what;
+
+      // The order alone: peeling the same split fragments covers the same pixels as the BSP draw, so
+      // edge coverage drops out. What is left are at most a few pixels centred on an intersection
+      // line, where the two crossing surfaces' fragments meet at equal depth and peeling (strict depth
+      // test) keeps only one of them while the BSP draw blends both: peeling's limit, not the order's.
+      const RenderResult peel_split = r.peel_back_to_front(p.bsp, camera, s);
+      const ImageMetrics ms = compare_images(bsp, peel_split.image);
+      std::printf("  %-34s vs peel of the fragments: max %3d  >2: %.5f%%\n", what.c_str(), ms.max_abs,
+                  100.0 * ms.frac_gt2);
+      EXPECT_LE(ms.frac_gt2, 0.0001) << what << " against peeling of the split fragments";
     }
   }
 }
