@@ -1,6 +1,10 @@
 // write_lbsp / read_lbsp on disk: atomic replacement, failures that leave the target intact and no
 // temporary behind, and read errors that name the file.
 #include <gtest/gtest.h>
+
+#include <sys/resource.h>
+
+#include <csignal>
 #include <unistd.h>
 
 #include <algorithm>
@@ -89,12 +93,26 @@ TEST_F(LbspFiles, FailedRenameLeavesTargetAndNoTemporary) {
   EXPECT_EQ(entries(), (std::vector<std::string>{"scene.lbsp"}));
 }
 
-TEST_F(LbspFiles, ReadOnlyFolderLeavesTargetIntact) {
+// A write that fails half way (the file size limit stands in for a full disk; it holds for root too,
+// unlike folder permissions) leaves the previous file and no temporary behind.
+TEST_F(LbspFiles, FailedWriteLeavesTargetIntact) {
   const fs::path target = dir_ / "scene.lbsp";
   put_file(target, "previous");
-  fs::permissions(dir_, fs::perms::owner_read | fs::perms::owner_exec);
-  if (::access(dir_.c_str(), W_OK) == 0) GTEST_SKIP() << "running as root: permissions are not enforced";
-  EXPECT_THROW(write_lbsp(three_node_model(), target.string()), std::runtime_error);
+  struct rlimit old_limit {};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old_limit), 0);
+  auto old_handler = std::signal(SIGXFSZ, SIG_IGN);  // then write() fails with EFBIG instead
+  struct rlimit small = old_limit;
+  small.rlim_cur = 64;  // bytes: the header alone is larger
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  bool threw = false;
+  try {
+    write_lbsp(three_node_model(), target.string());
+  } catch (const std::runtime_error&) {
+    threw = true;
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old_limit);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_TRUE(threw);
   EXPECT_EQ(contents(target), "previous");
   EXPECT_EQ(entries(), (std::vector<std::string>{"scene.lbsp"}));
 }
