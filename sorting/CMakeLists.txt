@@ -3,6 +3,7 @@
 add_library(lucent_runtime
   src/lbsp_io.cpp
   src/traversal.cpp
+  src/robust_orient3d.cpp
   src/baseline_sort.cpp
 )
 target_include_directories(lucent_runtime PUBLIC include)

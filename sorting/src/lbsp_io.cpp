@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "lucent/runtime.hpp"
+#include "robust_orient3d.hpp"
 
 namespace lucent {
 namespace {
@@ -33,11 +34,11 @@ static_assert(std::numeric_limits<float>::is_iec559 && std::numeric_limits<doubl
               ".lbsp stores IEEE-754 binary32 and binary64");
 
 constexpr char kMagic[4] = {'L', 'B', 'S', 'P'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;  // 2: nodes carry plane_points
 constexpr std::size_t kHeaderSize = 200;             // including the trailing 8-byte checksum
 constexpr std::size_t kHeaderChecked = kHeaderSize - 8;
 constexpr std::size_t kSectionHeaderSize = 20;       // tag, u64 length, u64 checksum
-constexpr std::size_t kNodeRecordSize = 48;
+constexpr std::size_t kNodeRecordSize = 120;
 constexpr std::size_t kObjectRecordMin = 28;         // an object with two empty strings
 
 constexpr uint32_t kFlagNormals = 1u << 0;
@@ -192,6 +193,7 @@ void write_section_payload(Writer& w, Section s, const BspModel& m) {
         w.i32(n.back);
         w.u32(n.first_triangle);
         w.u32(n.triangle_count);
+        for (double p : n.plane_points) w.f64(p);
       }
       break;
     case kObjects:
@@ -246,6 +248,38 @@ void parse_u32s(const Frame& f, std::vector<uint32_t>& out) {
   out.resize(f.length / 4);
   Reader r(f.payload);
   for (uint32_t& v : out) v = r.u32();
+}
+
+bool has_plane_points(const BspNode& n) {
+  for (double v : n.plane_points)
+    if (v != 0) return true;
+  return false;
+}
+
+// The traversal's exact side test relies on all of this (traversal.cpp, robust_orient3d.hpp): points in
+// the predicates' exact range, not collinear, and the rounded normal close to their exact normal.
+void check_plane_points(const BspModel& m, std::size_t i, const std::string& name) {
+  const BspNode& n = m.nodes[i];
+  const bool has = has_plane_points(n);
+  if (has != has_plane_points(m.nodes[0]))
+    fail(name, "node " + str(i) +
+                   (has ? " has plane points but node 0 has none" : " has no plane points but node 0 has"));
+  if (!has) return;
+  for (double p : n.plane_points)
+    if (!std::isfinite(p)) fail(name, "node " + str(i) + " has a non-finite plane point");
+  for (double p : n.plane_points)
+    if (!detail::in_exact_range(p))
+      fail(name, "node " + str(i) + " has a plane point coordinate outside 0 or [2^-300, 2^300]");
+  for (int k = 0; k < 3; ++k)
+    if (!detail::in_exact_range(n.plane[k]))
+      fail(name, "node " + str(i) + " has a plane normal component outside 0 or [2^-300, 2^300]");
+  const double* p = n.plane_points;
+  int cross[3];
+  detail::cross_signs(p, p + 3, p + 6, cross);
+  if (cross[0] == 0 && cross[1] == 0 && cross[2] == 0)
+    fail(name, "node " + str(i) + " has collinear plane points");
+  if (!detail::normal_fits_points(n.plane, p, p + 3, p + 6))
+    fail(name, "node " + str(i) + " plane normal is not the normal of its plane points (within 2^-46)");
 }
 
 }  // namespace
@@ -334,6 +368,7 @@ void validate_lbsp_model(const BspModel& m, const std::string& name) {
       if (!std::isfinite(p)) fail(name, "node " + str(i) + " has a non-finite plane");
     if (n.plane[0] == 0 && n.plane[1] == 0 && n.plane[2] == 0)
       fail(name, "node " + str(i) + " has a zero plane normal");
+    check_plane_points(m, i, name);
     for (int32_t child : {n.front, n.back})
       if (child != kNoChild && (child < 0 || static_cast<uint64_t>(child) >= nn))
         fail(name, "node " + str(i) + " has child " + std::to_string(child) + " (node count " + str(nn) + ")");
@@ -451,7 +486,7 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
     fail(name, "truncated: header needs " + str(kHeaderSize) + " bytes, " + str(size) + " left");
   const uint32_t header_size = r.u32();
   if (header_size != kHeaderSize)
-    fail(name, "header size " + str(header_size) + " is not " + str(kHeaderSize) + " (version 1)");
+    fail(name, "header size " + str(header_size) + " is not " + str(kHeaderSize) + " (version " + str(kVersion) + ")");
   Reader checksum_reader(data + kHeaderChecked);
   if (checksum_reader.u64() != fnv1a64(data, kHeaderChecked)) fail(name, "header checksum mismatch");
 
@@ -489,7 +524,7 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
   if (c.objects > kMaxObjects) fail(name, "object count " + str(c.objects) + " exceeds " + str(kMaxObjects));
   if (c.vertices == 0 && c.flags != 0) fail(name, "attribute flags set without vertices");
   if (section_count != kSectionCount)
-    fail(name, "section count " + str(section_count) + " is not " + str(kSectionCount) + " (version 1)");
+    fail(name, "section count " + str(section_count) + " is not " + str(kSectionCount) + " (version " + str(kVersion) + ")");
   m.translucent_triangles = static_cast<uint32_t>(c.translucent);
 
   // Phase 2: framing. Each length is checked against the counts and the remaining bytes, and each
@@ -537,6 +572,7 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
     n.back = nr.i32();
     n.first_triangle = nr.u32();
     n.triangle_count = nr.u32();
+    for (double& p : n.plane_points) p = nr.f64();
   }
 
   m.objects.resize(c.objects);

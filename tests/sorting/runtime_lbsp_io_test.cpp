@@ -26,7 +26,7 @@ using Bytes = std::vector<uint8_t>;
 constexpr std::size_t kVersionAt = 4, kHeaderSizeAt = 8, kFlagsAt = 12, kVerticesAt = 16, kTrianglesAt = 24,
                       kTranslucentAt = 32, kNodesAt = 40, kObjectsAt = 48, kRootAt = 56, kReservedAt = 180,
                       kHeaderChecksumAt = 192, kHeaderSize = 200;
-constexpr std::size_t kNodeSize = 48;
+constexpr std::size_t kNodeSize = 120;
 
 uint64_t fnv1a64(const uint8_t* p, std::size_t n) {
   uint64_t h = 14695981039346656037ull;
@@ -126,6 +126,25 @@ TEST(LbspIo, RoundTripKeepsFarOriginAndNegativeZero) {
   expect_same_model(back, m);
 }
 
+TEST(LbspIo, RoundTripKeepsPlanePoints) {
+  ModelBuilder b;
+  b.add_object("glass");
+  const Point p0 = {1e7 + 0.125, -3.5, 0.0625}, p1 = {1e7 - 2, 4.25, 1}, p2 = {1e7 + 0.5, 0.75, 3};
+  const int32_t root = b.add_node(plane_through(p0, p1, p2), {{p0, p1, p2}}, {{{p0, p1, p2}}});
+  const int32_t front = b.add_node({0, 0, -1, 7}, {tri_at_z(7)});
+  b.link(root, front, kNoChild);
+  const BspModel m = b.finish(root);
+  const BspModel back = decode(encode_lbsp(m));
+  expect_same_model(back, m);
+  EXPECT_EQ(back.nodes[0].plane_points[0], 1e7 + 0.125);
+  EXPECT_EQ(back.nodes[1].plane_points[2], 7.0);
+
+  BspModel legacy = three_node_model();  // no plane points anywhere: still a valid file
+  for (BspNode& n : legacy.nodes)
+    for (double& p : n.plane_points) p = 0;
+  expect_same_model(decode(encode_lbsp(legacy)), legacy);
+}
+
 TEST(LbspIo, EncodingIsDeterministic) {
   const Bytes a = encode_lbsp(three_node_model());
   const Bytes b = encode_lbsp(three_node_model());
@@ -137,7 +156,7 @@ TEST(LbspIo, HeaderStartsWithMagicAndVersion) {
   const Bytes b = good_file();
   ASSERT_GE(b.size(), kHeaderSize);
   EXPECT_EQ(std::string(b.begin(), b.begin() + 4), "LBSP");
-  EXPECT_EQ(get(b, kVersionAt, 4), 1u);
+  EXPECT_EQ(get(b, kVersionAt, 4), 2u);
   EXPECT_EQ(get(b, kHeaderSizeAt, 4), kHeaderSize);
   EXPECT_EQ(get(b, kFlagsAt, 4), 7u);
   EXPECT_EQ(get(b, kVerticesAt, 8), 15u);
@@ -162,7 +181,7 @@ TEST(LbspIo, TruncationMessageNamesTheSection) {
   const Bytes b = good_file();
   const SectionAt nodes = find_section(b, "NODE");
   const Bytes cut(b.begin(), b.begin() + nodes.payload + 100);
-  expect_rejected(cut, "truncated: section 'nodes' needs 144 bytes, 100 left");
+  expect_rejected(cut, "truncated: section 'nodes' needs 360 bytes, 100 left");
   expect_rejected(Bytes(b.begin(), b.begin() + 57), "truncated: header needs 200 bytes, 57 left");
 }
 
@@ -191,9 +210,9 @@ TEST(LbspIo, WrongMagicAndVersion) {
   b[0] = 'X';
   expect_rejected(b, "not an .lbsp file (bad magic)");
   b = good_file();
-  put(b, kVersionAt, 2, 4);
+  put(b, kVersionAt, 1, 4);  // version 1 had 48-byte nodes without plane points
   reseal(b);
-  expect_rejected(b, "unsupported format version 2");
+  expect_rejected(b, "unsupported format version 1 (this reader knows 2)");
   b = good_file();
   put(b, kHeaderSizeAt, 208, 4);
   reseal(b);
@@ -219,7 +238,7 @@ TEST(LbspIo, HugeCountsAreRejectedWithoutAllocating) {
       {kTrianglesAt, huge, "triangle count 1099511627776 exceeds"},
       {kNodesAt, huge, "node count 1099511627776 exceeds"},
       {kObjectsAt, huge, "object count 1099511627776 exceeds"},
-      {kNodesAt, uint64_t{1} << 30, "section 'nodes' is 144 bytes, expected 51539607552"},
+      {kNodesAt, uint64_t{1} << 30, "section 'nodes' is 360 bytes, expected 128849018880"},
       {kObjectsAt, uint64_t{1} << 31, "section 'objects' is"},
   };
   for (const Case& c : cases) {
@@ -237,7 +256,7 @@ TEST(LbspIo, HugeCountsAreRejectedWithoutAllocating) {
   put(b, find_section(b, "NODE").header + 4, (uint64_t{1} << 30) * kNodeSize, 8);
   reseal(b);
   CountAllocations allocations;
-  expect_rejected(b, "truncated: section 'nodes' needs 51539607552 bytes");
+  expect_rejected(b, "truncated: section 'nodes' needs 128849018880 bytes");
   EXPECT_LT(allocations.largest(), 4096u);
 }
 
@@ -260,7 +279,7 @@ struct Patch {
 std::size_t node_field(const Bytes& b, int node, std::size_t field_offset) {
   return find_section(b, "NODE").payload + node * kNodeSize + field_offset;
 }
-constexpr std::size_t kPlane = 0, kFront = 32, kBack = 36, kFirst = 40, kCount = 44;
+constexpr std::size_t kPlane = 0, kFront = 32, kBack = 36, kFirst = 40, kCount = 44, kPoints = 48;
 
 class LbspPatched : public ::testing::TestWithParam<Patch> {};
 
@@ -292,6 +311,40 @@ INSTANTIATE_TEST_SUITE_P(
               "node 2 has a non-finite plane"},
         Patch{"zero normal", [](Bytes& b) { put_f64(b, node_field(b, 1, kPlane), 0.0); },
               "node 1 has a zero plane normal"},
+        Patch{"nan plane point", [](Bytes& b) { put_f64(b, node_field(b, 1, kPoints + 8 * 4), kNaN); },
+              "node 1 has a non-finite plane point"},
+        Patch{"inf plane point", [](Bytes& b) { put_f64(b, node_field(b, 2, kPoints), -INFINITY); },
+              "node 2 has a non-finite plane point"},
+        Patch{"subnormal plane point", [](Bytes& b) { put_f64(b, node_field(b, 0, kPoints + 8), 1e-310); },
+              "node 0 has a plane point coordinate outside 0 or [2^-300, 2^300]"},
+        Patch{"huge plane point", [](Bytes& b) { put_f64(b, node_field(b, 1, kPoints + 8 * 8), 1e100); },
+              "node 1 has a plane point coordinate outside"},
+        Patch{"tiny normal", [](Bytes& b) { put_f64(b, node_field(b, 2, kPlane + 8), 1e-100); },
+              "node 2 has a plane normal component outside"},
+        // Node 1 is x = 1 through (1,0,0), (1,1,0), (1,0,1): move p2 onto the line p0 p1.
+        Patch{"collinear points",
+              [](Bytes& b) {
+                put_f64(b, node_field(b, 1, kPoints + 8 * 7), 2.0);
+                put_f64(b, node_field(b, 1, kPoints + 8 * 8), 0.0);
+              },
+              "node 1 has collinear plane points"},
+        Patch{"points without plane", [](Bytes& b) { put_f64(b, node_field(b, 1, kPoints), 1.5); },
+              "node 1 plane normal is not the normal of its plane points"},
+        Patch{"flipped points",  // p1 and p2 swapped: the normal points the other way
+              [](Bytes& b) {
+                put_f64(b, node_field(b, 2, kPoints + 8 * 4), 0.0);
+                put_f64(b, node_field(b, 2, kPoints + 8 * 5), 1.0);
+                put_f64(b, node_field(b, 2, kPoints + 8 * 7), 1.0);
+                put_f64(b, node_field(b, 2, kPoints + 8 * 8), 0.0);
+              },
+              "node 2 plane normal is not the normal of its plane points"},
+        Patch{"tilted normal", [](Bytes& b) { put_f64(b, node_field(b, 0, kPlane + 8), 1e-9); },
+              "node 0 plane normal is not the normal of its plane points"},
+        Patch{"one node without points",
+              [](Bytes& b) {
+                for (int k = 0; k < 9; ++k) put_f64(b, node_field(b, 2, kPoints + 8 * k), 0.0);
+              },
+              "node 2 has no plane points but node 0 has"},
         Patch{"cycle to root", [](Bytes& b) { put(b, node_field(b, 1, kFront), 0, 4); },
               "node 0 is reached a second time (from node 1)"},
         Patch{"self loop", [](Bytes& b) { put(b, node_field(b, 2, kBack), 2, 4); },

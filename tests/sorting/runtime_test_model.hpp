@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -37,9 +38,17 @@ class ModelBuilder {
     return static_cast<uint32_t>(m_.objects.size() - 1);
   }
 
+  // An axis-aligned plane (one non-zero normal component of +-1): its exact plane points are made here.
   int32_t add_node(const Plane& plane, const std::vector<Tri>& tris, uint32_t object = 0) {
+    return add_node(plane, axis_plane_points(plane), tris, object);
+  }
+
+  // Any plane, with three points p0, p1, p2 that define it ((p1 - p0) x (p2 - p0) along the normal).
+  int32_t add_node(const Plane& plane, const Tri& points, const std::vector<Tri>& tris, uint32_t object = 0) {
     BspNode n;
     for (int k = 0; k < 4; ++k) n.plane[k] = plane[k];
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k) n.plane_points[3 * i + k] = points[i][k];
     n.first_triangle = static_cast<uint32_t>(m_.triangle_count());
     n.triangle_count = static_cast<uint32_t>(tris.size());
     for (const Tri& t : tris) add_triangle(t, object, {plane[0], plane[1], plane[2]});
@@ -90,8 +99,36 @@ class ModelBuilder {
     m_.triangle_source.push_back(id);  // submission order = triangle order unless a test changes it
   }
 
+  static Tri axis_plane_points(const Plane& plane) {
+    int axis = -1;
+    for (int k = 0; k < 3; ++k)
+      if (plane[k] != 0) axis = axis == -1 ? k : 3;
+    if (axis < 0 || axis > 2 || std::fabs(plane[axis]) != 1) {
+      ADD_FAILURE() << "add_node without plane points needs an axis-aligned unit plane";
+      return {};
+    }
+    // p0 on the plane, then two unit steps whose cross product is +-e_axis, matching the normal's sign.
+    const int i = (axis + 1) % 3, j = (axis + 2) % 3;
+    Point p0 = {0, 0, 0};
+    p0[axis] = -plane[3] / plane[axis];
+    Point p1 = p0, p2 = p0;
+    p1[plane[axis] > 0 ? i : j] += 1;
+    p2[plane[axis] > 0 ? j : i] += 1;
+    return {{p0, p1, p2}};
+  }
+
   BspModel m_;
 };
+
+// The plane through a, b, c (normal along (b - a) x (c - a)), normalised in double: exact enough for
+// validate_lbsp_model when the cross product is exact in double (small-integer or dyadic points).
+inline Plane plane_through(const Point& a, const Point& b, const Point& c) {
+  const Point u = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const Point n = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+  const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  const Plane p = {n[0] / len, n[1] / len, n[2] / len, 0};
+  return {p[0], p[1], p[2], -(p[0] * a[0] + p[1] * a[1] + p[2] * a[2])};
+}
 
 // A small triangle lying in the plane x = c (for the x-split trees below).
 inline Tri tri_at_x(double c, double y = 0, double z = 0) {
@@ -139,6 +176,8 @@ inline BspModel chain_model(uint32_t n) {
     BspNode& node = m.nodes[i];
     node.plane[2] = 1;
     node.plane[3] = -static_cast<double>(i);
+    const double points[9] = {0, 0, double(i), 1, 0, double(i), 0, 1, double(i)};
+    std::copy(points, points + 9, node.plane_points);
     node.front = i + 1 < n ? static_cast<int32_t>(i + 1) : kNoChild;
     node.first_triangle = i;
     node.triangle_count = 1;
@@ -175,6 +214,8 @@ inline void expect_same_model(const BspModel& a, const BspModel& b) {
     EXPECT_EQ(a.nodes[i].back, b.nodes[i].back) << "node " << i;
     EXPECT_EQ(a.nodes[i].first_triangle, b.nodes[i].first_triangle) << "node " << i;
     EXPECT_EQ(a.nodes[i].triangle_count, b.nodes[i].triangle_count) << "node " << i;
+    for (int k = 0; k < 9; ++k)
+      EXPECT_EQ(a.nodes[i].plane_points[k], b.nodes[i].plane_points[k]) << "node " << i;
   }
   ASSERT_EQ(a.objects.size(), b.objects.size());
   for (std::size_t i = 0; i < a.objects.size(); ++i) {

@@ -2,11 +2,13 @@
 // orthographic; the index buffer form; no allocation in steady state; a 10^6-level chain.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 #include <stdexcept>
 #include <vector>
 
 #include "lucent/runtime.hpp"
+#include "robust_orient3d.hpp"
 #include "runtime_alloc_counter.hpp"
 #include "runtime_test_model.hpp"
 
@@ -95,6 +97,108 @@ TEST(Traversal, FiveNodesOnPlanes) {
   EXPECT_EQ(on_right.count(bsp_order(m, perspective(5, 0, 0))), 1u);
   const std::set<Order> on_all = {{2, 0, 4, 1, 3}, {2, 0, 3, 1, 4}, {4, 1, 3, 0, 2}, {3, 1, 4, 0, 2}};
   EXPECT_EQ(on_all.count(bsp_order(m, orthographic(0, 0, 1))), 1u);
+}
+
+// A root on a tilted plane through three dyadic points (its cross product is exact in double, its unit
+// normal is not), with leaf children on x = 10 (front) and x = -10 (back).
+const Point kTiltA = {1, 0, 0}, kTiltB = {0, 1, 0.25}, kTiltC = {0.5, 0.75, 3};
+
+BspModel tilted_model() {
+  ModelBuilder b;
+  b.add_object("glass");
+  const int32_t root = b.add_node(plane_through(kTiltA, kTiltB, kTiltC), {{kTiltA, kTiltB, kTiltC}},
+                                  {{{kTiltA, kTiltB, kTiltC}}});
+  const int32_t front = b.add_node({1, 0, 0, -10}, {tri_at_x(10)});
+  const int32_t back = b.add_node({-1, 0, 0, -10}, {tri_at_x(-10)});
+  b.link(root, front, back);
+  BspModel m = b.finish(root);
+  validate_lbsp_model(m, "tilted");
+  return m;
+}
+
+// Eyes within a few ulps of the tilted plane: the order must follow the exact side, which the rounded
+// unit plane gets wrong for some of them.
+TEST(Traversal, EyeUlpsOffATiltedPlaneTakesTheExactSide) {
+  const BspModel m = tilted_model();
+  const BspNode& root = m.nodes[m.root];
+  const double* a = kTiltA.data();
+  const double* b = kTiltB.data();
+  const double* c = kTiltC.data();
+  const Order in_front = {2, 0, 1}, behind = {1, 0, 2};
+  int rounded_wrong = 0, on_plane = 0, checked = 0;
+  for (int i = 0; i < 40; ++i) {
+    const double x = 0.37 + 0.731 * i, y = -1.3 + 0.417 * i;
+    // z on the plane, rounded, then stepped by ulps across it.
+    const double zc = -(root.plane[0] * x + root.plane[1] * y + root.plane[3]) / root.plane[2];
+    double z = zc;
+    for (int s = 0; s < 4; ++s) z = std::nextafter(z, -INFINITY);
+    for (int s = -4; s <= 4; ++s, z = std::nextafter(z, INFINITY)) {
+      const View v = perspective(x, y, z);
+      const int exact = detail::orient3d_sign_exact(a, b, c, v.eye);
+      const Order got = bsp_order(m, v);
+      ++checked;
+      if (exact == 0) {
+        ++on_plane;
+        EXPECT_TRUE(got == in_front || got == behind);
+        continue;
+      }
+      EXPECT_EQ(got, exact > 0 ? in_front : behind) << "eye " << x << " " << y << " " << z;
+      const double rounded = root.plane[0] * x + root.plane[1] * y + root.plane[2] * z + root.plane[3];
+      rounded_wrong += (rounded > 0) != (exact > 0);
+    }
+  }
+  EXPECT_EQ(checked, 40 * 9);
+  EXPECT_GT(rounded_wrong, 0) << "the case should be hard for the rounded plane";
+}
+
+TEST(Traversal, EyeOneUlpOffAnAxisPlane) {
+  const BspModel m = three_node_model();  // root x = 0, children x = 1 and x = -1
+  EXPECT_EQ(bsp_order(m, perspective(std::nextafter(0.0, 1.0), 0, 0)), (Order{3, 0, 1, 2}));
+  EXPECT_EQ(bsp_order(m, perspective(std::nextafter(0.0, -1.0), 0, 0)), (Order{2, 0, 1, 3}));
+  EXPECT_EQ(bsp_order(m, perspective(std::nextafter(1.0, 2.0), 3, 4)), (Order{3, 0, 1, 2}));
+}
+
+// Orthographic directions within ulps of parallel to the tilted plane: the side of the eye at infinity
+// is the sign of -N.dir for the exact normal N.
+TEST(Traversal, DirectionUlpsOffParallelTakesTheExactSide) {
+  const BspModel m = tilted_model();
+  const double* a = kTiltA.data();
+  const double* b = kTiltB.data();
+  const double* c = kTiltC.data();
+  const Order in_front = {2, 0, 1}, behind = {1, 0, 2};
+  const double base[2][3] = {{-1, 1, 0.25}, {-0.5, 0.75, 3}};  // b - a and c - a: exactly parallel
+  int decided = 0;
+  for (const auto& d0 : base) {
+    for (int k = 0; k < 3; ++k) {
+      for (int steps = -3; steps <= 3; ++steps) {
+        View v = orthographic(d0[0], d0[1], d0[2]);
+        for (int s = 0; s < std::abs(steps); ++s)
+          v.direction[k] = std::nextafter(v.direction[k], steps > 0 ? INFINITY : -INFINITY);
+        const int exact = detail::cross_dot_sign_exact(a, b, c, v.direction);
+        const Order got = bsp_order(m, v);
+        if (exact == 0) {
+          EXPECT_TRUE(got == in_front || got == behind);
+          continue;
+        }
+        ++decided;
+        EXPECT_EQ(got, exact < 0 ? in_front : behind) << "direction " << k << " " << steps;
+      }
+    }
+  }
+  EXPECT_GT(decided, 20);
+}
+
+// Nodes without plane_points (all zero) keep the rounded-plane behaviour.
+TEST(Traversal, ModelsWithoutPlanePointsUseTheRoundedPlane) {
+  BspModel m = five_node_model();
+  for (BspNode& n : m.nodes)
+    for (double& p : n.plane_points) p = 0;
+  validate_lbsp_model(m, "legacy");
+  EXPECT_EQ(bsp_order(m, perspective(5, 5, 0)), (Order{2, 0, 4, 1, 3}));
+  EXPECT_EQ(bsp_order(m, perspective(-5, -5, 0)), (Order{3, 1, 4, 0, 2}));
+  EXPECT_EQ(bsp_order(m, orthographic(1, -1, 0)), (Order{4, 1, 3, 0, 2}));
+  m.nodes[2].plane_points[0] = 1;  // some nodes with points, some without
+  EXPECT_THROW(validate_lbsp_model(m, "mixed"), LbspError);
 }
 
 TEST(Traversal, EmptyModelGivesEmptyOrder) {

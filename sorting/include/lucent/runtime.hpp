@@ -7,14 +7,17 @@
 // contiguous range, plus the opaque triangles after them. For an eye point, back_to_front() walks the
 // tree iteratively and writes the fragments far to near: at a node with plane value s = n.e + d, an eye
 // in front (s > 0) emits back subtree, node triangles, front subtree; behind, the reverse; on the plane
-// either is correct (no ray from a point on the plane crosses it). The output is a uint32_t index buffer
-// (three vertex indices per triangle) ready for GL_ELEMENT_ARRAY_BUFFER; callers own it.
+// either is correct (no ray from a point on the plane crosses it). The sign of s is decided exactly for
+// the plane through the node's plane_points (a filtered double test, exact arithmetic when it is
+// close). The output is a uint32_t index buffer (three vertex indices per triangle) ready for
+// GL_ELEMENT_ARRAY_BUFFER; callers own it.
 //
 // File format (.lbsp, little-endian; specified in docs/lbsp-format.md): header (magic "LBSP", version, counts,
 // bounds, origin (double), build options, header checksum), then sections, each with its own checksum:
 // vertex positions (float, relative to the origin), normals, colours (RGBA8), UVs, triangles (three
-// uint32 vertex indices each), per-triangle object and source ids, nodes, objects. read_lbsp validates
-// every count, index, range and checksum before use, proves the nodes form a tree, and throws LbspError.
+// uint32 vertex indices each), per-triangle object and source ids, nodes (with their exact plane
+// points), objects. read_lbsp validates every count, index, range and checksum before use, proves the
+// nodes form a tree, and throws LbspError.
 #pragma once
 
 #include <cstddef>
@@ -33,13 +36,21 @@ class LbspError : public std::runtime_error {
 
 constexpr int32_t kNoChild = -1;
 
-/// One BSP node. The plane is in world coordinates: a point p is in front when n.p + d > 0.
+/// One BSP node. The plane is in world coordinates: a point p is in front when it is on the side that
+/// (p1 - p0) x (p2 - p0) points to, for the three plane_points p0, p1, p2 (exactly; the traversal's
+/// side test is exact for double eyes). The rounded unit plane n.p + d > 0 says the same up to rounding.
 struct BspNode {
   double plane[4] = {0, 0, 0, 0};  ///< n.x, n.y, n.z, d (n unit length)
   int32_t front = kNoChild;        ///< child node index, or kNoChild
   int32_t back = kNoChild;         ///< child node index, or kNoChild
   uint32_t first_triangle = 0;     ///< this node's coplanar fragments: [first, first + count)
   uint32_t triangle_count = 0;
+  /// p0, p1, p2 (x, y, z each): three points that define the plane exactly, not collinear, with n
+  /// within 2^-46 relative per component of a positive multiple of (p1 - p0) x (p2 - p0) (the exact
+  /// normal rounded and normalised qualifies). Coordinates 0 or of magnitude in [2^-300, 2^300].
+  /// All nine zero: no exact plane (hand-made models); the side is taken from `plane` alone. A model
+  /// has them on every node or on none.
+  double plane_points[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
 };
 
 /// Per-object data the renderer needs (materials are per object).
@@ -116,7 +127,8 @@ const char* order_method_name(OrderMethod method);
 /// Parses "bsp", "unsorted", "object", "triangle". Throws std::invalid_argument.
 OrderMethod parse_order_method(const std::string& name);
 
-/// Where the viewer is: a perspective eye point, or an orthographic view direction.
+/// Where the viewer is: a perspective eye point, or an orthographic view direction. The BSP side tests
+/// are exact when the coordinates are 0 or of magnitude in [2^-300, 2^300] (nodes with plane_points).
 struct View {
   double eye[3] = {0, 0, 0};        ///< world space
   double direction[3] = {0, 0, -1};  ///< world space, only used when orthographic
