@@ -1,1 +1,20 @@
-# Benchmarks: built by scripts/test, run by scripts/bench (see README).
+# Benchmarks: built by the normal build (scripts/test), run in full by scripts/bench (see README).
+# Each prints one line per case and writes CSV; speed claims are ratios within one run.
+
+# The build harness: one child process per case, so peak RSS is per case.
+add_executable(lucent_build_bench build_bench.cpp)
+target_link_libraries(lucent_build_bench PRIVATE lucent_build lucent_geometry)
+
+# Order emission (BSP traversal) against memcpy and a per-frame std::sort, in the same run.
+add_executable(lucent_order_bench order_bench.cpp)
+target_link_libraries(lucent_order_bench PRIVATE lucent_runtime lucent_build lucent_geometry benchmark::benchmark)
+
+# CI smoke: both run briefly from the repository root (../shared/... resolves there), output to the
+# build folder so that a test run leaves out/ alone.
+add_test(NAME bench_smoke_build
+  COMMAND lucent_build_bench --quick --csv ${PROJECT_BINARY_DIR}/bench-smoke/build.csv
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME bench_smoke_order
+  COMMAND lucent_order_bench --benchmark_min_time=0.01 --benchmark_filter=^synthetic-1k/
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(bench_smoke_build bench_smoke_order PROPERTIES TIMEOUT 60 LABELS bench)

@@ -1,0 +1,419 @@
+// build_bench.cpp — the build harness: exact BSP builds of the shared meshes and of generated scenes
+// from 10^3 to 10^6 triangles, one line per case and one CSV row per case:
+//
+//   name: N tris -> M fragments (growth G, depth D) in T ms, peak RSS X MB (Y bytes/input tri), lbsp Z bytes/fragment
+//
+// T is build_bsp() alone (loading and encoding excluded). Peak RSS is per case: each case runs in a
+// child process forked from this small parent, and the parent reads the child's ru_maxrss from wait4().
+// It covers everything the child touched (the process baseline, the loaded scene, the build and the
+// encoded file), so it is an upper bound on the builder's own memory. A child is also how a case is
+// stopped at --max-seconds (SIGKILL) and kept from exhausting a shared machine (RLIMIT_AS).
+//
+// usage: lucent_build_bench [--quick] [--filter SUBSTR] [--csv FILE] [--max-seconds S] [--max-memory-mb M]
+//                           [--data DIR]
+// Run from the repository root (the meshes are looked up in ../shared/data/meshes by default).
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/time.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <new>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lucent/build.hpp"
+#include "lucent/geometry.hpp"
+#include "lucent/runtime.hpp"
+
+namespace {
+
+struct Options {
+  bool quick = false;
+  std::string filter;
+  std::string csv = "out/bench/build.csv";
+  double max_seconds = 120.0;
+  double max_memory_mb = 8192.0;
+  std::string data = "../shared/data/meshes";
+};
+
+struct Case {
+  std::string name;
+  std::string family;  // a case that times out or fails skips the larger cases of its family
+  std::string params;  // mesh path or generator parameters, for the CSV
+  bool quick = false;  // part of --quick (the CI smoke test): all of them together well under 2 s
+  std::function<lucent::Scene()> make;
+  std::string required_file;  // empty for generated scenes
+};
+
+// What a child sends back through its pipe: plain bytes, no pointers.
+struct CaseResult {
+  int ok = 0;
+  int build_error = 0;  // the builder refused (lucent::BuildError), as opposed to a crash or a bug
+  char error[480] = {0};
+  uint64_t input_triangles = 0;
+  uint64_t fragments = 0;
+  uint64_t depth = 0;
+  uint64_t nodes = 0;
+  uint64_t splits = 0;
+  uint64_t lbsp_bytes = 0;
+  uint64_t load_hwm_kb = 0;  // VmHWM right after loading: the scene's share of the peak
+  double load_ms = 0.0;
+  double build_ms = 0.0;
+};
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+uint64_t vm_hwm_kb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::strtoull(line.c_str() + 6, nullptr, 10);
+  return 0;
+}
+
+void set_error(CaseResult& r, const std::string& message) {
+  std::snprintf(r.error, sizeof r.error, "%s", message.c_str());
+}
+
+// Runs in the child: load, build with the default (exact) options, encode.
+CaseResult run_case(const Case& c) {
+  CaseResult r;
+  try {
+    auto t0 = std::chrono::steady_clock::now();
+    lucent::Scene scene = c.make();
+    r.load_ms = ms_since(t0);
+    r.load_hwm_kb = vm_hwm_kb();
+    lucent::BuildOptions options;
+    options.exact_vertices = false;  // only the order checker needs them
+    t0 = std::chrono::steady_clock::now();
+    lucent::BuildResult built = lucent::build_bsp(scene, options);
+    r.build_ms = ms_since(t0);
+    r.input_triangles = built.stats.input_triangles;
+    r.fragments = built.model.translucent_triangles;
+    r.depth = built.stats.depth;
+    r.nodes = built.stats.nodes;
+    r.splits = built.stats.splits;
+    r.lbsp_bytes = lucent::encode_lbsp(built.model).size();
+    r.ok = 1;
+  } catch (const lucent::BuildError& e) {
+    r.build_error = 1;
+    set_error(r, e.what());
+  } catch (const std::bad_alloc&) {
+    set_error(r, "out of memory (--max-memory-mb)");
+  } catch (const std::exception& e) {
+    set_error(r, e.what());
+  }
+  return r;
+}
+
+enum class Outcome { Ok, Failed, TimedOut };
+
+struct Measured {
+  Outcome outcome = Outcome::Failed;
+  CaseResult result;
+  uint64_t peak_rss_bytes = 0;
+  double wall_s = 0.0;
+};
+
+bool write_all(int fd, const void* data, std::size_t size) {
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    ssize_t n = write(fd, p, size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    p += n;
+    size -= std::size_t(n);
+  }
+  return true;
+}
+
+Measured measure_in_child(const Case& c, const Options& opt) {
+  Measured m;
+  int fds[2];
+  if (pipe(fds) != 0) {
+    set_error(m.result, std::string("pipe: ") + std::strerror(errno));
+    return m;
+  }
+  std::fflush(stdout);  // or the child's exit would repeat buffered lines
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    set_error(m.result, std::string("fork: ") + std::strerror(errno));
+    close(fds[0]);
+    close(fds[1]);
+    return m;
+  }
+  if (pid == 0) {
+    close(fds[0]);
+    if (opt.max_memory_mb > 0) {
+      const rlim_t bytes = rlim_t(opt.max_memory_mb * 1024.0 * 1024.0);
+      rlimit limit{bytes, bytes};
+      setrlimit(RLIMIT_AS, &limit);
+    }
+    const CaseResult r = run_case(c);
+    _exit(write_all(fds[1], &r, sizeof r) ? 0 : 1);
+  }
+  close(fds[1]);
+
+  // Read the result, or give up at the deadline.
+  std::vector<char> buffer;
+  bool timed_out = false;
+  for (;;) {
+    const double left_ms = opt.max_seconds * 1000.0 - ms_since(t0);
+    if (left_ms <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd p{fds[0], POLLIN, 0};
+    const int ready = poll(&p, 1, int(std::min(left_ms, 1000.0)) + 1);
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready < 0) break;
+    if (ready == 0) continue;
+    char chunk[4096];
+    const ssize_t n = read(fds[0], chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // the child closed the pipe: done (or died)
+    buffer.insert(buffer.end(), chunk, chunk + n);
+  }
+  close(fds[0]);
+  if (timed_out) kill(pid, SIGKILL);
+
+  int status = 0;
+  rusage usage{};
+  while (wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {
+  }
+  m.wall_s = ms_since(t0) / 1000.0;
+  m.peak_rss_bytes = uint64_t(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
+  if (timed_out) {
+    m.outcome = Outcome::TimedOut;
+  } else if (buffer.size() == sizeof(CaseResult)) {
+    std::memcpy(&m.result, buffer.data(), sizeof m.result);
+    m.outcome = m.result.ok ? Outcome::Ok : Outcome::Failed;
+  } else if (WIFSIGNALED(status)) {
+    set_error(m.result, std::string("child killed by signal ") + strsignal(WTERMSIG(status)));
+  } else {
+    set_error(m.result, "child exited without a result (status " + std::to_string(status) + ")");
+  }
+  return m;
+}
+
+std::vector<Case> all_cases(const Options& opt) {
+  std::vector<Case> cases;
+  auto mesh = [&](const std::string& name, const std::string& file, bool quick) {
+    const std::string path = opt.data + "/" + file;
+    cases.push_back({name, name, path, quick, [path] { return lucent::load_scene(path); }, path});
+  };
+  mesh("tetra_intersected_by_triangle", "tetra_intersected_by_triangle.off", true);
+  mesh("pig", "pig.off", true);
+  mesh("teapot_npm", "teapot_npm.off", true);
+  mesh("mask_cone", "mask_cone.off", false);
+  mesh("bones", "bones.off", false);
+  mesh("elephant", "elephant.off", false);
+  mesh("spot", "spot.obj", false);
+  mesh("FlightHelmet", "FlightHelmet/FlightHelmet_world.obj", false);
+
+  auto generated = [&](const std::string& name, const std::string& generator, const std::string& params,
+                       bool quick) {
+    cases.push_back({name, generator, params, quick,
+                     [generator, params] { return lucent::generate_scene(generator, params); }, ""});
+  };
+  // Closed, non-intersecting objects: shells * segments * (segments - 2) triangles.
+  generated("nested-shells-1k", "nested-shells", R"({"shells": 4, "segments": 16})", true);       // 896
+  generated("nested-shells-10k", "nested-shells", R"({"shells": 10, "segments": 32})", false);    // 9,600
+  generated("nested-shells-100k", "nested-shells", R"({"shells": 25, "segments": 64})", false);   // 99,200
+  generated("nested-shells-1M", "nested-shells", R"({"shells": 64, "segments": 128})", false);    // 1,032,192
+  // Random intersecting triangles: the worst case for growth.
+  generated("soup-1k", "soup", R"({"n": 1000, "seed": 1})", true);
+  generated("soup-10k", "soup", R"({"n": 10000, "seed": 1})", false);
+  generated("soup-100k", "soup", R"({"n": 100000, "seed": 1})", false);
+  generated("soup-1M", "soup", R"({"n": 1000000, "seed": 1})", false);
+  return cases;
+}
+
+std::string csv_quote(const std::string& s) {
+  std::string q = "\"";
+  for (char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
+std::string utc_now() {
+  std::time_t t = std::time(nullptr);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return text;
+}
+
+class CsvLog {
+ public:
+  explicit CsvLog(const std::string& path) : run_(utc_now()) {
+    const std::filesystem::path p(path);
+    if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+    const bool fresh = !std::filesystem::exists(p) || std::filesystem::file_size(p) == 0;
+    file_ = std::fopen(path.c_str(), "a");
+    if (!file_) throw std::runtime_error(path + ": cannot open for appending: " + std::strerror(errno));
+    if (fresh)
+      std::fprintf(file_,
+                   "run,name,family,params,status,input_triangles,fragments,growth,depth,nodes,splits,"
+                   "load_ms,build_ms,input_triangles_per_s,peak_rss_bytes,peak_rss_bytes_per_input_triangle,"
+                   "load_peak_rss_bytes,lbsp_bytes,lbsp_bytes_per_fragment,message\n");
+  }
+  ~CsvLog() {
+    if (file_) std::fclose(file_);
+  }
+  CsvLog(const CsvLog&) = delete;
+  CsvLog& operator=(const CsvLog&) = delete;
+
+  void row(const Case& c, const std::string& status, const Measured* m, const std::string& message) {
+    std::fprintf(file_, "%s,%s,%s,%s,%s", run_.c_str(), csv_quote(c.name).c_str(), csv_quote(c.family).c_str(),
+                 csv_quote(c.params).c_str(), status.c_str());
+    if (m && m->outcome == Outcome::Ok) {
+      const CaseResult& r = m->result;
+      const double n = double(r.input_triangles), f = double(r.fragments);
+      std::fprintf(file_, ",%llu,%llu,%.6g,%llu,%llu,%llu,%.6g,%.6g,%.6g,%llu,%.6g,%llu,%llu,%.6g",
+                   (unsigned long long)r.input_triangles, (unsigned long long)r.fragments, n ? f / n : 0.0,
+                   (unsigned long long)r.depth, (unsigned long long)r.nodes, (unsigned long long)r.splits,
+                   r.load_ms, r.build_ms, r.build_ms > 0 ? n / (r.build_ms / 1000.0) : 0.0,
+                   (unsigned long long)m->peak_rss_bytes, n ? double(m->peak_rss_bytes) / n : 0.0,
+                   (unsigned long long)(r.load_hwm_kb * 1024), (unsigned long long)r.lbsp_bytes,
+                   f ? double(r.lbsp_bytes) / f : 0.0);
+    } else {
+      std::fprintf(file_, ",,,,,,,,,,,,,,");
+    }
+    std::fprintf(file_, ",%s\n", csv_quote(message).c_str());
+    std::fflush(file_);  // a row per finished case, even if the run is interrupted
+  }
+
+ private:
+  std::string run_;
+  std::FILE* file_ = nullptr;
+};
+
+[[noreturn]] void usage(int code) {
+  std::fprintf(code ? stderr : stdout,
+               "usage: lucent_build_bench [--quick] [--filter SUBSTR] [--csv FILE] [--max-seconds S]\n"
+               "                          [--max-memory-mb M] [--data DIR]\n"
+               "  --quick          only the small cases (a CI smoke test, well under 2 s)\n"
+               "  --filter SUBSTR  only cases whose name contains SUBSTR\n"
+               "  --csv FILE       append one row per case (default out/bench/build.csv)\n"
+               "  --max-seconds S  stop a case after S s and skip the larger ones of its family (default 120)\n"
+               "  --max-memory-mb M  address-space limit of each case, 0 = none (default 8192)\n"
+               "  --data DIR       folder of the shared meshes (default ../shared/data/meshes)\n");
+  std::exit(code);
+}
+
+Options parse(int argc, char** argv) {
+  Options opt;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "lucent_build_bench: %s needs a value\n", a.c_str());
+        usage(1);
+      }
+      return argv[++i];
+    };
+    auto number = [&](double min) {
+      const std::string v = value();
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(x >= min)) {
+        std::fprintf(stderr, "lucent_build_bench: %s: expected a number >= %g, got '%s'\n", a.c_str(), min,
+                     v.c_str());
+        usage(1);
+      }
+      return x;
+    };
+    if (a == "--quick") opt.quick = true;
+    else if (a == "--filter") opt.filter = value();
+    else if (a == "--csv") opt.csv = value();
+    else if (a == "--max-seconds") opt.max_seconds = number(0.001);
+    else if (a == "--max-memory-mb") opt.max_memory_mb = number(0.0);
+    else if (a == "--data") opt.data = value();
+    else if (a == "--help" || a == "-h") usage(0);
+    else {
+      std::fprintf(stderr, "lucent_build_bench: unknown argument '%s'\n", a.c_str());
+      usage(1);
+    }
+  }
+  return opt;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options opt = parse(argc, argv);
+  std::vector<Case> cases = all_cases(opt);
+  std::unique_ptr<CsvLog> csv;
+  try {
+    csv = std::make_unique<CsvLog>(opt.csv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lucent_build_bench: %s\n", e.what());
+    return 4;
+  }
+
+  // Family -> why its larger cases are skipped (its first case that timed out or failed).
+  std::map<std::string, std::string> stopped;
+  int failures = 0, ran = 0;
+  for (const Case& c : cases) {
+    if (opt.quick && !c.quick) continue;
+    if (!opt.filter.empty() && c.name.find(opt.filter) == std::string::npos) continue;
+    if (auto s = stopped.find(c.family); s != stopped.end()) {
+      std::printf("%s: skipped (%s)\n", c.name.c_str(), s->second.c_str());
+      csv->row(c, "skipped", nullptr, s->second);
+      continue;
+    }
+    if (!c.required_file.empty() && !std::filesystem::exists(c.required_file)) {
+      std::printf("%s: skipped (%s not found)\n", c.name.c_str(), c.required_file.c_str());
+      csv->row(c, "missing", nullptr, c.required_file + " not found");
+      continue;
+    }
+    ++ran;
+    const Measured m = measure_in_child(c, opt);
+    if (m.outcome == Outcome::Ok) {
+      const CaseResult& r = m.result;
+      const double n = double(r.input_triangles), f = double(r.fragments);
+      std::printf("%s: %llu tris -> %llu fragments (growth %.3f, depth %llu) in %.1f ms, peak RSS %.1f MB "
+                  "(%.0f bytes/input tri), lbsp %.1f bytes/fragment\n",
+                  c.name.c_str(), (unsigned long long)r.input_triangles, (unsigned long long)r.fragments,
+                  n ? f / n : 0.0, (unsigned long long)r.depth, r.build_ms, double(m.peak_rss_bytes) / 1048576.0,
+                  n ? double(m.peak_rss_bytes) / n : 0.0, f ? double(r.lbsp_bytes) / f : 0.0);
+      csv->row(c, "ok", &m, "");
+      continue;
+    }
+    // A larger case of the same family would take longer and need more: skip it.
+    char why[640];
+    if (m.outcome == Outcome::TimedOut) {
+      std::printf("%s: timed out after %g s (--max-seconds); larger %s cases skipped\n", c.name.c_str(),
+                  opt.max_seconds, c.family.c_str());
+      std::snprintf(why, sizeof why, "%s timed out after --max-seconds %g", c.name.c_str(), opt.max_seconds);
+      csv->row(c, "timeout", &m, why);
+    } else {
+      // BuildError (e.g. the fragment limit) is a result of the case; anything else is a harness failure.
+      if (!m.result.build_error) ++failures;
+      std::printf("%s: %s after %.1f s: %s; larger %s cases skipped\n", c.name.c_str(),
+                  m.result.build_error ? "build error" : "failed", m.wall_s, m.result.error, c.family.c_str());
+      std::snprintf(why, sizeof why, "%s failed: %s", c.name.c_str(), m.result.error);
+      csv->row(c, m.result.build_error ? "build-error" : "failed", &m, m.result.error);
+    }
+    stopped[c.family] = why;
+  }
+  std::printf("build bench: %d cases run, CSV appended to %s\n", ran, opt.csv.c_str());
+  return failures ? 3 : 0;
+}
