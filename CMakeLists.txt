@@ -12,12 +12,17 @@ endif()
 option(LUCENT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LUCENT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(LUCENT_BUILD_BENCH "Build the benchmarks" ON)
+option(LUCENT_FUZZ "Build the libFuzzer targets in fuzz/ (clang; see scripts/fuzz)" OFF)
 
 # Reproducible floating point: no fused multiply-add contraction, so results match across machines.
 add_compile_options(-Wall -Wextra -Wshadow -ffp-contract=off)
 if(LUCENT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(LUCENT_FUZZ)
+  # Coverage instrumentation for every library the targets reach; the targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # OpenMesh before CGAL: CGAL ships a FindOpenMesh module that does not work with Debian's package.
@@ -44,4 +49,7 @@ endif()
 if(LUCENT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(LUCENT_FUZZ)
+  add_subdirectory(fuzz)
 endif()
