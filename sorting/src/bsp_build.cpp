@@ -698,6 +698,10 @@ void Builder::emit_model(BuildResult& result) {
     BspNode& node = model.nodes[i];
     std::array<double, 4> eq = kernel_->plane_equation(bn.plane);
     std::copy(eq.begin(), eq.end(), node.plane);
+    // The input points that define the plane, so the runtime can decide sides exactly.
+    const auto& pp = kernel_->plane_points(bn.plane);
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) node.plane_points[3 * k + c] = points_[pp[k]][c];
     node.front = bn.front == kNoChild ? kNoChild : order_of[bn.front];
     node.back = bn.back == kNoChild ? kNoChild : order_of[bn.back];
     node.first_triangle = static_cast<uint32_t>(model.indices.size() / 3);

@@ -159,10 +159,13 @@ struct Kernel::Impl {
   // again (a vertex shared by many fragments), so remember the rational answer.
   std::unordered_map<uint64_t, int8_t> undecided;
 
-  double magnitude = 0.0;  // largest input coordinate, the scale positions are judged against
+  double extent = 0.0;  // largest side of the input's bounding box: positions are judged against it
 
   explicit Impl(const std::vector<glm::dvec3>& pts) : points(pts) {
-    for (const auto& p : pts) magnitude = std::max({magnitude, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+    if (pts.empty()) return;
+    glm::dvec3 lo = pts[0], hi = pts[0];
+    for (const auto& p : pts) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
   }
 
   Plane<Rational> rational_plane(uint32_t id) const {
@@ -301,14 +304,12 @@ glm::dvec3 Kernel::position(const VertexDef& v) {
     CGAL::Protect_FPU_rounding<true> rounding;
     c = coordinates<Interval>(v, impl_->interval_plane_of(), impl_->interval_point_of());
   }
-  // Accept the interval midpoint when the interval is narrow (positions are stored as float offsets, so
-  // 2^-40 relative is far below what is kept); otherwise round the exact value. Either way the result
-  // depends on the definition only.
-  const double scale = std::max(impl_->magnitude, 1e-300);
+  // Accept the interval midpoint when the interval is narrow against the scene's extent (2^-40 of it,
+  // far below the float offsets the file keeps, even for scenes far from the origin); otherwise round
+  // the exact value. Either way the result depends on the definition only.
+  const double scale = std::max(impl_->extent, 1e-300);
   auto tight = [scale](const Interval& x) {
-    double m = 0.5 * (x.inf() + x.sup());
-    return std::isfinite(x.inf()) && std::isfinite(x.sup()) &&
-           x.sup() - x.inf() <= std::ldexp(1.0, -40) * std::max(scale, std::fabs(m));
+    return std::isfinite(x.inf()) && std::isfinite(x.sup()) && x.sup() - x.inf() <= std::ldexp(1.0, -40) * scale;
   };
   if (tight(c.x) && tight(c.y) && tight(c.z))
     return {0.5 * (c.x.inf() + c.x.sup()), 0.5 * (c.y.inf() + c.y.sup()), 0.5 * (c.z.inf() + c.z.sup())};

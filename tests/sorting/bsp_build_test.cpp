@@ -20,9 +20,7 @@ void expect_valid_build(const Scene& scene, const BuildResult& r) {
   EXPECT_GE(r.stats.fragments, r.stats.input_triangles);
   EXPECT_EQ(r.exact_vertices.size(), m.vertex_count());
   EXPECT_EQ(count_zero_area(r.exact_vertices, test::translucent_triangles(m)), 0u) << scene.source;
-  // Relative area error per input triangle: the fragments' vertices are rounded to double once, so a few
-  // ulps of the triangle's size, far below 1e-9.
-  EXPECT_LT(test::max_area_error(scene, r), 1e-9) << scene.source;
+  EXPECT_LT(test::area_error_ratio(scene, r), 1.0) << scene.source;
 }
 
 void expect_zero_violations(const Scene& scene, const BuildResult& r, std::size_t eyes = 24) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -106,15 +107,23 @@ inline std::size_t open_edges(const BspModel& m) {
   return bad;
 }
 
-/// Largest relative difference, over input triangles, between the input area and the summed area of
-/// its fragments (exact vertex positions rounded to double).
-inline double max_area_error(const Scene& scene, const BuildResult& r) {
-  std::vector<double> input;
+/// Area conservation: the largest ratio, over input triangles, of |input area - summed fragment area|
+/// to its tolerance, 1e-9 of the area plus what rounding the fragments' exact vertices to double allows
+/// (16 ulps of the coordinates' magnitude times the perimeter; it only matters far from the origin).
+/// Splitting itself is exact, so a sound build gives a ratio below 1.
+inline double area_error_ratio(const Scene& scene, const BuildResult& r) {
+  std::vector<double> input, allowance;
   for (const Object& o : scene.objects) {
     if (!o.translucent) continue;
     for (const auto& t : o.mesh.triangles) {
       const auto& p = o.mesh.positions;
       input.push_back(0.5 * glm::length(glm::cross(p[t[1]] - p[t[0]], p[t[2]] - p[t[0]])));
+      double magnitude = 0.0, perimeter = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        magnitude = std::max({magnitude, std::fabs(p[t[k]].x), std::fabs(p[t[k]].y), std::fabs(p[t[k]].z)});
+        perimeter += glm::length(p[t[(k + 1) % 3]] - p[t[k]]);
+      }
+      allowance.push_back(16.0 * 2.220446049250313e-16 * magnitude * perimeter);
     }
   }
   std::vector<double> sum(input.size(), 0.0);
@@ -126,7 +135,7 @@ inline double max_area_error(const Scene& scene, const BuildResult& r) {
   }
   double worst = 0.0;
   for (std::size_t i = 0; i < input.size(); ++i)
-    if (input[i] > 0) worst = std::max(worst, std::fabs(sum[i] - input[i]) / input[i]);
+    if (input[i] > 0) worst = std::max(worst, std::fabs(sum[i] - input[i]) / (1e-9 * input[i] + allowance[i]));
   return worst;
 }
 
