@@ -20,14 +20,11 @@ namespace lucent {
 RenderResult Renderer::peel_back_to_front(const BspModel& model, const Camera& camera,
                                           const RenderSettings& settings, int max_layers) {
   if (max_layers < 1) throw std::invalid_argument("peel: max_layers must be at least 1");
-  gl::ensure_context();
   Impl& r = *impl_;
-  const Impl::GpuModel& gpu = r.upload(model);
+  const Impl::TimedFrame frame = r.begin_timed_frame(model, camera, settings);
+  const Impl::GpuModel& gpu = frame.gpu;
   RenderResult result;
-  r.resize(settings.width, settings.height);  // allocation is not drawing: keep it out of draw_ms
-  gl::Finish();
-  const auto start = Clock::now();
-  result.stats.triangles = r.begin_frame(model, gpu, camera, settings);
+  result.stats.triangles = frame.opaque_triangles;
 
   // Modes present decide how many composite passes a layer needs (one per mode, usually one).
   bool mode_used[4] = {false, false, false, false};
@@ -38,37 +35,13 @@ RenderResult Renderer::peel_back_to_front(const BspModel& model, const Camera& c
   GLuint previous = r.main_depth;
   for (int layer = 0; layer < max_layers && gpu.translucent > 0; ++layer) {
     const GLuint target = r.layer_depth[layer & 1];
-    gl::BindFramebuffer(GL_FRAMEBUFFER, r.layer_fbo);
-    gl::FramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, target, 0);
-    gl::DepthMask(GL_TRUE);
+    r.begin_peel_layer(target, kPassPeelBack);
     gl::ClearBufferfv(GL_COLOR, 1, zero);  // mode id 0: no fragment here
     gl::ClearBufferfv(GL_DEPTH, 0, &far_depth);
-    gl::Enable(GL_DEPTH_TEST);
-    gl::DepthFunc(GL_GREATER);
-    gl::Disable(GL_BLEND);
-    gl::UseProgram(r.program);
-    gl::Uniform1i(r.uniform(false, "u_pass"), kPassPeelBack);
-    gl::ActiveTexture(GL_TEXTURE1);
-    gl::BindTexture(GL_TEXTURE_2D, previous);
-    gl::BindVertexArray(gpu.vao);
-    gl::BeginQuery(GL_ANY_SAMPLES_PASSED, r.query);
-    r.draw_model_range(gpu, 0, gpu.translucent, settings, false);
-    gl::EndQuery(GL_ANY_SAMPLES_PASSED);
-    result.stats.passes += 1;
-    result.stats.triangles += gpu.translucent;
-    GLuint any = 0;
-    gl::GetQueryObjectuiv(r.query, GL_QUERY_RESULT, &any);
-    if (!any) break;
+    if (!r.peel_layer(gpu, settings, GL_GREATER, previous, result.stats)) break;
 
     // Blend this layer over everything behind it.
-    gl::BindFramebuffer(GL_FRAMEBUFFER, r.main_fbo);
-    gl::Disable(GL_DEPTH_TEST);
-    gl::Enable(GL_BLEND);
-    gl::BlendEquation(GL_FUNC_ADD);
-    gl::ActiveTexture(GL_TEXTURE3);
-    gl::BindTexture(GL_TEXTURE_2D, r.layer_color[0]);
-    gl::ActiveTexture(GL_TEXTURE4);
-    gl::BindTexture(GL_TEXTURE_2D, r.layer_color[1]);
+    r.begin_composite(r.main_fbo, r.layer_color[0], r.layer_color[1]);
     for (int mode = 0; mode < 4; ++mode) {
       if (!mode_used[mode]) continue;
       Impl::set_blend(mode);
@@ -80,10 +53,7 @@ RenderResult Renderer::peel_back_to_front(const BspModel& model, const Camera& c
     gl::BindTexture(GL_TEXTURE_2D, 0);
     previous = target;
   }
-  gl::Finish();
-  result.stats.draw_ms = ms_since(start);
-  gl::check("back-to-front peeling");
-  result.image = r.read_back();
+  r.end_timed_frame(result, frame.start, "back-to-front peeling");
   return result;
 }
 

@@ -7,14 +7,11 @@ namespace lucent {
 
 RenderResult Renderer::draw_sorted(const BspModel& model, const Camera& camera, const std::vector<uint32_t>& order,
                                    const RenderSettings& settings) {
-  gl::ensure_context();
   Impl& r = *impl_;
-  const Impl::GpuModel& gpu = r.upload(model);
+  const Impl::TimedFrame frame = r.begin_timed_frame(model, camera, settings);
+  const Impl::GpuModel& gpu = frame.gpu;
   RenderResult result;
-  r.resize(settings.width, settings.height);  // allocation is not drawing: keep it out of draw_ms
-  gl::Finish();
-  const auto start = Clock::now();
-  result.stats.triangles = r.begin_frame(model, gpu, camera, settings) + order.size();
+  result.stats.triangles = frame.opaque_triangles + order.size();
   gl::DepthMask(GL_FALSE);
   gl::Enable(GL_BLEND);
   gl::BlendEquation(GL_FUNC_ADD);
@@ -22,31 +19,22 @@ RenderResult Renderer::draw_sorted(const BspModel& model, const Camera& camera, 
   r.draw_order(gpu, order, settings, true);
   gl::Disable(GL_BLEND);
   gl::DepthMask(GL_TRUE);
-  gl::Finish();
-  result.stats.draw_ms = ms_since(start);
   result.stats.passes = 1;
-  gl::check("sorted draw");
-  result.image = r.read_back();
+  r.end_timed_frame(result, frame.start, "sorted draw");
   return result;
 }
 
 RenderResult Renderer::draw_depth_buffered(const BspModel& model, const Camera& camera,
                                            const RenderSettings& settings) {
-  gl::ensure_context();
   Impl& r = *impl_;
-  const Impl::GpuModel& gpu = r.upload(model);
+  const Impl::TimedFrame frame = r.begin_timed_frame(model, camera, settings);
+  const Impl::GpuModel& gpu = frame.gpu;
   RenderResult result;
-  r.resize(settings.width, settings.height);  // allocation is not drawing: keep it out of draw_ms
-  gl::Finish();
-  const auto start = Clock::now();
-  result.stats.triangles = r.begin_frame(model, gpu, camera, settings) + gpu.translucent;
+  result.stats.triangles = frame.opaque_triangles + gpu.translucent;
   gl::Uniform1i(r.uniform(false, "u_pass"), kPassDepthBuffered);
   r.draw_model_range(gpu, 0, gpu.translucent, settings, false);
-  gl::Finish();
-  result.stats.draw_ms = ms_since(start);
   result.stats.passes = 1;
-  gl::check("depth-buffered draw");
-  result.image = r.read_back();
+  r.end_timed_frame(result, frame.start, "depth-buffered draw");
   return result;
 }
 

@@ -17,14 +17,11 @@ namespace lucent {
 RenderResult Renderer::peel_front_to_back(const BspModel& model, const Camera& camera,
                                           const RenderSettings& settings, int layers) {
   if (layers < 1) throw std::invalid_argument("peel-front: layers must be at least 1");
-  gl::ensure_context();
   Impl& r = *impl_;
-  const Impl::GpuModel& gpu = r.upload(model);
+  const Impl::TimedFrame frame = r.begin_timed_frame(model, camera, settings);
+  const Impl::GpuModel& gpu = frame.gpu;
   RenderResult result;
-  r.resize(settings.width, settings.height);  // allocation is not drawing: keep it out of draw_ms
-  gl::Finish();
-  const auto start = Clock::now();
-  result.stats.triangles = r.begin_frame(model, gpu, camera, settings);
+  result.stats.triangles = frame.opaque_triangles;
 
   const float identity[4] = {0, 0, 0, 1};  // nothing accumulated, everything transmitted
   gl::BindFramebuffer(GL_FRAMEBUFFER, r.accum_fbo);
@@ -35,42 +32,18 @@ RenderResult Renderer::peel_front_to_back(const BspModel& model, const Camera& c
   GLuint previous = 0;
   for (int layer = 0; layer < layers && gpu.translucent > 0; ++layer) {
     const GLuint target = r.layer_depth[layer & 1];
-    gl::BindFramebuffer(GL_FRAMEBUFFER, r.layer_fbo);
-    gl::FramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, target, 0);
-    gl::DepthMask(GL_TRUE);
+    r.begin_peel_layer(target, kPassPeelFront);
     gl::ClearBufferfv(GL_COLOR, 0, identity);  // pixels without a fragment add nothing
     gl::ClearBufferfv(GL_COLOR, 1, identity);
     gl::ClearBufferfv(GL_DEPTH, 0, &near_depth);
-    gl::Enable(GL_DEPTH_TEST);
-    gl::DepthFunc(GL_LESS);
-    gl::Disable(GL_BLEND);
-    gl::UseProgram(r.program);
-    gl::Uniform1i(r.uniform(false, "u_pass"), kPassPeelFront);
     gl::Uniform1i(r.uniform(false, "u_has_prev"), previous ? 1 : 0);
-    gl::ActiveTexture(GL_TEXTURE1);
-    gl::BindTexture(GL_TEXTURE_2D, previous);
     gl::ActiveTexture(GL_TEXTURE2);
     gl::BindTexture(GL_TEXTURE_2D, r.main_depth);
-    gl::BindVertexArray(gpu.vao);
-    gl::BeginQuery(GL_ANY_SAMPLES_PASSED, r.query);
-    r.draw_model_range(gpu, 0, gpu.translucent, settings, false);
-    gl::EndQuery(GL_ANY_SAMPLES_PASSED);
-    result.stats.passes += 1;
-    result.stats.triangles += gpu.translucent;
-    GLuint any = 0;
-    gl::GetQueryObjectuiv(r.query, GL_QUERY_RESULT, &any);
-    if (!any) break;
+    if (!r.peel_layer(gpu, settings, GL_LESS, previous, result.stats)) break;
 
     // Under: C += T_dst * P, T_dst *= t (destination alpha holds T).
-    gl::BindFramebuffer(GL_FRAMEBUFFER, r.accum_fbo);
-    gl::Disable(GL_DEPTH_TEST);
-    gl::Enable(GL_BLEND);
-    gl::BlendEquation(GL_FUNC_ADD);
+    r.begin_composite(r.accum_fbo, r.layer_color[0], r.layer_color[1]);
     gl::BlendFuncSeparate(GL_DST_ALPHA, GL_ONE, GL_ZERO, GL_SRC_ALPHA);
-    gl::ActiveTexture(GL_TEXTURE3);
-    gl::BindTexture(GL_TEXTURE_2D, r.layer_color[0]);
-    gl::ActiveTexture(GL_TEXTURE4);
-    gl::BindTexture(GL_TEXTURE_2D, r.layer_color[1]);
     r.draw_full_screen(kCompositeAccumulate, 0);
     gl::Disable(GL_BLEND);
     gl::ActiveTexture(GL_TEXTURE1);
@@ -79,14 +52,7 @@ RenderResult Renderer::peel_front_to_back(const BspModel& model, const Camera& c
   }
 
   // Over the opaque image: rgb = C + T * D; alpha = coverage + T_alpha * A, in two masked steps.
-  gl::BindFramebuffer(GL_FRAMEBUFFER, r.main_fbo);
-  gl::Disable(GL_DEPTH_TEST);
-  gl::Enable(GL_BLEND);
-  gl::BlendEquation(GL_FUNC_ADD);
-  gl::ActiveTexture(GL_TEXTURE3);
-  gl::BindTexture(GL_TEXTURE_2D, r.accum_color[0]);
-  gl::ActiveTexture(GL_TEXTURE4);
-  gl::BindTexture(GL_TEXTURE_2D, r.accum_color[1]);
+  r.begin_composite(r.main_fbo, r.accum_color[0], r.accum_color[1]);
   gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
   gl::BlendFuncSeparate(GL_ONE, GL_SRC_ALPHA, GL_ZERO, GL_ONE);
   r.draw_full_screen(kCompositeFinalColor, 0);
@@ -97,10 +63,7 @@ RenderResult Renderer::peel_front_to_back(const BspModel& model, const Camera& c
   r.draw_full_screen(kCompositeFinalAlphaC, 0);
   gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   gl::Disable(GL_BLEND);
-  gl::Finish();
-  result.stats.draw_ms = ms_since(start);
-  gl::check("front-to-back peeling");
-  result.image = r.read_back();
+  r.end_timed_frame(result, frame.start, "front-to-back peeling");
   return result;
 }
 

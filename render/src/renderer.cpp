@@ -125,18 +125,26 @@ void main() {
 }
 )";
 
+// Throws RenderError with the info log, deleting `object`, when a shader did not compile or a program
+// did not link (their status, log and delete calls have the same signatures).
+void require_status(GLuint object, GLenum status, PFNGLGETSHADERIVPROC get_status,
+                    PFNGLGETSHADERINFOLOGPROC get_log, PFNGLDELETESHADERPROC destroy, const char* what,
+                    const char* failed) {
+  GLint ok = 0;
+  get_status(object, status, &ok);
+  if (ok) return;
+  char log[2048] = {};
+  get_log(object, sizeof log, nullptr, log);
+  destroy(object);
+  throw RenderError(std::string("shader ") + what + " does not " + failed + ": " + log);
+}
+
 GLuint compile(GLenum type, const char* source, const char* what) {
   const GLuint shader = gl::CreateShader(type);
   gl::ShaderSource(shader, 1, &source, nullptr);
   gl::CompileShader(shader);
-  GLint ok = 0;
-  gl::GetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048] = {};
-    gl::GetShaderInfoLog(shader, sizeof log, nullptr, log);
-    gl::DeleteShader(shader);
-    throw RenderError(std::string("shader ") + what + " does not compile: " + log);
-  }
+  require_status(shader, GL_COMPILE_STATUS, gl::GetShaderiv, gl::GetShaderInfoLog, gl::DeleteShader, what,
+                 "compile");
   return shader;
 }
 
@@ -149,14 +157,8 @@ GLuint link(const char* vs, const char* fs, const char* what) {
   gl::LinkProgram(program);
   gl::DeleteShader(v);
   gl::DeleteShader(f);
-  GLint ok = 0;
-  gl::GetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[2048] = {};
-    gl::GetProgramInfoLog(program, sizeof log, nullptr, log);
-    gl::DeleteProgram(program);
-    throw RenderError(std::string("shader ") + what + " does not link: " + log);
-  }
+  require_status(program, GL_LINK_STATUS, gl::GetProgramiv, gl::GetProgramInfoLog, gl::DeleteProgram, what,
+                 "link");
   return program;
 }
 
@@ -516,6 +518,24 @@ int Renderer::Impl::effective_mode(const GpuModel& gpu, uint32_t triangle, const
   return mode >= 0 && mode <= 3 ? mode : 0;
 }
 
+Renderer::Impl::TimedFrame Renderer::Impl::begin_timed_frame(const BspModel& model, const Camera& camera,
+                                                             const RenderSettings& settings) {
+  gl::ensure_context();
+  const GpuModel& gpu = upload(model);
+  resize(settings.width, settings.height);
+  gl::Finish();
+  const auto start = Clock::now();
+  const std::size_t opaque = begin_frame(model, gpu, camera, settings);
+  return {gpu, start, opaque};
+}
+
+void Renderer::Impl::end_timed_frame(RenderResult& result, Clock::time_point start, const char* step) {
+  gl::Finish();
+  result.stats.draw_ms = ms_since(start);
+  gl::check(step);
+  result.image = read_back();
+}
+
 std::size_t Renderer::Impl::begin_frame(const BspModel& model, const GpuModel& gpu, const Camera& camera,
                                         const RenderSettings& settings) {
   if (settings.blend < -1 || settings.blend > 3) throw std::invalid_argument("render: blend must be -1..3");
@@ -579,11 +599,7 @@ void Renderer::Impl::draw_model_range(const GpuModel& gpu, uint32_t first, uint3
     uint32_t j = i + 1;
     while (j < end && gpu.triangle_texture[j] == tex && (!blend_per_run || effective_mode(gpu, j, settings) == mode))
       ++j;
-    gl::Uniform1i(uniform(false, "u_mode"), mode);
-    gl::Uniform1i(uniform(false, "u_textured"), tex ? 1 : 0);
-    gl::ActiveTexture(GL_TEXTURE0);
-    gl::BindTexture(GL_TEXTURE_2D, tex);
-    if (blend_per_run) set_blend(mode);
+    use_run(mode, tex, blend_per_run);
     gl::DrawArrays(GL_TRIANGLES, GLint(3 * i), GLsizei(3 * (j - i)));
     i = j;
   }
@@ -613,15 +629,19 @@ void Renderer::Impl::draw_order(const GpuModel& gpu, const std::vector<uint32_t>
     while (j < order.size() && gpu.triangle_texture[order[j]] == tex &&
            (!blend_per_run || effective_mode(gpu, order[j], settings) == mode))
       ++j;
-    gl::Uniform1i(uniform(false, "u_mode"), mode);
-    gl::Uniform1i(uniform(false, "u_textured"), tex ? 1 : 0);
-    gl::ActiveTexture(GL_TEXTURE0);
-    gl::BindTexture(GL_TEXTURE_2D, tex);
-    if (blend_per_run) set_blend(mode);
+    use_run(mode, tex, blend_per_run);
     gl::DrawElements(GL_TRIANGLES, GLsizei(3 * (j - i)), GL_UNSIGNED_INT,
                      reinterpret_cast<const void*>(3 * i * sizeof(uint32_t)));
     i = j;
   }
+}
+
+void Renderer::Impl::use_run(int mode, GLuint tex, bool blend_per_run) {
+  gl::Uniform1i(uniform(false, "u_mode"), mode);
+  gl::Uniform1i(uniform(false, "u_textured"), tex ? 1 : 0);
+  gl::ActiveTexture(GL_TEXTURE0);
+  gl::BindTexture(GL_TEXTURE_2D, tex);
+  if (blend_per_run) set_blend(mode);
 }
 
 void Renderer::Impl::draw_full_screen(int composite, int mode) {
@@ -630,6 +650,43 @@ void Renderer::Impl::draw_full_screen(int composite, int mode) {
   gl::Uniform1i(uniform(true, "u_mode"), mode);
   gl::BindVertexArray(empty_vao);
   gl::DrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+void Renderer::Impl::begin_peel_layer(GLuint depth, PassKind pass) {
+  gl::BindFramebuffer(GL_FRAMEBUFFER, layer_fbo);
+  gl::FramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, depth, 0);
+  gl::DepthMask(GL_TRUE);
+  gl::UseProgram(program);
+  gl::Uniform1i(uniform(false, "u_pass"), pass);
+}
+
+bool Renderer::Impl::peel_layer(const GpuModel& gpu, const RenderSettings& settings, GLenum depth_func,
+                                GLuint previous, DrawStats& stats) {
+  gl::Enable(GL_DEPTH_TEST);
+  gl::DepthFunc(depth_func);
+  gl::Disable(GL_BLEND);
+  gl::ActiveTexture(GL_TEXTURE1);
+  gl::BindTexture(GL_TEXTURE_2D, previous);
+  gl::BindVertexArray(gpu.vao);
+  gl::BeginQuery(GL_ANY_SAMPLES_PASSED, query);
+  draw_model_range(gpu, 0, gpu.translucent, settings, false);
+  gl::EndQuery(GL_ANY_SAMPLES_PASSED);
+  stats.passes += 1;
+  stats.triangles += gpu.translucent;
+  GLuint any = 0;
+  gl::GetQueryObjectuiv(query, GL_QUERY_RESULT, &any);
+  return any != 0;
+}
+
+void Renderer::Impl::begin_composite(GLuint fbo, GLuint source0, GLuint source1) {
+  gl::BindFramebuffer(GL_FRAMEBUFFER, fbo);
+  gl::Disable(GL_DEPTH_TEST);
+  gl::Enable(GL_BLEND);
+  gl::BlendEquation(GL_FUNC_ADD);
+  gl::ActiveTexture(GL_TEXTURE3);
+  gl::BindTexture(GL_TEXTURE_2D, source0);
+  gl::ActiveTexture(GL_TEXTURE4);
+  gl::BindTexture(GL_TEXTURE_2D, source1);
 }
 
 Image Renderer::Impl::read_back() {

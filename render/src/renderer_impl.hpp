@@ -40,6 +40,11 @@ struct DrawRun {
   GLuint texture = 0;  ///< 0: untextured
 };
 
+using Clock = std::chrono::steady_clock;
+inline double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
 struct Renderer::Impl {
   struct GpuModel {
     uint64_t hash = 0;
@@ -73,6 +78,20 @@ struct Renderer::Impl {
   void resize(int w, int h);
 
   GLint uniform(bool composite, const char* name);
+
+  /// A frame whose clock is running: what begin_timed_frame set up.
+  struct TimedFrame {
+    const GpuModel& gpu;
+    Clock::time_point start;        ///< draw_ms counts from here
+    std::size_t opaque_triangles;  ///< drawn by begin_frame
+  };
+  /// Makes the context current, uploads the model and sizes the targets (outside the clock: allocation
+  /// is not drawing), waits for the GPU, starts the clock, then runs begin_frame.
+  TimedFrame begin_timed_frame(const BspModel& model, const Camera& camera, const RenderSettings& settings);
+  /// Waits for the GPU, stops the clock into result.stats.draw_ms, checks for GL errors (naming `step`)
+  /// and reads the image back into result.image.
+  void end_timed_frame(RenderResult& result, Clock::time_point start, const char* step);
+
   /// Binds the main FBO, clears it to the background, sets the camera and shading uniforms, and draws
   /// the opaque triangles. Returns the opaque triangle count.
   std::size_t begin_frame(const BspModel& model, const GpuModel& gpu, const Camera& camera,
@@ -84,15 +103,26 @@ struct Renderer::Impl {
   /// Runs over `order` (translucent triangle ids), drawn through the index buffer.
   void draw_order(const GpuModel& gpu, const std::vector<uint32_t>& order, const RenderSettings& settings,
                   bool set_blend);
+  /// State of one run (triangles sharing texture and, with `blend_per_run`, mode): u_mode, u_textured,
+  /// `tex` on unit 0, and the mode's blend function when `blend_per_run`.
+  void use_run(int mode, GLuint tex, bool blend_per_run);
   void draw_full_screen(int composite, int mode);
+
+  /// Starts one peel layer: binds the layer FBO with `depth` as its depth target and depth writes on (the
+  /// caller clears it next), and the draw program with u_pass = `pass`.
+  void begin_peel_layer(GLuint depth, PassKind pass);
+  /// Draws every translucent triangle into the layer target, depth test `depth_func`, blending off,
+  /// `previous` (the depth to peel past) on unit 1, under an ANY_SAMPLES_PASSED query, and counts the
+  /// pass and its triangles in `stats`. Returns whether any sample passed: false means peeling is done.
+  bool peel_layer(const GpuModel& gpu, const RenderSettings& settings, GLenum depth_func, GLuint previous,
+                  DrawStats& stats);
+  /// Binds `fbo` for full-screen composites: depth test off, blending on with GL_FUNC_ADD (the caller
+  /// sets the function), `source0` and `source1` on units 3 and 4 (u_layer0, u_layer1).
+  void begin_composite(GLuint fbo, GLuint source0, GLuint source1);
+
   /// Sets the blend function of a mode for kPassBlend / kCompositeLayer.
   static void set_blend(int mode);
   Image read_back();
 };
-
-using Clock = std::chrono::steady_clock;
-inline double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 }  // namespace lucent
