@@ -185,6 +185,10 @@ Scene nested_shells(Params& p) {
   const double radius = p.number("radius", 1.0, 1e-6, 1e6);
   p.reject_unknown();
   if (segments % 2 != 0) p.fail("segments", "must be even (the shells are built point-symmetric)");
+  // Each shell has segments^2 triangles: bound the total like soup's n, before allocating anything.
+  if (shells * segments * segments > 10000000)
+    p.fail("segments", "shells x segments^2 = " + std::to_string(shells * segments * segments) +
+                           " triangles, more than the limit of 10000000");
   const int64_t rings = segments / 2;  // latitude bands
   const int64_t half = segments / 2;
   // Unit directions of the ring vertices, mirrored for the southern half and the far columns.

@@ -6,14 +6,17 @@
 // PLY (double properties too) come back rounded to float (checked: 10000000.1 reads as 10000000). So
 // ASCII OFF (off_reader.cpp), OBJ (obj_reader.cpp) and PLY, ASCII and binary (ply_reader.cpp), are read
 // by our own parsers (std::from_chars: correctly rounded, locale independent). OpenMesh remains the
-// path for what those do not read: STL (a float format, so nothing is lost) and binary OFF. OpenMesh
-// stays in this file only.
+// path for STL only (a float format, so nothing is lost); binary OFF is read here (read_off_binary).
+// OpenMesh stays in this file only.
 // GCC 12 warns inside OpenMesh's PropertyT::push_back (a value-initialised VectorT it thinks may be
 // uninitialised): a false positive in a header we do not own, silenced for this file only.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -116,6 +119,61 @@ bool is_binary_off(std::string_view text) {
   return text.substr(0, end).find("BINARY") != std::string_view::npos;
 }
 
+// Binary OFF is read here too: OpenMesh's reader trusts every count it reads (a header claiming 2^30
+// vertices reserves tens of GB; a face claiming 10^9 corners loops for minutes past the end of the
+// file). Only plain "OFF BINARY" is accepted, laid out as Geomview specifies, in the native
+// (little-endian) byte order OpenMesh uses: int32 vertex, face and edge counts; three float32 per
+// vertex; per face an int32 corner count, the int32 indices, an int32 colour count and that many
+// float32 (colours are skipped). Every count is checked against the bytes left before it is used.
+LoadedMesh read_off_binary(const std::string& path, std::string_view bytes) {
+  const std::size_t line_end = bytes.find('\n');
+  const std::string_view keyword = bytes.substr(0, line_end);
+  if (keyword.substr(0, 10) != "OFF BINARY")
+    throw InputError(path + ": binary OFF variant '" + std::string(keyword.substr(0, 20)) +
+                     "' is not supported (only plain OFF BINARY; use ASCII OFF or PLY)");
+  std::size_t pos = line_end == std::string_view::npos ? bytes.size() : line_end + 1;
+  auto fail = [&](const std::string& what) -> void { throw InputError(path + ": binary OFF: " + what); };
+  auto int32 = [&](const char* what) {
+    if (bytes.size() - pos < 4) fail(std::string("file ends before ") + what);
+    int32_t v;
+    std::memcpy(&v, bytes.data() + pos, 4);
+    pos += 4;
+    if (v < 0) fail(std::string("negative ") + what);
+    return uint64_t(v);
+  };
+  const uint64_t nv = int32("vertex count"), nf = int32("face count");
+  int32("edge count");
+  // A vertex takes 12 bytes and a face at least 8: larger counts cannot be in the file.
+  if (12 * nv + 8 * nf > bytes.size() - pos)
+    fail("header claims " + std::to_string(nv) + " vertices and " + std::to_string(nf) + " faces, more than the file's " +
+         std::to_string(bytes.size()) + " bytes can hold");
+  LoadedMesh out;
+  out.mesh.positions.reserve(nv);
+  for (uint64_t v = 0; v < nv; ++v) {
+    float xyz[3];
+    std::memcpy(xyz, bytes.data() + pos, sizeof xyz);
+    pos += sizeof xyz;
+    out.mesh.positions.emplace_back(xyz[0], xyz[1], xyz[2]);
+  }
+  std::vector<uint32_t> polygon;
+  for (uint64_t f = 0; f < nf; ++f) {
+    const std::string face = "face " + std::to_string(f);
+    const uint64_t n = int32((face + " corner count").c_str());
+    if (n > (bytes.size() - pos) / 4) fail(face + " claims " + std::to_string(n) + " corners past the end of the file");
+    polygon.clear();
+    for (uint64_t k = 0; k < n; ++k) {
+      const uint64_t index = int32((face + " index").c_str());
+      if (index >= nv) fail(face + ": vertex index " + std::to_string(index) + " out of range");
+      polygon.push_back(uint32_t(index));
+    }
+    const uint64_t colors = int32((face + " colour count").c_str());
+    if (colors > 4 || 4 * colors > bytes.size() - pos) fail(face + ": bad colour count " + std::to_string(colors));
+    pos += 4 * colors;
+    add_polygon(out, polygon, uint32_t(f));
+  }
+  return out;
+}
+
 }  // namespace
 
 void add_polygon(LoadedMesh& out, const std::vector<uint32_t>& polygon, uint32_t face) {
@@ -164,6 +222,7 @@ LoadedMesh load_mesh_detailed(const std::string& path) {
   if (ext == ".obj") return read_obj(path, bytes);
   if (ext == ".ply") return read_ply(path, bytes);
   if (ext == ".off" && !is_binary_off(bytes)) return read_off_ascii(path, bytes);
+  if (ext == ".off") return read_off_binary(path, bytes);
   return read_with_openmesh(path);
 }
 

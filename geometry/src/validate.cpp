@@ -14,6 +14,9 @@ namespace {
 // Beyond this a scene is a corrupt count rather than geometry this toolkit can build a BSP for.
 constexpr std::size_t kMaxTriangles = std::size_t(1) << 30;
 
+constexpr double kMaxCoordinate = 1e30;
+const double kMinCoordinate = std::ldexp(1.0, -300);
+
 bool finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 template <int N>
 bool finite(const glm::vec<N, float>& v) {
@@ -68,8 +71,18 @@ class SceneValidator {
     check_size(m.colors.size(), nv, "colour", "vertices");
     check_size(m.uvs.size(), nv, "texture coordinate", "vertices");
     check_size(m.triangle_group.size(), m.triangles.size(), "triangle group", "triangles");
-    for (std::size_t v = 0; v < nv; ++v)
+    for (std::size_t v = 0; v < nv; ++v) {
       if (!finite(m.positions[v])) fail("vertex " + std::to_string(v) + " has a non-finite coordinate");
+      // The .lbsp keeps positions as float offsets from an origin inside the bounds: offsets past the
+      // float range would become infinite after the whole build. 1e30 leaves room for any extent.
+      if (glm::any(glm::greaterThan(glm::abs(m.positions[v]), glm::dvec3(kMaxCoordinate))))
+        fail("vertex " + std::to_string(v) + " has a coordinate beyond +-1e30 (.lbsp stores float offsets)");
+      // The runtime's exact side test works on coordinates 0 or of magnitude in [2^-300, 2^300]; below
+      // that it can pick the wrong side (found by fuzz_build). No float-derived value is that small.
+      for (int k = 0; k < 3; ++k)
+        if (m.positions[v][k] != 0.0 && std::fabs(m.positions[v][k]) < kMinCoordinate)
+          fail("vertex " + std::to_string(v) + " has a non-zero coordinate below 2^-300 in magnitude");
+    }
     for (std::size_t v = 0; v < m.normals.size(); ++v)
       if (!finite(m.normals[v])) fail("vertex " + std::to_string(v) + " has a non-finite normal");
     for (std::size_t v = 0; v < m.uvs.size(); ++v)

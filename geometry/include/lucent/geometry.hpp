@@ -109,8 +109,9 @@ struct LoadOptions {
 /// Reads OBJ, PLY, OFF or STL through OpenMesh, with per-vertex or per-face RGBA where the format
 /// carries it (per-face colours become per-vertex by unwelding). Throws InputError.
 /// Coordinates are kept exactly as the file's doubles: OBJ, ASCII OFF and PLY (ASCII and binary) are
-/// read by lucent's own parsers, because OpenMesh rounds them to float; STL and binary OFF go through
-/// OpenMesh. Polygons are fan-triangulated; OBJ `g`/`o` names fill triangle_group and group_names.
+/// read by lucent's own parsers, because OpenMesh rounds them to float; STL goes through OpenMesh. Binary
+/// OFF is read as plain "OFF BINARY" (Geomview layout, little-endian); other binary variants throw.
+/// Polygons are fan-triangulated; OBJ `g`/`o` names fill triangle_group and group_names.
 Mesh load_mesh(const std::string& path);
 
 /// Reads a scene: a .json scene file (see data/scenes/README.md) or a bare mesh file, which becomes one
