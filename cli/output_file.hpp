@@ -23,6 +23,7 @@ class OutputFile {
   OutputFile& operator=(const OutputFile&) = delete;
 
   std::FILE* stream() const { return file_; }
+  /// The temporary's name; with O_TMPFILE it exists only during commit().
   const std::string& temp_path() const { return temp_; }
   /// Flushes, closes and renames the temporary onto the target. Throws CliError(kExitIo).
   void commit();
@@ -31,6 +32,7 @@ class OutputFile {
   std::string path_;
   std::string temp_;
   std::FILE* file_ = nullptr;
+  bool unnamed_ = false;  ///< O_TMPFILE: temp_ exists only from commit() on
   bool committed_ = false;
 };
 

@@ -1,3 +1,9 @@
 # End-to-end tests of the `lucent` executable (path in LUCENT_EXE, set by lucent_test()).
 lucent_test(cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(cli_test lucent)
+
+# ---- issue 5: SIGKILL during `lucent build` (atomic output) and determinism across processes --------
+lucent_test(cli_kill_test SOURCES kill_test.cpp)
+add_dependencies(cli_kill_test lucent)
+lucent_test(cli_determinism_test SOURCES determinism_test.cpp)
+add_dependencies(cli_determinism_test lucent)
