@@ -216,10 +216,6 @@ inline void run_build(const uint8_t* data, std::size_t size) {
   try {
     bytes = encode_lbsp(m);
   } catch (const LbspError& e) {
-    // Known and reported (issue 5 notes): inputs with coordinates or plane normal components below
-    // 2^-300 build, but the writer's exact-range check (lbsp_io.cpp) then refuses the model. The CLI
-    // fails cleanly on it; tolerated here until the builder or validate_scene rejects such input first.
-    if (std::string(e.what()).find("2^-300") != std::string::npos) return;
     throw OracleFailure(std::string("the builder made a model the writer refuses: ") + e.what());
   }
   (void)decode_lbsp(bytes.data(), bytes.size(), "fuzz_build.lbsp");

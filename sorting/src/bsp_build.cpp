@@ -39,7 +39,6 @@ using exact::VertexKind;
 // An edge label is either an input edge of the fragment's triangle (kInputEdge | k, edge from corner k
 // to corner k+1) or the id of the plane that cut it.
 constexpr uint32_t kInputEdge = 0x80000000u;
-constexpr uint32_t kNone = 0xffffffffu;
 
 struct InputTriangle {
   uint32_t object = 0;
@@ -101,6 +100,7 @@ class Builder {
 
  private:
   void gather_input();
+  void check_coordinate_range(const Object& o, uint32_t vertex) const;
   void merge_coplanar_planes();
   void build_tree();
   uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed);
@@ -143,6 +143,20 @@ class Builder {
 // ---------------------------------------------------------------------------------------------------
 // 1. Input
 
+// The runtime decides sides exactly for coordinates that are 0 or of magnitude in [2^-300, 2^300]
+// (robust_orient3d.hpp); validate_scene keeps loaded scenes inside that, and so does the builder for
+// scenes made in code.
+void Builder::check_coordinate_range(const Object& o, uint32_t vertex) const {
+  const glm::dvec3& p = o.mesh.positions[vertex];
+  for (int c = 0; c < 3; ++c) {
+    const double a = std::fabs(p[c]);
+    if (!std::isfinite(a) || (a != 0.0 && (a < std::ldexp(1.0, -300) || a > 1e30)))
+      throw BuildError(scene_.source + ": object '" + o.name + "' vertex " + std::to_string(vertex) +
+                       " has coordinate " + std::to_string(p[c]) +
+                       " outside the supported range (0 or 2^-300 .. 1e30 in magnitude)");
+  }
+}
+
 void Builder::gather_input() {
   struct PointHash {
     std::size_t operator()(const glm::dvec3& p) const {
@@ -178,6 +192,7 @@ void Builder::gather_input() {
       it.mesh_tri = static_cast<uint32_t>(ti);
       for (int k = 0; k < 3; ++k) {
         it.attr[k] = t[k];
+        check_coordinate_range(o, t[k]);
         it.point[k] = weld(o.mesh.positions[t[k]]);
       }
       // validate_scene drops zero-area triangles; a triangle whose corners weld together is one too.
@@ -697,6 +712,13 @@ void Builder::emit_model(BuildResult& result) {
     const BuildNode& bn = nodes_[preorder[i]];
     BspNode& node = model.nodes[i];
     std::array<double, 4> eq = kernel_->plane_equation(bn.plane);
+    // A unit normal component below 2^-300 (a plane within 1e-90 of an axis plane, but not on it) is
+    // outside the runtime's exact range: refuse it clearly rather than write a file it rejects.
+    for (int k = 0; k < 3; ++k)
+      if (eq[k] != 0.0 && std::fabs(eq[k]) < std::ldexp(1.0, -300))
+        throw BuildError(scene_.source + ": a triangle's plane is tilted by less than 2^-300 from an axis "
+                         "plane (normal component " + std::to_string(eq[k]) +
+                         "); the runtime cannot decide sides exactly for it");
     std::copy(eq.begin(), eq.end(), node.plane);
     // The input points that define the plane, so the runtime can decide sides exactly.
     const auto& pp = kernel_->plane_points(bn.plane);

@@ -140,5 +140,23 @@ TEST(Stability, EyesOnAndNextToASplittingPlane) {
   expect_sound(s, {on, on + 1e-12 * size * n, on - 1e-12 * size * n, on + 1e6 * size * n, on - 1e6 * size * n});
 }
 
+// Outside the range where the runtime's side test is exact, the builder refuses clearly instead of
+// writing a file the reader would reject (both found by fuzz_build; see tests/corpus/build/regressions).
+TEST(Stability, OutOfRangeInputIsAClearError) {
+  Scene tiny;
+  tiny.source = "tiny";
+  tiny.objects.push_back(triangle_object("t", {0, 7.75e-304, 0}, {1.5, 0, -1.5}, {0, -1.5, 1.5}));
+  EXPECT_THROW(build_bsp(tiny), BuildError);
+  Scene tilted;
+  tilted.source = "tilted";
+  tilted.objects.push_back(triangle_object("t", {0, 0, 0}, {1, 0, 0}, {0, 1, 1e-100}));
+  try {
+    build_bsp(tilted);
+    FAIL() << "expected BuildError";
+  } catch (const BuildError& e) {
+    EXPECT_NE(std::string(e.what()).find("2^-300"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace lucent

@@ -7,6 +7,12 @@
 // The matchers are tested on forbidden inputs first, so a check that can never fail is caught too.
 #include <gtest/gtest.h>
 
+// GCC 12 with -fsanitize=address reports a false -Wmaybe-uninitialized inside libstdc++'s <regex>
+// (std::function in its NFA states); nothing in this file is affected.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <cstdio>
 #include <fstream>
 #include <memory>
