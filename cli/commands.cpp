@@ -145,6 +145,7 @@ int run_build(const BuildCommand& c) {
   options.candidates = c.candidates;
   options.seed = c.seed;
   options.max_fragments = std::size_t(c.max_fragments);
+  options.max_memory_bytes = std::size_t(c.max_memory_mb) << 20;
   options.exact_vertices = false;  // only the order checker needs them
   // A status line on a terminal only, so that scripts see nothing on stderr but errors.
   const bool status = isatty(STDERR_FILENO) != 0;

@@ -43,6 +43,7 @@ struct BuildCommand {
   uint32_t candidates = 16;
   uint64_t seed = 1;
   uint64_t max_fragments = 0;
+  uint64_t max_memory_mb = 0;
   bool json = false;
 };
 

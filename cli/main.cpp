@@ -76,6 +76,9 @@ int main(int argc, char** argv) {
   build_cmd->add_option("--max-fragments", build.max_fragments,
                         "fail past this many fragments (0: 16 x input + 10^6)")
       ->capture_default_str();
+  build_cmd->add_option("--max-memory-mb", build.max_memory_mb,
+                        "fail before the build's arrays pass this many MB (0: 3/4 of physical memory)")
+      ->capture_default_str();
   build_cmd->add_flag("--json", build.json, "print the statistics as one JSON object");
 
   InfoCommand info;

@@ -25,6 +25,8 @@
 #include <string>
 #include <unordered_map>
 
+#include <unistd.h>
+
 #include "exact_kernel.hpp"
 #include "lucent/build.hpp"
 #include "model_assembly.hpp"
@@ -129,6 +131,8 @@ class Builder {
   std::vector<BuildNode> nodes_;
   int32_t root_ = kNoChild;
   std::size_t max_fragments_ = 0;
+  std::size_t max_memory_ = 0;
+  std::size_t memory_estimate() const;
   BuildStats stats_;
   // Final polygons after T-junction repair, per node, as (tri, vertices, lines).
   struct FinalPolygon {
@@ -333,6 +337,15 @@ void Builder::split(uint32_t poly, uint32_t plane, const std::vector<int>& sides
   ++stats_.splits;
 }
 
+// Bytes the build holds now, with the next doubling of the polygon store counted as already taken.
+std::size_t Builder::memory_estimate() const {
+  const std::size_t store = 2 * (store_.vertex.capacity() + store_.label.capacity()) * sizeof(uint32_t) +
+                            2 * store_.polygons.capacity() * sizeof(PolygonStore::Polygon);
+  const std::size_t vertices = defs_.capacity() * (sizeof(VertexDef) + 48);  // + hash map node
+  const std::size_t per_node = sizeof(BuildNode) + 16;
+  return store + vertices + nodes_.capacity() * per_node + points_.capacity() * 64 + tris_.capacity() * 128;
+}
+
 uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed) {
   // Candidate planes: all distinct ones when few, else a seeded sample.
   std::vector<uint32_t> candidates;
@@ -436,6 +449,12 @@ void Builder::build_tree() {
     if (live > max_fragments_)
       throw BuildError(scene_.source + ": more than " + std::to_string(max_fragments_) +
                        " fragments (--max-fragments); the input needs more splitting than allowed");
+    // The polygon store only grows; check it before it can outgrow the machine (an out-of-memory kill
+    // would give the user nothing to go on). Doubling growth: check when a vector is about to grow.
+    if (store_.vertex.size() + 64 >= store_.vertex.capacity() && memory_estimate() > max_memory_)
+      throw BuildError(scene_.source + ": the build would need more than " +
+                       std::to_string(max_memory_ >> 20) + " MB (--max-memory-mb) at " + std::to_string(live) +
+                       " fragments; the input needs more splitting than fits");
     if (placed >= next_report) {
       progress("tree", double(placed) / double(live));
       next_report = placed + std::max<std::size_t>(1, live / 100);
@@ -816,6 +835,11 @@ BuildResult Builder::run() {
   auto start = std::chrono::steady_clock::now();
   gather_input();
   max_fragments_ = options_.max_fragments ? options_.max_fragments : 16 * tris_.size() + 1000000;
+  max_memory_ = options_.max_memory_bytes;
+  if (max_memory_ == 0) {
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    max_memory_ = pages > 0 && page > 0 ? std::size_t(pages) / 4 * 3 * std::size_t(page) : std::size_t(1) << 34;
+  }
   progress("planes", 0.0);
   merge_coplanar_planes();
   progress("tree", 0.0);

@@ -132,5 +132,19 @@ TEST(BspBuild, FragmentLimitIsAClearError) {
   }
 }
 
+TEST(BspBuild, MemoryLimitIsAClearError) {
+  Scene scene = generate_scene("soup");
+  BuildOptions o;
+  o.max_memory_bytes = 64 << 10;  // far below what the soup's splits need
+  try {
+    build_bsp(scene, o);
+    FAIL() << "expected BuildError";
+  } catch (const BuildError& e) {
+    EXPECT_NE(std::string(e.what()).find("max-memory-mb"), std::string::npos) << e.what();
+  }
+  o.max_memory_bytes = std::size_t(1) << 30;
+  EXPECT_GT(build_bsp(scene, o).stats.fragments, 0u);
+}
+
 }  // namespace
 }  // namespace lucent

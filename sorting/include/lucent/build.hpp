@@ -33,6 +33,8 @@ struct BuildOptions {
   uint64_t seed = 1;             ///< seed of the deterministic sampling
   double split_weight = 8.0;     ///< score = split_weight * splits + |front - back|
   std::size_t max_fragments = 0; ///< stop with BuildError past this many; 0 = 16 * input + 10^6
+  std::size_t max_memory_bytes = 0;  ///< stop with BuildError when the build's arrays would pass this;
+                                     ///< 0 = three quarters of the machine's physical memory
   bool exact_vertices = true;    ///< also return exact vertex coordinates (for the order checker)
   /// Called now and then with the phase name and the share of it done (0..1); may be empty.
   std::function<void(const char* phase, double fraction)> progress;
