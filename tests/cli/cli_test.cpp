@@ -3,6 +3,8 @@
 // precision, and the order checker on pinwheel. Each test runs the executable in its own temp folder.
 #include <gtest/gtest.h>
 
+#include "cli_fixture.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -22,42 +24,21 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using lucent::test::quote;
+using lucent::test::read_bytes;
+
 struct RunResult {
   int code = -1;
   std::string out, err;
 };
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 
 void write_text(const fs::path& p, const std::string& text) {
   std::ofstream out(p, std::ios::binary);
   out << text;
 }
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-class Cli : public ::testing::Test {
+class Cli : public lucent::test::LucentExeTest {
  protected:
-  void SetUp() override {
-    const char* exe = std::getenv("LUCENT_EXE");
-    ASSERT_NE(exe, nullptr) << "LUCENT_EXE is not set (run through ctest)";
-    exe_ = fs::absolute(exe).string();  // the commands run in a temp folder
-    char tmpl[] = "/tmp/lucent-cli-XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
   // Runs `lucent args...` in the temp folder.
   RunResult lucent(const std::vector<std::string>& args) {
     std::string cmd = "cd " + quote(dir_.string()) + " && " + quote(exe_);
@@ -66,8 +47,8 @@ class Cli : public ::testing::Test {
     int status = std::system(cmd.c_str());
     RunResult r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_text(dir_ / ".stdout");
-    r.err = read_text(dir_ / ".stderr");
+    r.out = read_bytes(dir_ / ".stdout");
+    r.err = read_bytes(dir_ / ".stderr");
     fs::remove(dir_ / ".stdout");
     fs::remove(dir_ / ".stderr");
     return r;
@@ -98,8 +79,6 @@ class Cli : public ::testing::Test {
     return nlohmann::json::parse(r.out);
   }
 
-  std::string exe_;
-  fs::path dir_;
 };
 
 // Exactly one line, "lucent: ...", on stderr.
@@ -203,7 +182,7 @@ TEST_F(Cli, BuildTwiceIsByteIdentical) {
   ASSERT_FALSE(a.empty());
   EXPECT_EQ(a["fragments"], b["fragments"]);
   EXPECT_GE(a["fragments"].get<long>(), a["input_triangles"].get<long>());
-  std::string x = read_text(dir_ / "a.lbsp"), y = read_text(dir_ / "b.lbsp");
+  std::string x = read_bytes(dir_ / "a.lbsp"), y = read_bytes(dir_ / "b.lbsp");
   EXPECT_FALSE(x.empty());
   EXPECT_TRUE(x == y) << "builds differ";
   EXPECT_TRUE(files_except({"a.lbsp", "b.lbsp"}).empty());
@@ -230,7 +209,7 @@ TEST_F(Cli, OwnMeshFileBuildsAndOrders) {
 
 TEST_F(Cli, TruncatedOrCorruptedLbspIsRejected) {
   ASSERT_FALSE(build("full.lbsp").empty());
-  const std::string bytes = read_text(dir_ / "full.lbsp");
+  const std::string bytes = read_bytes(dir_ / "full.lbsp");
   ASSERT_GT(bytes.size(), 16u);
   std::vector<std::size_t> lengths = {0, 3, 4, 8, 16, bytes.size() / 3, bytes.size() / 2, bytes.size() - 1};
   for (std::size_t n : lengths) {
@@ -318,7 +297,7 @@ TEST_F(Cli, OrderWritesEveryFragmentAtDoublePrecision) {
   for (const char* method : {"bsp", "unsorted", "object", "triangle"}) {
     RunResult r = lucent({"order", "p.lbsp", "--eye", "0.25,7,0.5", "--method", method, "-o", "o.ply"});
     ASSERT_EQ(r.code, 0) << method << ": " << r.err;
-    Ply ply = parse_ascii_ply(read_text(dir_ / "o.ply"));
+    Ply ply = parse_ascii_ply(read_bytes(dir_ / "o.ply"));
     EXPECT_EQ(ply.faces, s["fragments"].get<std::size_t>()) << method;
     ASSERT_EQ(ply.face_rows.size(), ply.faces);
     ASSERT_EQ(ply.vertex_rows.size(), ply.vertices);
@@ -358,7 +337,7 @@ TEST_F(Cli, ExportWritesAllTriangles) {
   ASSERT_FALSE(s.empty());
   RunResult r = lucent({"export", "p.lbsp", "-o", "split.ply"});
   ASSERT_EQ(r.code, 0) << r.err;
-  Ply ply = parse_ascii_ply(read_text(dir_ / "split.ply"));
+  Ply ply = parse_ascii_ply(read_bytes(dir_ / "split.ply"));
   EXPECT_EQ(ply.faces, s["fragments"].get<std::size_t>() + s["opaque_triangles"].get<std::size_t>());
 }
 
@@ -396,7 +375,7 @@ TEST_F(Cli, CompareWritesPicturesAndMetrics) {
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"peel.png", "bsp.png", "triangle.png", "diff-bsp.png", "sheet.png", "metrics.json"})
     EXPECT_TRUE(fs::exists(dir_ / "cmp" / f)) << f;
-  nlohmann::json m = nlohmann::json::parse(read_text(dir_ / "cmp/metrics.json"));
+  nlohmann::json m = nlohmann::json::parse(read_bytes(dir_ / "cmp/metrics.json"));
   EXPECT_EQ(m["reference"], "peel");
   EXPECT_EQ(m["size"][0], 64);
   bool saw_bsp = false;
@@ -429,7 +408,7 @@ TEST_F(Cli, FarFromOriginKeepsPrecision) {
   ASSERT_FALSE(build("far.lbsp", "far.off").empty());
   RunResult r = lucent({"order", "far.lbsp", "--eye", "1000000.3,-1999999.5,3000005", "-o", "far.ply"});
   ASSERT_EQ(r.code, 0) << r.err;
-  Ply ply = parse_ascii_ply(read_text(dir_ / "far.ply"));
+  Ply ply = parse_ascii_ply(read_bytes(dir_ / "far.ply"));
   for (const auto& p : local) {
     double best = 1e30;
     for (const auto& row : ply.vertex_rows) {

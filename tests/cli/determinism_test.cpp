@@ -6,6 +6,8 @@
 // starts depending on them.
 #include <gtest/gtest.h>
 
+#include "cli_fixture.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -19,32 +21,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using lucent::test::quote;
+using lucent::test::read_bytes;
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-class Determinism : public ::testing::Test {
+class Determinism : public lucent::test::LucentExeTest {
  protected:
-  void SetUp() override {
-    const char* exe = std::getenv("LUCENT_EXE");
-    ASSERT_NE(exe, nullptr) << "LUCENT_EXE is not set (run through ctest)";
-    exe_ = fs::absolute(exe).string();
-    char tmpl[] = "/tmp/lucent-det-XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
   // Runs `env lucent args...` in the temp folder; returns stdout, or fails the test.
   std::string lucent(const std::string& env, const std::vector<std::string>& args) {
     std::string cmd = "cd " + quote(dir_.string()) + " && " + env + " " + quote(exe_);
@@ -57,8 +38,6 @@ class Determinism : public ::testing::Test {
     return out;
   }
 
-  std::string exe_;
-  fs::path dir_;
 };
 
 const char* const kEnvs[] = {

@@ -4,6 +4,8 @@
 // and renamed onto the target when complete (cli/output_file.cpp).
 #include <gtest/gtest.h>
 
+#include "cli_fixture.hpp"
+
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -22,26 +24,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using lucent::test::quote;
+using lucent::test::read_bytes;
 
-class KillBuild : public ::testing::Test {
+class KillBuild : public lucent::test::LucentExeTest {
  protected:
-  void SetUp() override {
-    const char* exe = std::getenv("LUCENT_EXE");
-    ASSERT_NE(exe, nullptr) << "LUCENT_EXE is not set (run through ctest)";
-    exe_ = fs::absolute(exe).string();
-    char tmpl[] = "/tmp/lucent-kill-XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
   // Starts `lucent build input -o out` in the temp folder; returns the child's pid.
   pid_t start_build(const std::string& input, const std::string& out) {
     const pid_t pid = fork();
@@ -79,8 +66,6 @@ class KillBuild : public ::testing::Test {
     return n;
   }
 
-  std::string exe_;
-  fs::path dir_;
 };
 
 // Takes a few hundred ms in Release (about 1.5 s under ASan): long enough for kills before, during and
