@@ -22,6 +22,19 @@ MeshFormat mesh_format_for(const std::string& path) {
 
 namespace {
 
+// "x y z[ r g b a]" per vertex: the same lines in PLY and OFF, at full double precision.
+void write_vertex_lines(const OutputMesh& m, std::FILE* f, bool colors) {
+  for (std::size_t v = 0; v < m.positions.size(); ++v) {
+    const auto& p = m.positions[v];
+    std::fprintf(f, "%.17g %.17g %.17g", p.x, p.y, p.z);
+    if (colors) {
+      const auto& c = m.colors[v];
+      std::fprintf(f, " %u %u %u %u", c[0], c[1], c[2], c[3]);
+    }
+    std::fputc('\n', f);
+  }
+}
+
 void write_ply(const OutputMesh& m, std::FILE* f, const std::vector<std::string>& comments) {
   const bool colors = !m.colors.empty();
   const bool object = !m.face_object.empty();
@@ -37,15 +50,7 @@ void write_ply(const OutputMesh& m, std::FILE* f, const std::vector<std::string>
   if (object) std::fprintf(f, "property uint object\n");
   if (source) std::fprintf(f, "property uint source\n");
   std::fprintf(f, "end_header\n");
-  for (std::size_t v = 0; v < m.positions.size(); ++v) {
-    const auto& p = m.positions[v];
-    std::fprintf(f, "%.17g %.17g %.17g", p.x, p.y, p.z);
-    if (colors) {
-      const auto& c = m.colors[v];
-      std::fprintf(f, " %u %u %u %u", c[0], c[1], c[2], c[3]);
-    }
-    std::fputc('\n', f);
-  }
+  write_vertex_lines(m, f, colors);
   for (std::size_t t = 0; t < m.triangles.size(); ++t) {
     const auto& tri = m.triangles[t];
     std::fprintf(f, "3 %u %u %u", tri[0], tri[1], tri[2]);
@@ -60,15 +65,7 @@ void write_off(const OutputMesh& m, std::FILE* f, const std::vector<std::string>
   std::fprintf(f, "%s\n", colors ? "COFF" : "OFF");
   for (const auto& c : comments) std::fprintf(f, "# %s\n", c.c_str());
   std::fprintf(f, "%zu %zu 0\n", m.positions.size(), m.triangles.size());
-  for (std::size_t v = 0; v < m.positions.size(); ++v) {
-    const auto& p = m.positions[v];
-    std::fprintf(f, "%.17g %.17g %.17g", p.x, p.y, p.z);
-    if (colors) {
-      const auto& c = m.colors[v];
-      std::fprintf(f, " %u %u %u %u", c[0], c[1], c[2], c[3]);
-    }
-    std::fputc('\n', f);
-  }
+  write_vertex_lines(m, f, colors);
   for (const auto& tri : m.triangles) std::fprintf(f, "3 %u %u %u\n", tri[0], tri[1], tri[2]);
 }
 
