@@ -68,12 +68,13 @@ double median_ms(std::vector<double> samples) {
 }
 
 const char* kernel_name(uint32_t kernel) {
-  switch (kernel) {
-    case 0: return "exact";
-    case 1: return "filtered";
-    case 2: return "double";
-    default: return "unknown";
-  }
+  return kernel <= 2 ? lucent::kernel_name(static_cast<ArithmeticKernel>(kernel)) : "unknown";
+}
+
+void apply_kernel(const KernelArgs& k, BuildOptions& options) {
+  options.kernel = parse_kernel(k.kernel);
+  options.epsilon = k.epsilon;
+  options.epsilon_absolute = k.epsilon_absolute;
 }
 
 const char* blend_name(uint8_t blend) {
@@ -146,6 +147,7 @@ int run_build(const BuildCommand& c) {
   options.seed = c.seed;
   options.max_fragments = std::size_t(c.max_fragments);
   options.max_memory_bytes = std::size_t(c.max_memory_mb) << 20;
+  apply_kernel(c.arithmetic, options);
   options.exact_vertices = false;  // only the order checker needs them
   // A status line on a terminal only, so that scripts see nothing on stderr but errors.
   const bool status = isatty(STDERR_FILENO) != 0;
@@ -167,6 +169,7 @@ int run_build(const BuildCommand& c) {
   json j = {{"input", c.input},
             {"output", c.output},
             {"bytes", bytes.size()},
+            {"kernel", kernel_name(options.kernel)},
             {"input_triangles", s.input_triangles},
             {"dropped_degenerate", s.dropped_degenerate},
             {"opaque_triangles", s.opaque_triangles},
@@ -183,6 +186,7 @@ int run_build(const BuildCommand& c) {
     return kExitOk;
   }
   std::printf("input: %s\n", c.input.c_str());
+  std::printf("kernel: %s\n", kernel_name(options.kernel));
   std::printf("input_triangles: %zu\n", s.input_triangles);
   std::printf("dropped_degenerate: %zu\n", s.dropped_degenerate);
   std::printf("opaque_triangles: %zu\n", s.opaque_triangles);
@@ -391,6 +395,7 @@ int run_check(const CheckCommand& c) {
     options.candidates = c.candidates;
     options.seed = c.seed;
     options.exact_vertices = true;
+    apply_kernel(c.arithmetic, options);
     built = build_bsp(scene, options);
   }
   // Baselines sort the unsplit input (what an engine submits), checked on the exact input doubles.

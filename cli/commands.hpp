@@ -37,6 +37,13 @@ class CliError : public std::runtime_error {
 /// "X,Y,Z" -> vector; throws CliError(kExitUsage) naming `what` on anything else.
 glm::dvec3 parse_vec3(const std::string& text, const std::string& what);
 
+/// The builder's arithmetic (`--kernel`, `--epsilon`, `--epsilon-absolute`), shared by build and check.
+struct KernelArgs {
+  std::string kernel = "exact";
+  double epsilon = 1e-5;
+  bool epsilon_absolute = false;
+};
+
 struct BuildCommand {
   std::string input;
   std::string output;
@@ -44,6 +51,7 @@ struct BuildCommand {
   uint64_t seed = 1;
   uint64_t max_fragments = 0;
   uint64_t max_memory_mb = 0;
+  KernelArgs arithmetic;
   bool json = false;
 };
 
@@ -67,6 +75,7 @@ struct CheckCommand {
   std::string method = "bsp";
   uint32_t candidates = 16;
   uint64_t seed = 1;
+  KernelArgs arithmetic;
   bool expect_zero = false;
 };
 

@@ -36,6 +36,19 @@ const char* kInputHelp =
     "scene (.json), mesh (.obj .ply .off .stl; all translucent) or gen:NAME[:JSON] "
     "(pinwheel, crossing, nested-shells, soup, stack)";
 
+void add_kernel_options(CLI::App* sub, KernelArgs& k) {
+  sub->add_option("--kernel", k.kernel,
+                  "arithmetic: exact (plane-defined vertices, always correct), filtered (exact predicates on "
+                  "rounded split points) or double (tolerance --epsilon); see docs/robustness.md")
+      ->check(CLI::IsMember({"exact", "filtered", "double"}))
+      ->capture_default_str();
+  sub->add_option("--epsilon", k.epsilon,
+                  "double kernel: on-plane tolerance, relative to the input's bounding-box diagonal")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_flag("--epsilon-absolute", k.epsilon_absolute, "double kernel: --epsilon is in scene units");
+}
+
 void add_view_options(CLI::App* sub, ViewOptions& v) {
   sub->add_option("--camera", v.camera, "camera index in the scene (its default cameras when it has none)")
       ->capture_default_str();
@@ -79,6 +92,7 @@ int main(int argc, char** argv) {
   build_cmd->add_option("--max-memory-mb", build.max_memory_mb,
                         "fail before the build's arrays pass this many MB (0: 3/4 of physical memory)")
       ->capture_default_str();
+  add_kernel_options(build_cmd, build.arithmetic);
   build_cmd->add_flag("--json", build.json, "print the statistics as one JSON object");
 
   InfoCommand info;
@@ -107,6 +121,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   check_cmd->add_option("--candidates", check.candidates, "splitter planes sampled per node")->capture_default_str();
   check_cmd->add_option("--seed", check.seed, "seed of the deterministic sampling")->capture_default_str();
+  add_kernel_options(check_cmd, check.arithmetic);
   check_cmd->add_flag("--expect-zero", check.expect_zero, "exit 5 when any violation is found");
 
   ExportCommand exp;

@@ -11,6 +11,7 @@ target_include_directories(lucent_runtime PUBLIC include)
 # lucent_build: the exact BSP builder and the exact order checker (CGAL, via lucent_geometry).
 add_library(lucent_build
   src/bsp_build.cpp
+  src/rounded_build.cpp
   src/exact_kernel.cpp
   src/model_assembly.cpp
   src/order_check.cpp

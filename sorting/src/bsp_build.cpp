@@ -30,6 +30,7 @@
 #include "exact_kernel.hpp"
 #include "lucent/build.hpp"
 #include "model_assembly.hpp"
+#include "rounded_build.hpp"
 
 namespace lucent {
 namespace {
@@ -867,7 +868,23 @@ BuildResult Builder::run() {
 
 }  // namespace
 
+const char* kernel_name(ArithmeticKernel kernel) {
+  switch (kernel) {
+    case ArithmeticKernel::Exact: return "exact";
+    case ArithmeticKernel::Filtered: return "filtered";
+    case ArithmeticKernel::Double: return "double";
+  }
+  return "unknown";
+}
+
+ArithmeticKernel parse_kernel(const std::string& name) {
+  for (ArithmeticKernel k : {ArithmeticKernel::Exact, ArithmeticKernel::Filtered, ArithmeticKernel::Double})
+    if (name == kernel_name(k)) return k;
+  throw std::invalid_argument("unknown kernel '" + name + "' (exact, filtered or double)");
+}
+
 BuildResult build_bsp(const Scene& scene, const BuildOptions& options) {
+  if (options.kernel != ArithmeticKernel::Exact) return detail::build_bsp_rounded(scene, options);
   Builder builder(scene, options);
   return builder.run();
 }

@@ -17,6 +17,8 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -27,7 +29,24 @@
 
 namespace lucent {
 
+/// The arithmetic of the builder (`lucent build --kernel`). All three write the same file format; only
+/// Exact guarantees a correct order and crack-free fragments (docs/robustness.md measures the others).
+enum class ArithmeticKernel : uint8_t {
+  Exact = 0,     ///< plane-defined vertices, exact predicates on them (the default)
+  Filtered = 1,  ///< exact predicates (CGAL Epick) on split points rounded to double
+  Double = 2,    ///< plain double with a tolerance, the way common BSP libraries work
+};
+/// "exact", "filtered", "double".
+const char* kernel_name(ArithmeticKernel kernel);
+/// Parses a kernel_name. Throws std::invalid_argument naming the accepted values.
+ArithmeticKernel parse_kernel(const std::string& name);
+
 struct BuildOptions {
+  ArithmeticKernel kernel = ArithmeticKernel::Exact;
+  /// Double kernel only: a point is on a plane when |n.p + d| <= epsilon (n unit). Relative to the
+  /// diagonal of the translucent input's bounds unless epsilon_absolute.
+  double epsilon = 1e-5;
+  bool epsilon_absolute = false;
   uint32_t candidates = 16;      ///< splitter planes sampled per node (deterministic sample)
   uint32_t score_sample = 64;    ///< fragments each candidate is scored against
   uint64_t seed = 1;             ///< seed of the deterministic sampling
