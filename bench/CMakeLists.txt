@@ -1,9 +1,13 @@
 # Benchmarks: built by the normal build (scripts/test), run in full by scripts/bench (see README).
 # Each prints one line per case and writes CSV; speed claims are ratios within one run.
 
+# Fork, limits and wait of a case's child process, shared by the harnesses that run one case per child.
+add_library(lucent_bench_child STATIC child_process.cpp)
+target_include_directories(lucent_bench_child PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # The build harness: one child process per case, so peak RSS is per case.
 add_executable(lucent_build_bench build_bench.cpp)
-target_link_libraries(lucent_build_bench PRIVATE lucent_build lucent_geometry)
+target_link_libraries(lucent_build_bench PRIVATE lucent_build lucent_geometry lucent_bench_child)
 
 # Order emission (BSP traversal) against memcpy and a per-frame std::sort, in the same run.
 add_executable(lucent_order_bench order_bench.cpp)

@@ -7,18 +7,12 @@
 // child process forked from this small parent, and the parent reads the child's ru_maxrss from wait4().
 // It covers everything the child touched (the process baseline, the loaded scene, the build and the
 // encoded file), so it is an upper bound on the builder's own memory. A child is also how a case is
-// stopped at --max-seconds (SIGKILL) and kept from exhausting a shared machine (RLIMIT_AS).
+// stopped at --max-seconds (SIGKILL) and kept from exhausting a shared machine (RLIMIT_AS); the fork,
+// limits and wait live in child_process.cpp, shared with the robustness harness.
 //
 // usage: lucent_build_bench [--quick] [--filter SUBSTR] [--csv FILE] [--max-seconds S] [--max-memory-mb M]
 //                           [--data DIR]
 // Run from the repository root (the meshes are looked up in ../shared/data/meshes by default).
-
-#include <poll.h>
-#include <signal.h>
-#include <sys/resource.h>
-#include <sys/time.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
@@ -36,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "child_process.hpp"
 #include "lucent/build.hpp"
 #include "lucent/geometry.hpp"
 #include "lucent/runtime.hpp"
@@ -132,84 +127,23 @@ struct Measured {
   double wall_s = 0.0;
 };
 
-bool write_all(int fd, const void* data, std::size_t size) {
-  const char* p = static_cast<const char*>(data);
-  while (size > 0) {
-    ssize_t n = write(fd, p, size);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    p += n;
-    size -= std::size_t(n);
-  }
-  return true;
-}
-
 Measured measure_in_child(const Case& c, const Options& opt) {
   Measured m;
-  int fds[2];
-  if (pipe(fds) != 0) {
-    set_error(m.result, std::string("pipe: ") + std::strerror(errno));
-    return m;
-  }
-  std::fflush(stdout);  // or the child's exit would repeat buffered lines
-  const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = fork();
-  if (pid < 0) {
-    set_error(m.result, std::string("fork: ") + std::strerror(errno));
-    close(fds[0]);
-    close(fds[1]);
-    return m;
-  }
-  if (pid == 0) {
-    close(fds[0]);
-    if (opt.max_memory_mb > 0) {
-      const rlim_t bytes = rlim_t(opt.max_memory_mb * 1024.0 * 1024.0);
-      rlimit limit{bytes, bytes};
-      setrlimit(RLIMIT_AS, &limit);
-    }
-    const CaseResult r = run_case(c);
-    _exit(write_all(fds[1], &r, sizeof r) ? 0 : 1);
-  }
-  close(fds[1]);
-
-  // Read the result, or give up at the deadline.
-  std::vector<char> buffer;
-  bool timed_out = false;
-  for (;;) {
-    const double left_ms = opt.max_seconds * 1000.0 - ms_since(t0);
-    if (left_ms <= 0) {
-      timed_out = true;
-      break;
-    }
-    pollfd p{fds[0], POLLIN, 0};
-    const int ready = poll(&p, 1, int(std::min(left_ms, 1000.0)) + 1);
-    if (ready < 0 && errno == EINTR) continue;
-    if (ready < 0) break;
-    if (ready == 0) continue;
-    char chunk[4096];
-    const ssize_t n = read(fds[0], chunk, sizeof chunk);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;  // the child closed the pipe: done (or died)
-    buffer.insert(buffer.end(), chunk, chunk + n);
-  }
-  close(fds[0]);
-  if (timed_out) kill(pid, SIGKILL);
-
-  int status = 0;
-  rusage usage{};
-  while (wait4(pid, &status, 0, &usage) < 0 && errno == EINTR) {
-  }
-  m.wall_s = ms_since(t0) / 1000.0;
-  m.peak_rss_bytes = uint64_t(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
-  if (timed_out) {
+  const lucent::bench::ChildRun run = lucent::bench::run_in_child(
+      [&c] {
+        const CaseResult r = run_case(c);
+        return std::string(reinterpret_cast<const char*>(&r), sizeof r);
+      },
+      {opt.max_seconds, opt.max_memory_mb});
+  m.wall_s = run.wall_s;
+  m.peak_rss_bytes = run.peak_rss_bytes;
+  if (run.outcome == lucent::bench::ChildRun::Outcome::TimedOut) {
     m.outcome = Outcome::TimedOut;
-  } else if (buffer.size() == sizeof(CaseResult)) {
-    std::memcpy(&m.result, buffer.data(), sizeof m.result);
+  } else if (run.outcome == lucent::bench::ChildRun::Outcome::Returned && run.bytes.size() == sizeof(CaseResult)) {
+    std::memcpy(&m.result, run.bytes.data(), sizeof m.result);
     m.outcome = m.result.ok ? Outcome::Ok : Outcome::Failed;
-  } else if (WIFSIGNALED(status)) {
-    set_error(m.result, std::string("child killed by signal ") + strsignal(WTERMSIG(status)));
   } else {
-    set_error(m.result, "child exited without a result (status " + std::to_string(status) + ")");
+    set_error(m.result, run.error.empty() ? "child sent a malformed result" : run.error);
   }
   return m;
 }
