@@ -21,6 +21,7 @@ add_subdirectory(cli)
 # The builder's suite (owned with sorting/src/bsp_build.cpp).
 lucent_test(bsp_build_test SOURCES sorting/bsp_build_test.cpp LIBS lucent_build)
 lucent_test(bsp_stability_test SOURCES sorting/bsp_stability_test.cpp LIBS lucent_build)
+lucent_test(kernel_test SOURCES sorting/kernel_test.cpp LIBS lucent_build)
 
 # Issue 5: fuzz corpus regressions and input size limits.
 add_subdirectory(reliability)

@@ -1,9 +1,498 @@
+// The inexact kernels of `lucent build --kernel`: a classic BSP builder over convex polygons whose
+// vertices are double coordinates, as common BSP libraries build (Fuchs, Kedem and Naylor 1980; the
+// polygon clipping of csg.js and its ports). It exists so that users can measure what the exact
+// kernel buys (docs/robustness.md); the default build never comes here.
+//
+// Both kernels split with Sutherland-Hodgman and construct every split point in double, from the edge's
+// end points taken in a canonical order, so two polygons sharing an edge get the same point bit for bit.
+// They differ in the side-of-plane predicate:
+//   filtered  the exact sign of orient3d(a, b, c, p) (CGAL's exact-predicates, inexact-constructions
+//             kernel) for the splitter's input corners a, b, c and the rounded point p. Exact for what
+//             it is asked, but p is a rounded construction: a split point is off its edge and off the
+//             cutting plane by an ulp or so, and later decisions inherit that.
+//   double    n.p - w in double with n, w from the splitter triangle's cross product, and "on the
+//             plane" when |n.p - w| <= epsilon (relative to the input's bounds diagonal by default).
+// Neither repairs T-junctions (a vertex of one fragment inside an edge of its neighbour), which is where
+// rasterisation cracks come from; the exact builder does. The file format is the same: each node keeps
+// its splitter's input corners as plane_points and the exactly rounded unit plane, so the runtime side
+// test stays exact; what can go wrong is only which fragments went where.
 #include "rounded_build.hpp"
 
-namespace lucent::detail {
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <string>
+#include <unordered_map>
 
-BuildResult build_bsp_rounded(const Scene& scene, const BuildOptions&) {
-  throw BuildError(scene.source + ": kernel not implemented yet");
+#include <unistd.h>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include "exact_kernel.hpp"
+#include "model_assembly.hpp"
+
+namespace lucent::detail {
+namespace {
+
+using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+uint64_t mix(uint64_t x) {  // splitmix64, as the exact builder samples
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+uint64_t bits(double v) {
+  if (v == 0.0) v = 0.0;  // -0 and +0 alike
+  uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+struct PointHash {
+  std::size_t operator()(const glm::dvec3& p) const { return mix(bits(p.x) ^ mix(bits(p.y) ^ mix(bits(p.z)))); }
+};
+
+struct InputTriangle {
+  uint32_t object = 0;
+  uint32_t source = 0;    // submission order among translucent triangles
+  uint32_t point[3] = {};  // welded point ids: the plane's defining corners
+  uint32_t attr[3] = {};   // vertex ids in the object's mesh
+  glm::dvec3 normal{0.0};  // double kernel: unit normal and offset, n.p = w on the plane
+  double offset = 0.0;
+};
+
+enum class Placement { Front, Back, Coplanar, Spanning };
+
+struct Node {
+  uint32_t plane = 0;  // input triangle whose support plane splits here
+  int32_t front = kNoChild;
+  int32_t back = kNoChild;
+  std::vector<uint32_t> polygons;
+};
+
+class RoundedBuilder {
+ public:
+  RoundedBuilder(const Scene& scene, const BuildOptions& options) : scene_(scene), options_(options) {}
+  BuildResult run();
+
+ private:
+  void gather_input();
+  int side(uint32_t plane, const glm::dvec3& p);
+  Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
+  glm::dvec3 cut(uint32_t plane, glm::dvec3 p, glm::dvec3 q) const;
+  void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
+  uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed);
+  void build_tree();
+  void emit_model(BuildResult& result);
+  uint32_t add_polygon(uint32_t tri, const std::vector<glm::dvec3>& pts);
+  void progress(const char* phase, double fraction) const {
+    if (options_.progress) options_.progress(phase, fraction);
+  }
+
+  struct Polygon {
+    uint32_t tri, first, count;
+  };
+
+  const Scene& scene_;
+  const BuildOptions& options_;
+  std::vector<glm::dvec3> points_;  // welded input points
+  std::vector<InputTriangle> tris_;
+  std::vector<Polygon> polygons_;
+  std::vector<glm::dvec3> vertices_;  // polygon i owns [first, first + count)
+  std::vector<Node> nodes_;
+  int32_t root_ = kNoChild;
+  double epsilon_ = 0.0;
+  std::size_t max_fragments_ = 0;
+  std::size_t max_memory_ = 0;
+  BuildStats stats_;
+};
+
+void RoundedBuilder::gather_input() {
+  std::unordered_map<glm::dvec3, uint32_t, PointHash> point_ids;
+  auto weld = [&](const glm::dvec3& p) {
+    auto [it, fresh] = point_ids.emplace(p, static_cast<uint32_t>(points_.size()));
+    if (fresh) points_.push_back(p);
+    return it->second;
+  };
+  uint32_t source = 0;
+  for (std::size_t oi = 0; oi < scene_.objects.size(); ++oi) {
+    const Object& o = scene_.objects[oi];
+    if (!o.translucent) {
+      stats_.opaque_triangles += o.mesh.triangles.size();
+      continue;
+    }
+    for (const auto& t : o.mesh.triangles) {
+      InputTriangle it;
+      it.object = static_cast<uint32_t>(oi);
+      it.source = source++;
+      for (int k = 0; k < 3; ++k) {
+        const glm::dvec3& p = o.mesh.positions[t[k]];
+        for (int c = 0; c < 3; ++c) {
+          const double a = std::fabs(p[c]);
+          if (!std::isfinite(a) || (a != 0.0 && (a < std::ldexp(1.0, -300) || a > 1e30)))
+            throw BuildError(scene_.source + ": object '" + o.name + "' vertex " + std::to_string(t[k]) +
+                             " has coordinate " + std::to_string(p[c]) +
+                             " outside the supported range (0 or 2^-300 .. 1e30 in magnitude)");
+        }
+        it.attr[k] = t[k];
+        it.point[k] = weld(p);
+      }
+      if (it.point[0] == it.point[1] || it.point[1] == it.point[2] || it.point[0] == it.point[2]) continue;
+      const glm::dvec3 &a = points_[it.point[0]], &b = points_[it.point[1]], &c = points_[it.point[2]];
+      glm::dvec3 n = glm::cross(b - a, c - a);
+      const double len = glm::length(n);
+      it.normal = len > 0.0 && std::isfinite(len) ? n / len : glm::dvec3(0.0);
+      it.offset = glm::dot(it.normal, a);
+      tris_.push_back(it);
+    }
+  }
+  stats_.input_triangles = tris_.size();
+  stats_.dropped_degenerate = scene_.stats.dropped_degenerate;
+
+  if (options_.kernel == ArithmeticKernel::Double) {
+    Bounds b;
+    b.min = b.max = points_.empty() ? glm::dvec3(0.0) : points_[0];
+    for (const auto& p : points_) {
+      b.min = glm::min(b.min, p);
+      b.max = glm::max(b.max, p);
+    }
+    epsilon_ = options_.epsilon_absolute ? options_.epsilon : options_.epsilon * b.diagonal();
+    if (!(epsilon_ >= 0.0) || !std::isfinite(epsilon_))
+      throw BuildError(scene_.source + ": --epsilon must be a finite, non-negative number");
+  }
+}
+
+int RoundedBuilder::side(uint32_t plane, const glm::dvec3& p) {
+  ++stats_.side_tests;
+  const InputTriangle& t = tris_[plane];
+  if (options_.kernel == ArithmeticKernel::Filtered) {
+    auto point = [](const glm::dvec3& v) { return Epick::Point_3(v.x, v.y, v.z); };
+    return static_cast<int>(CGAL::orientation(point(points_[t.point[0]]), point(points_[t.point[1]]),
+                                              point(points_[t.point[2]]), point(p)));
+  }
+  const double s = glm::dot(t.normal, p) - t.offset;
+  return s > epsilon_ ? 1 : (s < -epsilon_ ? -1 : 0);
+}
+
+Placement RoundedBuilder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sides) {
+  const Polygon& P = polygons_[poly];
+  if (P.tri == plane) return Placement::Coplanar;
+  sides.resize(P.count);
+  bool pos = false, neg = false;
+  for (uint32_t i = 0; i < P.count; ++i) {
+    const int s = side(plane, vertices_[P.first + i]);
+    sides[i] = s;
+    pos |= s > 0;
+    neg |= s < 0;
+  }
+  if (pos && neg) return Placement::Spanning;
+  if (pos) return Placement::Front;
+  if (neg) return Placement::Back;
+  return Placement::Coplanar;
+}
+
+// The split point of edge (p, q), computed from the end points in lexicographic order so that both
+// polygons sharing the edge get the same double.
+glm::dvec3 RoundedBuilder::cut(uint32_t plane, glm::dvec3 p, glm::dvec3 q) const {
+  auto less = [](const glm::dvec3& u, const glm::dvec3& v) {
+    return u.x != v.x ? u.x < v.x : (u.y != v.y ? u.y < v.y : u.z < v.z);
+  };
+  if (less(q, p)) std::swap(p, q);
+  const InputTriangle& t = tris_[plane];
+  const double dp = glm::dot(t.normal, p) - t.offset, dq = glm::dot(t.normal, q) - t.offset;
+  double s = dp / (dp - dq);
+  if (!(s >= 0.0)) s = 0.0;  // the filtered kernel's exact signs may disagree with these doubles
+  if (!(s <= 1.0)) s = 1.0;
+  return p + s * (q - p);
+}
+
+uint32_t RoundedBuilder::add_polygon(uint32_t tri, const std::vector<glm::dvec3>& pts) {
+  polygons_.push_back({tri, static_cast<uint32_t>(vertices_.size()), static_cast<uint32_t>(pts.size())});
+  vertices_.insert(vertices_.end(), pts.begin(), pts.end());
+  return static_cast<uint32_t>(polygons_.size() - 1);
+}
+
+void RoundedBuilder::split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front,
+                           uint32_t* back) {
+  const Polygon P = polygons_[poly];
+  std::vector<glm::dvec3> f, b;
+  for (uint32_t i = 0; i < P.count; ++i) {
+    const uint32_t j = (i + 1) % P.count;
+    const glm::dvec3 vi = vertices_[P.first + i], vj = vertices_[P.first + j];
+    if (sides[i] >= 0) f.push_back(vi);
+    if (sides[i] <= 0) b.push_back(vi);
+    if (sides[i] * sides[j] < 0) {
+      const glm::dvec3 w = cut(plane, vi, vj);
+      f.push_back(w);
+      b.push_back(w);
+    }
+  }
+  *front = add_polygon(P.tri, f);
+  *back = add_polygon(P.tri, b);
+  ++stats_.splits;
+}
+
+uint32_t RoundedBuilder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed) {
+  std::vector<uint32_t> candidates;
+  const std::size_t k = std::max<uint32_t>(1, options_.candidates);
+  auto add_candidate = [&](uint32_t plane) {
+    if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end()) candidates.push_back(plane);
+  };
+  if (polys.size() <= k) {
+    for (uint32_t p : polys) add_candidate(polygons_[p].tri);
+  } else {
+    uint64_t s = node_seed;
+    for (std::size_t i = 0; i < k; ++i) {
+      s = mix(s);
+      add_candidate(polygons_[polys[s % polys.size()]].tri);
+    }
+  }
+  if (candidates.size() == 1) return candidates[0];
+  const std::size_t stride = std::max<std::size_t>(1, polys.size() / std::max<uint32_t>(1, options_.score_sample));
+  std::vector<int> sides;
+  double best_score = 0.0;
+  uint32_t best = candidates[0];
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    std::size_t front = 0, back = 0, spans = 0;
+    for (std::size_t i = 0; i < polys.size(); i += stride) {
+      switch (classify(polys[i], candidates[c], sides)) {
+        case Placement::Front: ++front; break;
+        case Placement::Back: ++back; break;
+        case Placement::Spanning: ++spans; break;
+        case Placement::Coplanar: break;
+      }
+    }
+    const double score = options_.split_weight * double(spans) + std::fabs(double(front) - double(back));
+    if (c == 0 || score < best_score) {
+      best_score = score;
+      best = candidates[c];
+    }
+  }
+  return best;
+}
+
+void RoundedBuilder::build_tree() {
+  for (uint32_t i = 0; i < tris_.size(); ++i)
+    add_polygon(i, {points_[tris_[i].point[0]], points_[tris_[i].point[1]], points_[tris_[i].point[2]]});
+  if (tris_.empty()) return;
+
+  struct Work {
+    int32_t parent;
+    bool front_side;
+    std::vector<uint32_t> polys;
+    std::size_t depth;
+  };
+  std::vector<uint32_t> all(tris_.size());
+  std::iota(all.begin(), all.end(), 0u);
+  std::vector<Work> stack;
+  stack.push_back({kNoChild, false, std::move(all), 1});
+  std::vector<int> sides;
+  std::size_t live = tris_.size(), placed = 0, next_report = 0;
+  while (!stack.empty()) {
+    Work w = std::move(stack.back());
+    stack.pop_back();
+    const auto id = static_cast<int32_t>(nodes_.size());
+    nodes_.emplace_back();
+    if (w.parent == kNoChild)
+      root_ = id;
+    else if (w.front_side)
+      nodes_[w.parent].front = id;
+    else
+      nodes_[w.parent].back = id;
+    stats_.depth = std::max(stats_.depth, w.depth);
+
+    const uint32_t plane = choose_splitter(w.polys, mix(options_.seed ^ mix(uint64_t(id))));
+    nodes_[id].plane = plane;
+    std::vector<uint32_t> front, back;
+    for (uint32_t p : w.polys) {
+      switch (classify(p, plane, sides)) {
+        case Placement::Front: front.push_back(p); break;
+        case Placement::Back: back.push_back(p); break;
+        case Placement::Coplanar: nodes_[id].polygons.push_back(p); break;
+        case Placement::Spanning: {
+          uint32_t f, b;
+          split(p, plane, sides, &f, &b);
+          front.push_back(f);
+          back.push_back(b);
+          ++live;
+          break;
+        }
+      }
+    }
+    placed += nodes_[id].polygons.size();
+    if (live > max_fragments_)
+      throw BuildError(scene_.source + ": more than " + std::to_string(max_fragments_) + " fragments (--max-fragments) with the " +
+                       kernel_name(options_.kernel) + " kernel; the input needs more splitting than allowed");
+    const std::size_t bytes = vertices_.capacity() * sizeof(glm::dvec3) + polygons_.capacity() * sizeof(Polygon) +
+                              nodes_.capacity() * (sizeof(Node) + 16);
+    if (bytes > max_memory_)
+      throw BuildError(scene_.source + ": the build would need more than " + std::to_string(max_memory_ >> 20) +
+                       " MB (--max-memory-mb) at " + std::to_string(live) + " fragments");
+    if (placed >= next_report) {
+      progress("tree", double(placed) / double(live));
+      next_report = placed + std::max<std::size_t>(1, live / 100);
+    }
+    w.polys = {};
+    if (!back.empty()) stack.push_back({id, false, std::move(back), w.depth + 1});
+    if (!front.empty()) stack.push_back({id, true, std::move(front), w.depth + 1});
+  }
+  stats_.nodes = nodes_.size();
+}
+
+void RoundedBuilder::emit_model(BuildResult& result) {
+  BspModel& model = result.model;
+  ModelAssembler assembler(scene_, model);
+  std::vector<std::vector<VertexAttributes>> attrs(scene_.objects.size());
+  for (std::size_t oi = 0; oi < scene_.objects.size(); ++oi)
+    if (scene_.objects[oi].translucent) attrs[oi] = object_attributes(scene_.objects[oi].mesh);
+
+  // Output vertices: a corner keeps its own attribute vertex (shared across the mesh); any other point
+  // is one per (position, source triangle), with attributes interpolated in that triangle.
+  struct Key {
+    uint64_t x, y, z;
+    uint32_t object, owner;  // owner: attribute vertex of a corner, or kInterior | triangle
+    bool operator==(const Key& o) const {
+      return x == o.x && y == o.y && z == o.z && object == o.object && owner == o.owner;
+    }
+  };
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      return mix(k.x ^ mix(k.y ^ mix(k.z ^ mix(uint64_t(k.object) << 32 | k.owner))));
+    }
+  };
+  constexpr uint32_t kInterior = 0x80000000u;
+  std::unordered_map<Key, uint32_t, KeyHash> ids;
+  std::vector<glm::dvec3> exact_world;  // the double position of each output vertex, for the checker
+  auto output_vertex = [&](uint32_t tri, const glm::dvec3& pos) {
+    const InputTriangle& t = tris_[tri];
+    int corner = -1;
+    for (int k = 0; k < 3; ++k)
+      if (points_[t.point[k]] == pos) corner = k;
+    Key key{bits(pos.x), bits(pos.y), bits(pos.z), t.object, corner >= 0 ? t.attr[corner] : (kInterior | tri)};
+    auto it = ids.find(key);
+    if (it != ids.end()) return it->second;
+    const auto& A = attrs[t.object];
+    VertexAttributes va;
+    if (corner >= 0) {
+      va = A[t.attr[corner]];
+    } else {
+      const glm::dvec3 &p0 = points_[t.point[0]], &p1 = points_[t.point[1]], &p2 = points_[t.point[2]];
+      const glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
+      const double nn = glm::dot(n, n);
+      const double w1 = glm::dot(glm::cross(pos - p0, p2 - p0), n) / nn;
+      const double w2 = glm::dot(glm::cross(p1 - p0, pos - p0), n) / nn;
+      const double w0 = 1.0 - w1 - w2;
+      const auto &a0 = A[t.attr[0]], &a1 = A[t.attr[1]], &a2 = A[t.attr[2]];
+      auto blend = [&](auto x0, auto x1, auto x2) { return x0 * float(w0) + x1 * float(w1) + x2 * float(w2); };
+      va.normal = blend(a0.normal, a1.normal, a2.normal);
+      va.color = glm::clamp(blend(a0.color, a1.color, a2.color), 0.0f, 1.0f);
+      va.uv = blend(a0.uv, a1.uv, a2.uv);
+    }
+    const uint32_t id = assembler.add_vertex(pos, va);
+    ids.emplace(key, id);
+    exact_world.push_back(pos);
+    return id;
+  };
+
+  // Depth-first preorder, front subtree first, as the exact builder lays nodes out.
+  std::vector<int32_t> order_of(nodes_.size(), kNoChild), preorder;
+  if (root_ != kNoChild) {
+    std::vector<int32_t> stack{root_};
+    while (!stack.empty()) {
+      const int32_t n = stack.back();
+      stack.pop_back();
+      order_of[n] = static_cast<int32_t>(preorder.size());
+      preorder.push_back(n);
+      if (nodes_[n].back != kNoChild) stack.push_back(nodes_[n].back);
+      if (nodes_[n].front != kNoChild) stack.push_back(nodes_[n].front);
+    }
+  }
+  // The runtime's exact side test needs the splitter's corners and its exactly rounded unit plane.
+  exact::Kernel kernel(points_);
+  model.nodes.resize(preorder.size());
+  for (std::size_t i = 0; i < preorder.size(); ++i) {
+    const Node& bn = nodes_[preorder[i]];
+    BspNode& node = model.nodes[i];
+    const InputTriangle& t = tris_[bn.plane];
+    const std::array<double, 4> eq =
+        kernel.plane_equation(kernel.add_plane(t.point[0], t.point[1], t.point[2]));
+    for (int k = 0; k < 3; ++k)
+      if (eq[k] != 0.0 && std::fabs(eq[k]) < std::ldexp(1.0, -300))
+        throw BuildError(scene_.source + ": a triangle's plane is tilted by less than 2^-300 from an axis plane");
+    std::copy(eq.begin(), eq.end(), node.plane);
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) node.plane_points[3 * k + c] = points_[t.point[k]][c];
+    node.front = bn.front == kNoChild ? kNoChild : order_of[bn.front];
+    node.back = bn.back == kNoChild ? kNoChild : order_of[bn.back];
+    node.first_triangle = static_cast<uint32_t>(model.indices.size() / 3);
+    for (uint32_t p : bn.polygons) {
+      const Polygon& P = polygons_[p];
+      const InputTriangle& src = tris_[P.tri];
+      ++stats_.polygons;
+      // Fan; a triangle whose rounded corners are exactly collinear is dropped (it covers nothing).
+      for (uint32_t k = 1; k + 1 < P.count; ++k) {
+        const glm::dvec3 &a = vertices_[P.first], &b = vertices_[P.first + k], &c = vertices_[P.first + k + 1];
+        if (glm::cross(b - a, c - a) == glm::dvec3(0.0)) continue;
+        const uint32_t ia = output_vertex(P.tri, a), ib = output_vertex(P.tri, b), ic = output_vertex(P.tri, c);
+        assembler.add_triangle(ia, ib, ic, src.object, src.source);
+      }
+    }
+    node.triangle_count = static_cast<uint32_t>(model.indices.size() / 3) - node.first_triangle;
+    if (i % 1024 == 0) progress("output", double(i) / double(preorder.size()));
+  }
+  model.root = preorder.empty() ? kNoChild : 0;
+  model.translucent_triangles = static_cast<uint32_t>(model.indices.size() / 3);
+  stats_.fragments = model.translucent_triangles;
+
+  const std::size_t translucent_vertices = model.vertex_count();
+  assembler.append_opaque_objects(scene_);
+  if (options_.exact_vertices) {
+    for (std::size_t v = translucent_vertices; v < model.vertex_count(); ++v) {
+      double w[3];
+      world_position(model, v, w);
+      exact_world.emplace_back(w[0], w[1], w[2]);
+    }
+    result.exact_vertices = ExactPoints::from_doubles(exact_world);
+  }
+}
+
+BuildResult RoundedBuilder::run() {
+  const auto start = std::chrono::steady_clock::now();
+  gather_input();
+  max_fragments_ = options_.max_fragments ? options_.max_fragments : 16 * tris_.size() + 1000000;
+  max_memory_ = options_.max_memory_bytes;
+  if (max_memory_ == 0) {
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+    max_memory_ = pages > 0 && page > 0 ? std::size_t(pages) / 4 * 3 * std::size_t(page) : std::size_t(1) << 34;
+  }
+  progress("tree", 0.0);
+  build_tree();
+  BuildResult result;
+  emit_model(result);
+  stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  BuildInfo& info = result.model.info;
+  info.kernel = static_cast<uint32_t>(options_.kernel);
+  info.candidates = options_.candidates;
+  info.seed = options_.seed;
+  info.epsilon = epsilon_;
+  info.input_triangles = stats_.input_triangles;
+  info.dropped_degenerate = stats_.dropped_degenerate;
+  info.depth = static_cast<uint32_t>(stats_.depth);
+  result.stats = stats_;
+  progress("done", 1.0);
+  return result;
+}
+
+}  // namespace
+
+BuildResult build_bsp_rounded(const Scene& scene, const BuildOptions& options) {
+  RoundedBuilder builder(scene, options);
+  return builder.run();
 }
 
 }  // namespace lucent::detail

@@ -370,6 +370,34 @@ TEST_F(Cli, CheckPinwheelBspIsExactTriangleSortIsNot) {
   expect_error_line(z, "violations");
 }
 
+TEST_F(Cli, KernelOptionIsRecordedAndChecked) {
+  for (const char* kernel : {"exact", "filtered", "double"}) {
+    RunResult r = lucent({"build", pinwheel(), "-o", std::string(kernel) + ".lbsp", "--kernel", kernel, "--json"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["kernel"], kernel);
+    RunResult info = lucent({"info", std::string(kernel) + ".lbsp", "--json"});
+    ASSERT_EQ(info.code, 0) << info.err;
+    EXPECT_EQ(nlohmann::json::parse(info.out)["build"]["kernel"], kernel) << info.out;
+  }
+  // An absolute epsilon is recorded as given; the relative default is scaled by the bounds.
+  RunResult abs = lucent({"build", pinwheel(), "-o", "abs.lbsp", "--kernel", "double", "--epsilon", "0.125",
+                          "--epsilon-absolute"});
+  ASSERT_EQ(abs.code, 0) << abs.err;
+  RunResult info = lucent({"info", "abs.lbsp", "--json"});
+  EXPECT_EQ(nlohmann::json::parse(info.out)["build"]["epsilon"], 0.125) << info.out;
+
+  RunResult bad = lucent({"build", pinwheel(), "-o", "x.lbsp", "--kernel", "float"});
+  EXPECT_EQ(bad.code, 1) << bad.err;
+  EXPECT_NE(bad.err.find("--kernel"), std::string::npos) << bad.err;
+  RunResult neg = lucent({"build", pinwheel(), "-o", "x.lbsp", "--kernel", "double", "--epsilon", "-1"});
+  EXPECT_EQ(neg.code, 1) << neg.err;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "x.lbsp"));
+
+  RunResult check = lucent({"check", pinwheel(), "--kernel", "filtered", "--eye", "0.01,0.02,10"});
+  EXPECT_EQ(check.code, 0) << check.err;
+  EXPECT_EQ(violations_in(check.out), 0) << check.out;
+}
+
 TEST_F(Cli, CompareWritesPicturesAndMetrics) {
   RunResult r = lucent({"compare", pinwheel(), "--methods", "bsp,triangle", "--size", "64x64", "-o", "cmp"});
   ASSERT_EQ(r.code, 0) << r.err;
