@@ -4,6 +4,7 @@
 // buffer, peel passes equal the CPU depth complexity + 1 on stack scenes, and compare_methods' files.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -357,6 +358,58 @@ TEST(Compare, WritesPicturesMetricsAndTable) {
   std::printf("%s", table.c_str());
   EXPECT_NE(table.find("peel-front:4"), std::string::npos);
   std::filesystem::remove_all(dir);
+}
+
+// Issue 4: far from the origin at render time. The same scene built at offset 0 and at 1e7 (cameras
+// moved alike), both through a .lbsp file, renders within 2 per channel: positions are stored as floats
+// relative to the model's origin and the renderer draws relative to it. "The same scene": coordinates
+// are first put on a grid of 2^-28, so that adding 1e7 (< 2^24) is exact and the far scene is exactly
+// the near one translated; the exact builder's decisions are translation invariant, so it makes the
+// same tree. The control stores the far model's positions as absolute floats (origin 0), as a naive
+// format would: float's spacing at 1e7 is 1, larger than the scene, and the image falls apart.
+TEST(FarFromOrigin, SceneAtOffset1e7RendersWithinTwoOfOrigin) {
+  Renderer r;
+  const glm::dvec3 offset(1.0e7, -1.0e7, 1.0e7);
+  for (const char* name : {"pinwheel", "nested-shells", "teapot_npm.off"}) {
+    Scene near_scene = prepared(name).scene;
+    for (Object& o : near_scene.objects)
+      for (glm::dvec3& p : o.mesh.positions)
+        for (int k = 0; k < 3; ++k) p[k] = std::ldexp(std::nearbyint(std::ldexp(p[k], 28)), -28);
+    Scene far_scene = near_scene;
+    for (Object& o : far_scene.objects)
+      for (glm::dvec3& p : o.mesh.positions) p += offset;
+    const std::vector<uint8_t> near_bytes = encode_lbsp(build_bsp(near_scene).model);
+    const std::vector<uint8_t> far_bytes = encode_lbsp(build_bsp(far_scene).model);
+    const BspModel near_model = decode_lbsp(near_bytes.data(), near_bytes.size(), "near.lbsp");
+    const BspModel far_model = decode_lbsp(far_bytes.data(), far_bytes.size(), "far.lbsp");
+    ASSERT_GT(std::fabs(far_model.origin[0]), 9.0e6) << name;
+    EXPECT_EQ(far_model.translucent_triangles, near_model.translucent_triangles) << name;  // the same tree
+
+    BspModel naive = far_model;  // absolute floats
+    for (std::size_t v = 0; v < naive.vertex_count(); ++v)
+      for (int k = 0; k < 3; ++k)
+        naive.positions[3 * v + k] = static_cast<float>(far_model.origin[k] + double(far_model.positions[3 * v + k]));
+    for (double& c : naive.origin) c = 0.0;
+
+    const RenderSettings s = settings_for(BlendMode::Over, 128);
+    int worst = 0, naive_best = 255;
+    for (const Camera& camera : default_cameras(near_scene.bounds())) {
+      Camera far_camera = camera;
+      far_camera.eye += offset;
+      far_camera.target += offset;
+      auto bsp_image = [&](const BspModel& m, const Camera& c) {
+        std::vector<uint32_t> order;
+        back_to_front_triangles(m, view_of(c), OrderMethod::Bsp, order);
+        return r.draw_sorted(m, c, order, s).image;
+      };
+      const Image a = bsp_image(near_model, camera);
+      worst = std::max(worst, compare_images(a, bsp_image(far_model, far_camera)).max_abs);
+      naive_best = std::min(naive_best, compare_images(a, bsp_image(naive, far_camera)).max_abs);
+    }
+    std::printf("  %-16s offset 1e7: max %d (naive absolute floats: %d)\n", name, worst, naive_best);
+    EXPECT_LE(worst, 2) << name;
+    EXPECT_GT(naive_best, 2) << name;
+  }
 }
 
 }  // namespace
