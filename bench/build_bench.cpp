@@ -1,14 +1,16 @@
 // build_bench.cpp — the build harness: exact BSP builds of the shared meshes and of generated scenes
 // from 10^3 to 10^6 triangles, one line per case and one CSV row per case:
 //
-//   name: N tris -> M fragments (growth G, depth D) in T ms, peak RSS X MB (Y bytes/input tri), lbsp Z bytes/fragment
+//   name: N tris -> M fragments (growth G, depth D) in T ms (R tris/s; input a, planes b, tree c,
+//         tjunctions d, output e ms; S convex shells), peak RSS X MB (Y bytes/input tri),
+//         lbsp Z bytes/fragment
 //
-// T is build_bsp() alone (loading and encoding excluded). Peak RSS is per case: each case runs in a
-// child process forked from this small parent, and the parent reads the child's ru_maxrss from wait4().
-// It covers everything the child touched (the process baseline, the loaded scene, the build and the
-// encoded file), so it is an upper bound on the builder's own memory. A child is also how a case is
-// stopped at --max-seconds (SIGKILL) and kept from exhausting a shared machine (RLIMIT_AS); the fork,
-// limits and wait live in child_process.cpp, shared with the robustness harness.
+// T is build_bsp() alone (loading and encoding excluded), R = N / T, and a..e are BuildStats' phases. Peak
+// RSS is per case: each case runs in a child process forked from this small parent, and the parent reads the
+// child's ru_maxrss from wait4(). It covers everything the child touched (the process baseline, the loaded
+// scene, the build and the encoded file), so it is an upper bound on the builder's own memory. A child is
+// also how a case is stopped at --max-seconds (SIGKILL) and kept from exhausting a shared machine
+// (RLIMIT_AS); the fork, limits and wait live in child_process.cpp, shared with the robustness harness.
 //
 // usage: lucent_build_bench [--quick] [--filter SUBSTR] [--csv FILE] [--max-seconds S] [--max-memory-mb M]
 //                           [--data DIR]
@@ -67,9 +69,13 @@ struct CaseResult {
   uint64_t splits = 0;
   uint64_t lbsp_bytes = 0;
   uint64_t load_hwm_kb = 0;  // VmHWM right after loading: the scene's share of the peak
+  uint64_t convex_shells = 0;
   double load_ms = 0.0;
   double build_ms = 0.0;
+  double phase_ms[5] = {};  // input, planes, tree, tjunctions, output
 };
+
+constexpr const char* kPhases[5] = {"input", "planes", "tree", "tjunctions", "output"};
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -105,6 +111,11 @@ CaseResult run_case(const Case& c) {
     r.depth = built.stats.depth;
     r.nodes = built.stats.nodes;
     r.splits = built.stats.splits;
+    r.convex_shells = built.stats.convex_shells;
+    const lucent::BuildStats& st = built.stats;
+    const double phases[5] = {st.input_seconds, st.planes_seconds, st.tree_seconds, st.tjunction_seconds,
+                              st.output_seconds};
+    for (int k = 0; k < 5; ++k) r.phase_ms[k] = 1000.0 * phases[k];
     r.lbsp_bytes = lucent::encode_lbsp(built.model).size();
     r.ok = 1;
   } catch (const lucent::BuildError& e) {
@@ -203,10 +214,12 @@ class CsvLog {
     file_ = std::fopen(path.c_str(), "a");
     if (!file_) throw std::runtime_error(path + ": cannot open for appending: " + std::strerror(errno));
     if (fresh)
-      std::fprintf(file_,
-                   "run,name,family,params,status,input_triangles,fragments,growth,depth,nodes,splits,"
-                   "load_ms,build_ms,input_triangles_per_s,peak_rss_bytes,peak_rss_bytes_per_input_triangle,"
-                   "load_peak_rss_bytes,lbsp_bytes,lbsp_bytes_per_fragment,message\n");
+      std::fprintf(
+          file_,
+          "run,name,family,params,status,input_triangles,fragments,growth,depth,nodes,splits,"
+          "load_ms,build_ms,input_triangles_per_s,peak_rss_bytes,peak_rss_bytes_per_input_triangle,"
+          "load_peak_rss_bytes,lbsp_bytes,lbsp_bytes_per_fragment,input_ms,planes_ms,tree_ms,tjunctions_ms,"
+          "output_ms,convex_shells,message\n");
   }
   ~CsvLog() {
     if (file_) std::fclose(file_);
@@ -227,8 +240,10 @@ class CsvLog {
                    (unsigned long long)m->peak_rss_bytes, n ? double(m->peak_rss_bytes) / n : 0.0,
                    (unsigned long long)(r.load_hwm_kb * 1024), (unsigned long long)r.lbsp_bytes,
                    f ? double(r.lbsp_bytes) / f : 0.0);
+      for (double ms : r.phase_ms) std::fprintf(file_, ",%.6g", ms);
+      std::fprintf(file_, ",%llu", (unsigned long long)r.convex_shells);
     } else {
-      std::fprintf(file_, ",,,,,,,,,,,,,,");
+      std::fprintf(file_, ",,,,,,,,,,,,,,,,,,,,");
     }
     std::fprintf(file_, ",%s\n", csv_quote(message).c_str());
     std::fflush(file_);  // a row per finished case, even if the run is interrupted
@@ -323,11 +338,19 @@ int main(int argc, char** argv) {
     if (m.outcome == Outcome::Ok) {
       const CaseResult& r = m.result;
       const double n = double(r.input_triangles), f = double(r.fragments);
-      std::printf("%s: %llu tris -> %llu fragments (growth %.3f, depth %llu) in %.1f ms, peak RSS %.1f MB "
-                  "(%.0f bytes/input tri), lbsp %.1f bytes/fragment\n",
-                  c.name.c_str(), (unsigned long long)r.input_triangles, (unsigned long long)r.fragments,
-                  n ? f / n : 0.0, (unsigned long long)r.depth, r.build_ms, double(m.peak_rss_bytes) / 1048576.0,
-                  n ? double(m.peak_rss_bytes) / n : 0.0, f ? double(r.lbsp_bytes) / f : 0.0);
+      char phases[256];
+      int used = 0;
+      for (int k = 0; k < 5; ++k)
+        used += std::snprintf(phases + used, sizeof phases - std::size_t(used), "%s%s %.0f", k ? ", " : "",
+                              kPhases[k], r.phase_ms[k]);
+      std::printf(
+          "%s: %llu tris -> %llu fragments (growth %.3f, depth %llu) in %.1f ms (%.0f tris/s; %s ms; "
+          "%llu convex shells), peak RSS %.1f MB (%.0f bytes/input tri), lbsp %.1f bytes/fragment\n",
+          c.name.c_str(), (unsigned long long)r.input_triangles, (unsigned long long)r.fragments,
+          n ? f / n : 0.0, (unsigned long long)r.depth, r.build_ms,
+          r.build_ms > 0 ? n / (r.build_ms / 1000.0) : 0.0, phases, (unsigned long long)r.convex_shells,
+          double(m.peak_rss_bytes) / 1048576.0, n ? double(m.peak_rss_bytes) / n : 0.0,
+          f ? double(r.lbsp_bytes) / f : 0.0);
       csv->row(c, "ok", &m, "");
       continue;
     }

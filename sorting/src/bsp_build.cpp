@@ -10,6 +10,9 @@
 //     every fragment exactly against the winner: front, back, coplanar (stays in the node) or spanning
 //     (cut into a front and a back part). Fragments are convex polygons whose vertices are defined from
 //     the input (see exact_kernel.hpp) and whose edges remember the line they lie on.
+//     Convex shells (2a): when a node holds a whole closed component proven to be in convex position
+//     and everything else is proven strictly inside it, the component becomes one chain of nodes with
+//     no pair classified, which turns nested shells from quadratic into linear work.
 //  3. Make vertices unique along every line (exact comparisons) and repair T-junctions: a vertex that
 //     lies strictly inside an edge of another fragment on the same line is inserted into it, so that
 //     neighbouring fragments meet vertex to vertex and rasterisation leaves no crack.
@@ -22,6 +25,7 @@
 #include <cstring>
 #include <iterator>
 #include <numeric>
+#include <set>
 #include <string>
 #include <unordered_map>
 
@@ -30,6 +34,7 @@
 #include "exact_kernel.hpp"
 #include "lucent/build.hpp"
 #include "model_assembly.hpp"
+#include "robust_orient3d.hpp"
 #include "rounded_build.hpp"
 
 namespace lucent {
@@ -42,6 +47,22 @@ using exact::VertexKind;
 // An edge label is either an input edge of the fragment's triangle (kInputEdge | k, edge from corner k
 // to corner k+1) or the id of the plane that cut it.
 constexpr uint32_t kInputEdge = 0x80000000u;
+constexpr uint32_t kNone = 0xffffffffu;
+
+// Exact orientation of four doubles: the sign of ((b - a) x (c - a)) . (d - a), +1 when d is on the
+// side the normal points to (Shewchuk's filtered predicate with an exact expansion fallback; exact for
+// coordinates that are 0 or in [2^-300, 2^300], which the builder enforces for input points).
+int orient(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& d) {
+  return detail::orient3d_sign(&a[0], &b[0], &c[0], &d[0]);
+}
+
+// A computed point (an average) moved into the exact range of orient(): components below 2^-300 in
+// magnitude become 0. Any double point will do where one is used, it only has to pass exact tests.
+glm::dvec3 in_exact_range(glm::dvec3 p) {
+  for (int k = 0; k < 3; ++k)
+    if (!detail::in_exact_range(p[k])) p[k] = 0.0;
+  return p;
+}
 
 struct InputTriangle {
   uint32_t object = 0;
@@ -95,6 +116,35 @@ struct BuildNode {
   std::vector<uint32_t> polygons;  // coplanar with the plane
 };
 
+// A connected component of the input (triangles sharing points), a candidate convex shell.
+struct Component {
+  uint32_t first = 0, count = 0;  // its triangles: component_tris_[first, first + count), ascending
+  glm::dvec3 center{0.0};
+  double radius = 0.0;   // proven: every point of the component is within radius of center
+  bool eligible = true;  // not yet split, certificate not yet failed
+};
+
+// The certificate of a convex shell (see certify_convex_shell): its surface after the edge flips that
+// make it convex is the boundary of a convex body K whose vertices are exactly the component's points.
+struct ConvexShell {
+  glm::dvec3 inside{0.0};                // a point strictly inside K
+  std::vector<uint32_t> hull_tris;       // input triangles that are faces of K's boundary, ascending
+  std::vector<uint32_t> reflex_tris;     // the others (flipped away; chords of K), ascending
+  std::vector<uint32_t> points;          // K's vertices (point ids, ascending): local vertex ids
+  std::vector<uint32_t> adj_first, adj;  // edges of K's triangulated boundary, CSR over local ids
+  uint32_t local(uint32_t point) const {
+    return static_cast<uint32_t>(std::lower_bound(points.begin(), points.end(), point) - points.begin());
+  }
+};
+
+// A node still to build: the polygons that reach it and where it hangs.
+struct Work {
+  int32_t parent;
+  bool front_side;
+  std::vector<uint32_t> polys;
+  std::size_t depth;
+};
+
 class Builder {
  public:
   Builder(const Scene& scene, const BuildOptions& options) : scene_(scene), options_(options) {}
@@ -106,6 +156,11 @@ class Builder {
   void check_coordinate_range(const Object& o, uint32_t vertex) const;
   void merge_coplanar_planes();
   void build_tree();
+  int32_t add_node(int32_t parent, bool front_side, std::size_t depth, uint32_t plane);
+  void find_components();
+  bool certify_convex_shell(uint32_t component, ConvexShell& shell) const;
+  bool try_convex_chain(Work& w);
+  void check_limits() const;
   uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed);
   Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
   void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
@@ -131,6 +186,16 @@ class Builder {
   PolygonStore store_;
   std::vector<BuildNode> nodes_;
   int32_t root_ = kNoChild;
+  std::vector<Work> stack_;
+  std::size_t live_ = 0;                  // fragments in the tree
+  std::size_t placed_ = 0;                // of those, stored at a node
+  std::vector<uint32_t> component_of_;    // per input triangle
+  std::vector<uint32_t> component_tris_;  // input triangles grouped by component
+  std::vector<Component> components_;
+  std::size_t eligible_components_ = 0;
+  std::vector<uint32_t> component_count_;  // scratch of try_convex_chain, zero between calls
+  std::vector<uint8_t> component_split_;
+  std::vector<uint32_t> touched_;
   std::size_t max_fragments_ = 0;
   std::size_t max_memory_ = 0;
   std::size_t memory_estimate() const;
@@ -336,6 +401,9 @@ void Builder::split(uint32_t poly, uint32_t plane, const std::vector<int>& sides
   *front = store_.add(P.tri, fv, fl);
   *back = store_.add(P.tri, bv, bl);
   ++stats_.splits;
+  ++live_;
+  Component& c = components_[component_of_[P.tri]];
+  if (c.eligible) c.eligible = false, --eligible_components_;
 }
 
 // Bytes the build holds now, with the next doubling of the polygon store counted as already taken.
@@ -391,6 +459,33 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t n
   return best;
 }
 
+int32_t Builder::add_node(int32_t parent, bool front_side, std::size_t depth, uint32_t plane) {
+  auto id = static_cast<int32_t>(nodes_.size());
+  nodes_.emplace_back();
+  nodes_[id].plane = plane;
+  if (parent == kNoChild) {
+    root_ = id;
+  } else if (front_side) {
+    nodes_[parent].front = id;
+  } else {
+    nodes_[parent].back = id;
+  }
+  stats_.depth = std::max(stats_.depth, depth);
+  return id;
+}
+
+void Builder::check_limits() const {
+  if (live_ > max_fragments_)
+    throw BuildError(scene_.source + ": more than " + std::to_string(max_fragments_) +
+                     " fragments (--max-fragments); the input needs more splitting than allowed");
+  // The polygon store only grows; check it before it can outgrow the machine (an out-of-memory kill
+  // would give the user nothing to go on). Doubling growth: check when a vector is about to grow.
+  if (store_.vertex.size() + 64 >= store_.vertex.capacity() && memory_estimate() > max_memory_)
+    throw BuildError(scene_.source + ": the build would need more than " + std::to_string(max_memory_ >> 20) +
+                     " MB (--max-memory-mb) at " + std::to_string(live_) +
+                     " fragments; the input needs more splitting than fits");
+}
+
 void Builder::build_tree() {
   for (uint32_t i = 0; i < tris_.size(); ++i) {
     const auto& t = tris_[i];
@@ -399,35 +494,22 @@ void Builder::build_tree() {
                {kInputEdge | 0u, kInputEdge | 1u, kInputEdge | 2u});
   }
   if (tris_.empty()) return;
+  find_components();
 
-  struct Work {
-    int32_t parent;
-    bool front_side;
-    std::vector<uint32_t> polys;
-    std::size_t depth;
-  };
-  std::vector<Work> stack;
   std::vector<uint32_t> all(tris_.size());
   std::iota(all.begin(), all.end(), 0u);
-  stack.push_back({kNoChild, false, std::move(all), 1});
+  stack_.push_back({kNoChild, false, std::move(all), 1});
   std::vector<int> sides;
-  std::size_t placed = 0;
-  std::size_t live = tris_.size();
+  live_ = tris_.size();
   std::size_t next_report = 0;
-  while (!stack.empty()) {
-    Work w = std::move(stack.back());
-    stack.pop_back();
-    auto id = static_cast<int32_t>(nodes_.size());
-    nodes_.emplace_back();
-    if (w.parent == kNoChild) {
-      root_ = id;
-    } else if (w.front_side) {
-      nodes_[w.parent].front = id;
-    } else {
-      nodes_[w.parent].back = id;
+  while (!stack_.empty()) {
+    Work w = std::move(stack_.back());
+    stack_.pop_back();
+    if (eligible_components_ > 0 && try_convex_chain(w)) {
+      check_limits();
+      continue;
     }
-    stats_.depth = std::max(stats_.depth, w.depth);
-
+    const int32_t id = add_node(w.parent, w.front_side, w.depth, 0);
     uint32_t plane = choose_splitter(w.polys, mix(options_.seed ^ mix(uint64_t(id))));
     nodes_[id].plane = plane;
     std::vector<uint32_t> front, back;
@@ -441,32 +523,525 @@ void Builder::build_tree() {
           split(p, plane, sides, &f, &b);
           front.push_back(f);
           back.push_back(b);
-          ++live;
           break;
         }
       }
     }
-    placed += nodes_[id].polygons.size();
-    if (live > max_fragments_)
-      throw BuildError(scene_.source + ": more than " + std::to_string(max_fragments_) +
-                       " fragments (--max-fragments); the input needs more splitting than allowed");
-    // The polygon store only grows; check it before it can outgrow the machine (an out-of-memory kill
-    // would give the user nothing to go on). Doubling growth: check when a vector is about to grow.
-    if (store_.vertex.size() + 64 >= store_.vertex.capacity() && memory_estimate() > max_memory_)
-      throw BuildError(scene_.source + ": the build would need more than " +
-                       std::to_string(max_memory_ >> 20) + " MB (--max-memory-mb) at " + std::to_string(live) +
-                       " fragments; the input needs more splitting than fits");
-    if (placed >= next_report) {
-      progress("tree", double(placed) / double(live));
-      next_report = placed + std::max<std::size_t>(1, live / 100);
+    placed_ += nodes_[id].polygons.size();
+    check_limits();
+    if (placed_ >= next_report) {
+      progress("tree", double(placed_) / double(live_));
+      next_report = placed_ + std::max<std::size_t>(1, live_ / 100);
     }
     w.polys.clear();
     w.polys.shrink_to_fit();
     // Back first on the stack so the front subtree is built (and numbered) first: deterministic.
-    if (!back.empty()) stack.push_back({id, false, std::move(back), w.depth + 1});
-    if (!front.empty()) stack.push_back({id, true, std::move(front), w.depth + 1});
+    if (!back.empty()) stack_.push_back({id, false, std::move(back), w.depth + 1});
+    if (!front.empty()) stack_.push_back({id, true, std::move(front), w.depth + 1});
   }
   stats_.nodes = nodes_.size();
+}
+
+// ---------------------------------------------------------------------------------------------------
+// 2a. Convex shells
+//
+// Why: a closed convex shell has every other face behind each face's plane, so an autopartition makes
+// a chain of one node per plane, and the top-down build classifies every polygon of the node against
+// every link of that chain. Nested shells are quadratic that way. Here such a shell is recognised as
+// a whole and laid out as its chain directly; the only per-plane work left is a proof, for the group
+// of all the other polygons at once, that they are strictly inside.
+//
+// Which shells: tessellated spheres are convex only up to rounding; about half the quads of a UV
+// sphere fold inward by an ulp. So the test is on the component's surface after flipping every
+// reflex edge: if the flipped surface M' bounds a convex body K, the component's triangles split into
+// faces of M' (their planes support K: nothing of the shell is in front) and "reflex" triangles, chords
+// of K whose planes have a few vertices of K in front, found exactly by a walk on M' (below).
+//
+// The certificate that M' bounds a convex body, all exact predicates on input doubles:
+//  (1) the component is a closed oriented 2-manifold (every directed edge once, its reverse once, one
+//      fan per vertex) with Euler characteristic 2, and the flips keep it one;
+//  (2) a point c is strictly behind every face of M';
+//  (3) every edge of M' is convex (the neighbour's apex on or behind the face's plane);
+//  (4) a ray from c through a generic point meets exactly one face.
+// By (2) the radial projection from c maps every face onto a positively oriented spherical triangle,
+// so it is a branched covering of the sphere; (4) says its degree is 1, and Riemann-Hurwitz with
+// Euler characteristic 2 then leaves no branch point: M' is embedded and star-shaped about c. With (3)
+// its body is locally convex everywhere, hence convex (Tietze-Nakajima), and every face's plane
+// supports it. The vertices of M' are the component's points, all on the boundary of K.
+//
+// The walk: for a plane P through a vertex s of K, the vertices strictly in front of P are connected
+// to s through M' edges among themselves (the simplex method's argument: a vertex that is not a
+// maximum of a linear function on a polytope has an improving neighbour, and every improving path ends
+// on the maximal face, which M' triangulates connectedly). Since every fragment lies inside its input
+// triangle, a fragment whose input triangle has no vertex in that set is on or behind P.
+//
+// Layout at the node: first one node per plane of the M' faces (coplanar faces share it), then the
+// reflex triangles' planes in an order that lets each one's front neighbours (usually the other half
+// of its quad) go into its front subtree without a split, then, below the last link, the subtree of
+// everything else at the node. That rest is proven strictly inside every one of the chain's planes
+// at once: a ball around it (the union of its components' balls) on the inner side, decided in
+// interval arithmetic. Anything the proofs cannot settle goes back to the general path.
+
+void Builder::find_components() {
+  const auto n = static_cast<uint32_t>(tris_.size());
+  std::vector<uint32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  {
+    std::vector<uint32_t> at_point(points_.size(), kNone);
+    for (uint32_t t = 0; t < n; ++t)
+      for (uint32_t p : tris_[t].point) {
+        if (at_point[p] == kNone) {
+          at_point[p] = t;
+          continue;
+        }
+        const uint32_t a = find(at_point[p]), b = find(t);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the root is the smallest triangle
+      }
+  }
+  component_of_.assign(n, kNone);
+  for (uint32_t t = 0; t < n; ++t) {
+    const uint32_t r = find(t);
+    if (component_of_[r] == kNone) {
+      component_of_[r] = static_cast<uint32_t>(components_.size());
+      components_.emplace_back();
+    }
+    component_of_[t] = component_of_[r];
+    ++components_[component_of_[t]].count;
+  }
+  uint32_t first = 0;
+  for (Component& c : components_) c.first = first, first += c.count, c.count = 0;
+  component_tris_.resize(n);
+  for (uint32_t t = 0; t < n; ++t) {
+    Component& c = components_[component_of_[t]];
+    component_tris_[c.first + c.count++] = t;
+  }
+  for (Component& c : components_) {
+    const uint32_t* tri = component_tris_.data() + c.first;
+    glm::dvec3 lo = points_[tris_[tri[0]].point[0]], hi = lo;
+    for (uint32_t i = 0; i < c.count; ++i)
+      for (uint32_t p : tris_[tri[i]].point) lo = glm::min(lo, points_[p]), hi = glm::max(hi, points_[p]);
+    c.center = 0.5 * lo + 0.5 * hi;
+    double far = 0.0;
+    for (uint32_t i = 0; i < c.count; ++i)
+      for (uint32_t p : tris_[tri[i]].point) {
+        const glm::dvec3 d = points_[p] - c.center;
+        far = std::max(far, d.x * d.x + d.y * d.y + d.z * d.z);
+      }
+    c.radius = exact::distance_bound(far);
+    // A closed surface has at least four triangles; a radius that is not finite cannot prove anything.
+    c.eligible = c.count >= 4 && std::isfinite(c.radius);
+    eligible_components_ += c.eligible;
+  }
+  component_count_.assign(components_.size(), 0);
+  component_split_.assign(components_.size(), 0);
+}
+
+bool Builder::certify_convex_shell(uint32_t component, ConvexShell& shell) const {
+  const Component& comp = components_[component];
+  const uint32_t* tri = component_tris_.data() + comp.first;
+  const uint32_t faces = comp.count, half_edges = 3 * faces;
+  shell.points.clear();
+  for (uint32_t f = 0; f < faces; ++f)
+    for (uint32_t p : tris_[tri[f]].point) shell.points.push_back(p);
+  std::sort(shell.points.begin(), shell.points.end());
+  shell.points.erase(std::unique(shell.points.begin(), shell.points.end()), shell.points.end());
+  const auto vertices = static_cast<uint32_t>(shell.points.size());
+  auto P = [&](uint32_t v) -> const glm::dvec3& { return points_[shell.points[v]]; };
+
+  // Half-edge h = 3 f + k runs from corner k of face f to corner k + 1.
+  std::vector<uint32_t> fv(half_edges), original(faces), twin(half_edges);
+  for (uint32_t f = 0; f < faces; ++f) {
+    original[f] = tri[f];
+    for (int k = 0; k < 3; ++k) fv[3 * f + k] = shell.local(tris_[tri[f]].point[k]);
+  }
+  auto next = [](uint32_t h) { return h % 3 == 2 ? h - 2 : h + 1; };
+  auto prev = [](uint32_t h) { return h % 3 == 0 ? h + 2 : h - 1; };
+
+  // (1) Closed, oriented, manifold, Euler characteristic 2.
+  {
+    std::vector<std::pair<uint64_t, uint32_t>> directed(half_edges);
+    for (uint32_t h = 0; h < half_edges; ++h) directed[h] = {uint64_t(fv[h]) << 32 | fv[next(h)], h};
+    std::sort(directed.begin(), directed.end());
+    for (uint32_t i = 1; i < half_edges; ++i)
+      if (directed[i].first == directed[i - 1].first) return false;  // an edge used twice one way
+    for (uint32_t h = 0; h < half_edges; ++h) {
+      const uint64_t reverse = uint64_t(fv[next(h)]) << 32 | fv[h];
+      auto it = std::lower_bound(directed.begin(), directed.end(), std::make_pair(reverse, 0u));
+      if (it == directed.end() || it->first != reverse) return false;  // a border or a flipped face
+      twin[h] = it->second;
+    }
+  }
+  if (int64_t(vertices) - int64_t(half_edges / 2) + int64_t(faces) != 2) return false;
+  {
+    std::vector<uint32_t> out_degree(vertices, 0), out_edge(vertices, 0);
+    for (uint32_t h = 0; h < half_edges; ++h) ++out_degree[fv[h]], out_edge[fv[h]] = h;
+    for (uint32_t v = 0; v < vertices; ++v) {
+      uint32_t h = out_edge[v], fan = 0;
+      do {
+        h = twin[prev(h)];
+        if (++fan > out_degree[v]) return false;
+      } while (h != out_edge[v]);
+      if (fan != out_degree[v]) return false;  // two fans meet at the vertex
+    }
+  }
+
+  // (3) Flip reflex edges until none is left. Each flip adds the positive volume of the tetrahedron of
+  // its quad to the enclosed volume, so no configuration repeats; the budget only bounds the work.
+  auto reflex = [&](uint32_t h) {
+    const uint32_t f = h - h % 3;
+    return orient(P(fv[f]), P(fv[f + 1]), P(fv[f + 2]), P(fv[prev(twin[h])])) > 0;
+  };
+  auto flip = [&](uint32_t h) {
+    const uint32_t g = twin[h], f1 = h - h % 3, f2 = g - g % 3;
+    const uint32_t u = fv[h], v = fv[next(h)], x = fv[prev(h)], y = fv[prev(g)];
+    if (x == y) return false;
+    // The new edge x-y must not exist already: walk the fan of x.
+    const uint32_t start = prev(h);  // x -> u
+    uint32_t e = start, guard = 0;
+    do {
+      if (fv[next(e)] == y) return false;
+      e = twin[prev(e)];
+      if (++guard > half_edges) return false;
+    } while (e != start);
+    const uint32_t a1 = twin[next(h)], a2 = twin[prev(h)], b1 = twin[next(g)], b2 = twin[prev(g)];
+    fv[f1] = x, fv[f1 + 1] = u, fv[f1 + 2] = y;  // (x, u, y)
+    fv[f2] = y, fv[f2 + 1] = v, fv[f2 + 2] = x;  // (y, v, x)
+    auto link = [&](uint32_t a, uint32_t b) { twin[a] = b, twin[b] = a; };
+    link(f1, a2), link(f1 + 1, b1), link(f1 + 2, f2 + 2), link(f2, b2), link(f2 + 1, a1);
+    original[f1 / 3] = original[f2 / 3] = kNone;
+    return true;
+  };
+  std::size_t flips = 0;
+  for (int pass = 0;; ++pass) {
+    bool any = false;
+    for (uint32_t h = 0; h < half_edges; ++h) {
+      if (twin[h] < h || !reflex(h)) continue;
+      any = true;
+      if (pass >= 16 || ++flips > half_edges || !flip(h)) return false;
+    }
+    if (!any) break;  // a whole pass found every edge convex
+  }
+
+  // (2) The average of the vertices, strictly behind every face.
+  glm::dvec3 sum(0.0);
+  for (uint32_t v = 0; v < vertices; ++v) sum += P(v);
+  shell.inside = in_exact_range(sum / double(vertices));
+  const glm::dvec3& c = shell.inside;
+  for (uint32_t f = 0; f < half_edges; f += 3)
+    if (orient(P(fv[f]), P(fv[f + 1]), P(fv[f + 2]), c) >= 0) return false;
+
+  // (4) The ray from c through the centre of face 0 (rounded: it need only be generic) meets one face.
+  const glm::dvec3 q = in_exact_range((P(fv[0]) + P(fv[1]) + P(fv[2])) / 3.0);
+  if (q == c) return false;
+  uint32_t hits = 0;
+  for (uint32_t f = 0; f < half_edges; f += 3) {
+    const glm::dvec3 &a = P(fv[f]), &b = P(fv[f + 1]), &d = P(fv[f + 2]);
+    const int s1 = orient(c, a, b, q);
+    if (s1 < 0) continue;
+    const int s2 = orient(c, b, d, q);
+    if (s2 < 0) continue;
+    const int s3 = orient(c, d, a, q);
+    if (s3 < 0) continue;
+    if (s1 == 0 || s2 == 0 || s3 == 0) return false;  // the ray grazes an edge: not generic
+    ++hits;
+  }
+  if (hits != 1) return false;
+
+  // Certified. Keep the edges of M' for the walks and sort the triangles into faces and chords.
+  shell.adj_first.assign(vertices + 1, 0);
+  for (uint32_t h = 0; h < half_edges; ++h) ++shell.adj_first[fv[h] + 1];
+  for (uint32_t v = 0; v < vertices; ++v) shell.adj_first[v + 1] += shell.adj_first[v];
+  shell.adj.resize(half_edges);
+  {
+    std::vector<uint32_t> fill(shell.adj_first.begin(), shell.adj_first.end() - 1);
+    for (uint32_t h = 0; h < half_edges; ++h) shell.adj[fill[fv[h]]++] = fv[next(h)];
+  }
+  shell.hull_tris.clear();
+  for (uint32_t f = 0; f < faces; ++f)
+    if (original[f] != kNone) shell.hull_tris.push_back(original[f]);
+  std::sort(shell.hull_tris.begin(), shell.hull_tris.end());
+  shell.reflex_tris.clear();
+  std::set_difference(tri, tri + faces, shell.hull_tris.begin(), shell.hull_tris.end(),
+                      std::back_inserter(shell.reflex_tris));
+  return true;
+}
+
+bool Builder::try_convex_chain(Work& w) {
+  // A component qualifies when all its triangles are here, unsplit (a polygon id equal to its input
+  // triangle's id has never been cut). Take the largest one: the others must fit inside it.
+  touched_.clear();
+  for (uint32_t p : w.polys) {
+    const uint32_t t = store_.polygons[p].tri, c = component_of_[t];
+    if (component_count_[c]++ == 0) touched_.push_back(c);
+    if (p != t) component_split_[c] = 1;
+  }
+  uint32_t best = kNone;
+  for (uint32_t c : touched_) {
+    const Component& k = components_[c];
+    if (k.eligible && component_count_[c] == k.count && !component_split_[c] &&
+        (best == kNone || k.radius > components_[best].radius ||
+         (k.radius == components_[best].radius && c < best)))
+      best = c;
+  }
+  for (uint32_t c : touched_) component_count_[c] = 0, component_split_[c] = 0;
+  if (best == kNone) return false;
+
+  // The ball that holds everything else here: around the centre of the other components' balls.
+  bool others = false;
+  glm::dvec3 lo(0.0), hi(0.0);
+  for (uint32_t c : touched_) {
+    if (c == best) continue;
+    const Component& k = components_[c];
+    const glm::dvec3 klo = k.center - glm::dvec3(k.radius), khi = k.center + glm::dvec3(k.radius);
+    lo = others ? glm::min(lo, klo) : klo;
+    hi = others ? glm::max(hi, khi) : khi;
+    others = true;
+  }
+  const glm::dvec3 ball_center = 0.5 * lo + 0.5 * hi;
+  double ball_radius = 0.0;
+  for (uint32_t c : touched_) {
+    if (c == best) continue;
+    const Component& k = components_[c];
+    const glm::dvec3 d = k.center - ball_center;
+    const double r = exact::distance_bound(d.x * d.x + d.y * d.y + d.z * d.z) + k.radius;
+    ball_radius = std::max(ball_radius, std::nextafter(r, HUGE_VAL));  // rounded up
+  }
+  if (others && !std::isfinite(ball_radius)) return false;
+
+  ConvexShell shell;
+  if (!certify_convex_shell(best, shell)) {
+    components_[best].eligible = false;
+    --eligible_components_;
+    return false;
+  }
+  const glm::dvec3& inside = shell.inside;
+
+  // A chain link: a plane, the triangles on it, and the sign o that turns the plane's own orientation
+  // (the first triangle merged into it) into the shell's: o * side > 0 is outside.
+  struct Link {
+    uint32_t plane;
+    int o;
+    uint32_t first, count;  // its triangles in link_tris
+  };
+  auto make_links = [&](const std::vector<uint32_t>& tris, std::vector<Link>& links,
+                        std::vector<uint32_t>& link_tris) {
+    std::vector<std::pair<uint32_t, uint32_t>> by_plane;  // (plane, triangle)
+    by_plane.reserve(tris.size());
+    for (uint32_t t : tris) by_plane.emplace_back(tris_[t].plane, t);
+    std::sort(by_plane.begin(), by_plane.end());
+    links.clear();
+    link_tris.clear();
+    for (std::size_t i = 0; i < by_plane.size(); ++i) {
+      if (i > 0 && by_plane[i].first == by_plane[i - 1].first) continue;
+      links.push_back({by_plane[i].first, 0, 0, 0});
+      links.back().first = by_plane[i].second;  // smallest triangle, for the order below
+    }
+    std::sort(links.begin(), links.end(), [](const Link& a, const Link& b) { return a.first < b.first; });
+    std::unordered_map<uint32_t, uint32_t> index;  // plane -> link
+    index.reserve(links.size());
+    for (uint32_t i = 0; i < links.size(); ++i) index.emplace(links[i].plane, i);
+    for (const auto& pt : by_plane) ++links[index[pt.first]].count;
+    uint32_t first = 0;
+    for (Link& l : links) l.first = first, first += l.count, l.count = 0;
+    link_tris.resize(by_plane.size());
+    for (uint32_t t : tris) {
+      Link& l = links[index[tris_[t].plane]];
+      link_tris[l.first + l.count++] = t;
+    }
+  };
+  // o from the inside point: it is off every plane of the chain for the hull faces (strictly behind)
+  // and must be for the chords too.
+  auto orientation = [&](const Link& l, uint32_t t) {
+    const auto& pp = kernel_->plane_points(l.plane);
+    const auto& tp = tris_[t].point;
+    const int st = orient(points_[tp[0]], points_[tp[1]], points_[tp[2]], inside);
+    if (pp[0] == tp[0] && pp[1] == tp[1] && pp[2] == tp[2]) return st == 0 ? 0 : 1;
+    return st * orient(points_[pp[0]], points_[pp[1]], points_[pp[2]], inside);
+  };
+  auto proven = [&](std::vector<Link>& links, const std::vector<uint32_t>& link_tris) {
+    for (Link& l : links) {
+      l.o = orientation(l, link_tris[l.first]);
+      if (l.o == 0) return false;
+      if (others && !kernel_->ball_on_side(l.plane, ball_center, ball_radius, -l.o)) return false;
+    }
+    return true;
+  };
+  std::vector<Link> hull, chords;
+  std::vector<uint32_t> hull_tris, chord_tris;
+  make_links(shell.hull_tris, hull, hull_tris);
+  make_links(shell.reflex_tris, chords, chord_tris);
+  if (!proven(hull, hull_tris) || !proven(chords, chord_tris)) return false;
+
+  // The chords: for each, the vertices of K in front of its plane (the walk), the triangles that touch
+  // them (the only ones that can be anywhere but on or behind), and among those the ones that would be
+  // cut: they should get their own link first. Every chord triangle is still whole here.
+  const auto nchords = static_cast<uint32_t>(chords.size());
+  const auto nreflex = static_cast<uint32_t>(shell.reflex_tris.size());
+  auto reflex_index = [&](uint32_t t) {
+    return static_cast<uint32_t>(std::lower_bound(shell.reflex_tris.begin(), shell.reflex_tris.end(), t) -
+                                 shell.reflex_tris.begin());
+  };
+  std::vector<uint32_t> chord_of(nreflex);  // reflex triangle -> its link
+  for (uint32_t l = 0; l < nchords; ++l)
+    for (uint32_t i = 0; i < chords[l].count; ++i)
+      chord_of[reflex_index(chord_tris[chords[l].first + i])] = l;
+  // Reflex triangles at each vertex of K (CSR).
+  const auto nvertices = static_cast<uint32_t>(shell.points.size());
+  std::vector<uint32_t> at_first(nvertices + 1, 0), at;
+  for (uint32_t t : shell.reflex_tris)
+    for (uint32_t p : tris_[t].point) ++at_first[shell.local(p) + 1];
+  for (uint32_t v = 0; v < nvertices; ++v) at_first[v + 1] += at_first[v];
+  at.resize(at_first[nvertices]);
+  {
+    std::vector<uint32_t> fill(at_first.begin(), at_first.end() - 1);
+    for (uint32_t i = 0; i < nreflex; ++i)
+      for (uint32_t p : tris_[shell.reflex_tris[i]].point) at[fill[shell.local(p)]++] = i;
+  }
+  std::vector<uint32_t> cand_first(nchords + 1, 0), cand;  // touching triangles, per link
+  std::vector<std::pair<uint32_t, uint32_t>> blocks;       // (blocking link, blocked link)
+  std::vector<uint32_t> stamp(nvertices, kNone), seen(nreflex, kNone), front, queue;
+  std::size_t budget = 32 * std::size_t(components_[best].count) + 4096;  // walk steps and candidates
+  std::vector<int> sides;
+  for (uint32_t l = 0; l < nchords; ++l) {
+    const Link& link = chords[l];
+    const auto& tp = tris_[chord_tris[link.first]].point;  // its orientation is outward
+    const glm::dvec3 &a = points_[tp[0]], &b = points_[tp[1]], &d = points_[tp[2]];
+    front.clear();
+    queue.assign(1, shell.local(tp[0]));
+    stamp[queue[0]] = l;
+    for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+      const uint32_t v = queue[qi];
+      for (uint32_t e = shell.adj_first[v]; e < shell.adj_first[v + 1]; ++e) {
+        const uint32_t u = shell.adj[e];
+        if (stamp[u] == l) continue;
+        stamp[u] = l;
+        if (budget-- == 0) return false;
+        if (orient(a, b, d, points_[shell.points[u]]) > 0) front.push_back(u), queue.push_back(u);
+      }
+    }
+    for (uint32_t v : front)
+      for (uint32_t e = at_first[v]; e < at_first[v + 1]; ++e) {
+        const uint32_t i = at[e];
+        if (seen[i] == l || chord_of[i] == l) continue;
+        seen[i] = l;
+        if (budget-- == 0) return false;
+        cand.push_back(i);
+        if (classify(shell.reflex_tris[i], link.plane, sides) == Placement::Spanning)
+          blocks.emplace_back(chord_of[i], l);
+      }
+    cand_first[l + 1] = static_cast<uint32_t>(cand.size());
+  }
+
+  // All proven: lay the chain out.
+  ++stats_.convex_shells;
+  stats_.convex_shell_triangles += components_[best].count;
+  components_[best].eligible = false;
+  --eligible_components_;
+  int32_t parent = w.parent;
+  bool parent_front = w.front_side;
+  std::size_t depth = w.depth;
+  auto chain_node = [&](const Link& l) {
+    const int32_t id = add_node(parent, parent_front, depth, l.plane);
+    parent = id;
+    parent_front = l.o < 0;  // the inner side
+    ++depth;
+    return id;
+  };
+  for (const Link& l : hull) {
+    const int32_t id = chain_node(l);
+    nodes_[id].polygons.assign(hull_tris.begin() + l.first, hull_tris.begin() + l.first + l.count);
+    placed_ += l.count;
+  }
+
+  // Chords in dependency order (Kahn; the smallest ready link first; a cycle is broken at its smallest
+  // link, and exact classification then splits what it must).
+  std::vector<std::vector<uint32_t>> fragments(nreflex);
+  for (uint32_t i = 0; i < nreflex; ++i) fragments[i].push_back(shell.reflex_tris[i]);
+  std::vector<uint32_t> left(nchords), blocked_by(nchords, 0), dep_first(nchords + 1, 0), deps;
+  for (uint32_t l = 0; l < nchords; ++l) left[l] = chords[l].count;
+  std::sort(blocks.begin(), blocks.end());
+  blocks.erase(std::unique(blocks.begin(), blocks.end()), blocks.end());
+  for (const auto& b : blocks) ++blocked_by[b.second], ++dep_first[b.first + 1];
+  for (uint32_t l = 0; l < nchords; ++l) dep_first[l + 1] += dep_first[l];
+  deps.reserve(blocks.size());
+  for (const auto& b : blocks) deps.push_back(b.second);  // sorted by blocking link: CSR order
+  std::vector<uint8_t> done(nchords, 0);
+  std::set<uint32_t> ready;
+  for (uint32_t l = 0; l < nchords; ++l)
+    if (blocked_by[l] == 0) ready.insert(l);
+  auto finish = [&](uint32_t l) {
+    done[l] = 1;
+    ready.erase(l);
+    for (uint32_t e = dep_first[l]; e < dep_first[l + 1]; ++e)
+      if (!done[deps[e]] && --blocked_by[deps[e]] == 0) ready.insert(deps[e]);
+  };
+  // Reflex triangle i has no fragment left in the chain: its link may be done without a node.
+  auto placed_out = [&](uint32_t i) {
+    const uint32_t l = chord_of[i];
+    if (--left[l] == 0 && !done[l]) finish(l);
+  };
+  uint32_t next_unprocessed = 0;
+  std::vector<uint32_t> keep;
+  for (;;) {
+    uint32_t l;
+    if (!ready.empty()) {
+      l = *ready.begin();
+    } else {
+      while (next_unprocessed < nchords && done[next_unprocessed]) ++next_unprocessed;
+      if (next_unprocessed == nchords) break;
+      l = next_unprocessed;
+    }
+    const Link& link = chords[l];
+    const int32_t id = chain_node(link);
+    auto& on_plane = nodes_[id].polygons;
+    for (uint32_t k = 0; k < link.count; ++k) {
+      auto& f = fragments[reflex_index(chord_tris[link.first + k])];
+      if (f.empty()) continue;
+      on_plane.insert(on_plane.end(), f.begin(), f.end());
+      f.clear();
+      --left[l];
+    }
+    std::vector<uint32_t> outer;
+    const Placement outward = link.o > 0 ? Placement::Front : Placement::Back;
+    for (uint32_t e = cand_first[l]; e < cand_first[l + 1]; ++e) {
+      const uint32_t i = cand[e];
+      auto& f = fragments[i];
+      if (f.empty()) continue;
+      keep.clear();
+      for (uint32_t p : f) {
+        const Placement where = classify(p, link.plane, sides);
+        if (where == Placement::Coplanar) {
+          on_plane.push_back(p);
+        } else if (where == Placement::Spanning) {
+          uint32_t fp, bp;
+          split(p, link.plane, sides, &fp, &bp);
+          outer.push_back(link.o > 0 ? fp : bp);
+          keep.push_back(link.o > 0 ? bp : fp);
+        } else if (where == outward) {
+          outer.push_back(p);
+        } else {
+          keep.push_back(p);
+        }
+      }
+      f.assign(keep.begin(), keep.end());
+      if (f.empty()) placed_out(i);
+    }
+    placed_ += on_plane.size();
+    if (!done[l]) finish(l);
+    if (!outer.empty()) stack_.push_back({id, link.o > 0, std::move(outer), depth});
+  }
+
+  // The rest, strictly inside every plane of the chain.
+  std::vector<uint32_t> rest;
+  rest.reserve(w.polys.size() - components_[best].count);
+  for (uint32_t p : w.polys)
+    if (component_of_[store_.polygons[p].tri] != best) rest.push_back(p);
+  if (!rest.empty()) stack_.push_back({parent, parent_front, std::move(rest), depth});
+  return true;
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -833,7 +1408,14 @@ std::vector<std::vector<uint32_t>> Builder::vertex_planes(const std::vector<uint
 }
 
 BuildResult Builder::run() {
-  auto start = std::chrono::steady_clock::now();
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto lap = Clock::now();
+  auto phase_done = [&lap](double& seconds) {
+    const auto now = Clock::now();
+    seconds = std::chrono::duration<double>(now - lap).count();
+    lap = now;
+  };
   gather_input();
   max_fragments_ = options_.max_fragments ? options_.max_fragments : 16 * tris_.size() + 1000000;
   max_memory_ = options_.max_memory_bytes;
@@ -841,15 +1423,20 @@ BuildResult Builder::run() {
     const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
     max_memory_ = pages > 0 && page > 0 ? std::size_t(pages) / 4 * 3 * std::size_t(page) : std::size_t(1) << 34;
   }
+  phase_done(stats_.input_seconds);
   progress("planes", 0.0);
   merge_coplanar_planes();
+  phase_done(stats_.planes_seconds);
   progress("tree", 0.0);
   build_tree();
+  phase_done(stats_.tree_seconds);
   progress("tjunctions", 0.0);
   repair_tjunctions();
+  phase_done(stats_.tjunction_seconds);
   BuildResult result;
   emit_model(result);
-  stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  phase_done(stats_.output_seconds);
+  stats_.seconds = std::chrono::duration<double>(Clock::now() - start).count();
 
   BuildInfo& info = result.model.info;
   info.kernel = 0;

@@ -330,6 +330,24 @@ std::array<double, 4> Kernel::plane_equation(uint32_t plane) const {
   return out;
 }
 
+bool Kernel::ball_on_side(uint32_t plane, const glm::dvec3& center, double radius, int side) const {
+  CGAL::Protect_FPU_rounding<true> rounding;
+  const Plane<Interval>& P = impl_->interval_planes[plane];
+  const Interval value = value_at(P, to_vec<Interval>(center));
+  const Interval norm2 = CGAL::square(P.n.x) + CGAL::square(P.n.y) + CGAL::square(P.n.z);
+  const Interval reach = CGAL::sqrt(norm2) * Interval(radius);
+  return side < 0 ? (value + reach).sup() < 0 : (value - reach).inf() > 0;
+}
+
+// Each difference, square and sum of the double evaluation is one rounding of a non-negative result, so
+// the exact sum of squares is at most s / (1 - u)^5 plus the underflow of the three squares (each below
+// 2^-1074): s (1 + 6u) + 2^-1072 with u = 2^-53. The factors 1 + 2^-40 and the added 2^-1000 cover
+// that and the roundings of this bound itself (its product, sum and square root).
+double distance_bound(double computed_squared_distance) {
+  const double s = computed_squared_distance * (1.0 + 0x1p-40) + 0x1p-1000;
+  return std::sqrt(s) * (1.0 + 0x1p-40);
+}
+
 ExactPoints Kernel::exact_points(const std::vector<VertexDef>& defs, const std::vector<glm::dvec3>& extra,
                                  std::vector<std::vector<uint32_t>> planes_hint) {
   // Lazy exact constructions (CGAL Epeck) from the input: each point is one construction deep, and its

@@ -69,6 +69,10 @@ class Kernel {
   /// Unit normal and offset of the plane in double (n.p + d), for the runtime file.
   std::array<double, 4> plane_equation(uint32_t plane) const;
 
+  /// True when every point of the ball (center, radius) is proven strictly on side `side` (+1 in front,
+  /// -1 behind) of the plane; false when it is not or when interval arithmetic cannot prove it.
+  bool ball_on_side(uint32_t plane, const glm::dvec3& center, double radius, int side) const;
+
   /// Exact points for the order checker: one per definition, then the `extra` points (exact doubles).
   /// `planes` (empty, or one sorted list per definition) are the plane ids known to contain each point.
   ExactPoints exact_points(const std::vector<VertexDef>& defs, const std::vector<glm::dvec3>& extra = {},
@@ -81,5 +85,10 @@ class Kernel {
   std::unique_ptr<Impl> impl_;
   KernelStats stats_;
 };
+
+/// A proven upper bound on the distance |p - c| of two doubles from s, the value of
+/// (p.x-c.x)^2 + (p.y-c.y)^2 + (p.z-c.z)^2 evaluated in double, differences included. Taking the largest
+/// s over a point set bounds its radius about c.
+double distance_bound(double computed_squared_distance);
 
 }  // namespace lucent::exact

@@ -77,7 +77,13 @@ struct BuildStats {
   std::size_t depth = 0;
   std::size_t side_tests = 0;       ///< exact side-of-plane predicates evaluated
   std::size_t exact_fallbacks = 0;  ///< predicates the interval filter could not decide (rationals used)
+  std::size_t convex_shells = 0;    ///< closed components laid out whole as a chain (convex shells)
+  std::size_t convex_shell_triangles = 0;  ///< input triangles of those components
   double seconds = 0.0;
+  /// The same time by phase: input (gather, weld), planes (coplanar merge), tree, tjunctions (unique
+  /// vertices along lines, T-junction repair), output (triangulation, attributes, layout).
+  double input_seconds = 0.0, planes_seconds = 0.0, tree_seconds = 0.0, tjunction_seconds = 0.0,
+         output_seconds = 0.0;
   double growth() const { return input_triangles ? double(fragments) / double(input_triangles) : 0.0; }
 };
 
