@@ -81,12 +81,73 @@ uint64_t mix(uint64_t x) {
   return x ^ (x >> 31);
 }
 
-struct VertexDefHash {
-  std::size_t operator()(const VertexDef& v) const {
-    return mix((uint64_t(v.kind) << 62) ^ (uint64_t(v.a) << 40) ^ (uint64_t(v.b) << 20) ^ v.c ^
-               (uint64_t(v.c) << 32));
+// Open addressing with linear probing for the builder's big tables (10^6 entries and more): two flat
+// arrays instead of a heap node per entry. Values are ids (never kNone); nothing is erased.
+template <class Key, class Hash>
+class FlatMap {
+ public:
+  explicit FlatMap(std::size_t expected = 0) { reserve(expected); }
+  void reserve(std::size_t n) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * n) capacity *= 2;
+    if (capacity > values_.size()) rehash(capacity);
   }
+  /// The value stored for key; stores `value` first when there is none.
+  uint32_t insert(const Key& key, uint32_t value) {
+    if (2 * (size_ + 1) > values_.size()) rehash(2 * values_.size());
+    std::size_t i = Hash()(key) & mask_;
+    while (values_[i] != kNone) {
+      if (keys_[i] == key) return values_[i];
+      i = (i + 1) & mask_;
+    }
+    keys_[i] = key;
+    values_[i] = value;
+    ++size_;
+    return value;
+  }
+  /// The value stored for key, or kNone.
+  uint32_t find(const Key& key) const {
+    for (std::size_t i = Hash()(key) & mask_; values_[i] != kNone; i = (i + 1) & mask_)
+      if (keys_[i] == key) return values_[i];
+    return kNone;
+  }
+  std::size_t bytes() const { return values_.capacity() * (sizeof(Key) + sizeof(uint32_t)); }
+
+ private:
+  void rehash(std::size_t capacity) {
+    std::vector<Key> keys(capacity);
+    std::vector<uint32_t> values(capacity, kNone);
+    mask_ = capacity - 1;
+    for (std::size_t j = 0; j < values_.size(); ++j) {
+      if (values_[j] == kNone) continue;
+      std::size_t i = Hash()(keys_[j]) & mask_;
+      while (values[i] != kNone) i = (i + 1) & mask_;
+      keys[i] = keys_[j];
+      values[i] = values_[j];
+    }
+    keys_.swap(keys);
+    values_.swap(values);
+  }
+  std::vector<Key> keys_;
+  std::vector<uint32_t> values_;
+  std::size_t mask_ = 0, size_ = 0;
 };
+
+struct U64Hash {
+  std::size_t operator()(uint64_t x) const { return mix(x); }
+};
+
+// Two words: vertex definitions and output vertex keys.
+struct Key128 {
+  uint64_t hi = 0, lo = 0;
+  bool operator==(const Key128& o) const { return hi == o.hi && lo == o.lo; }
+};
+struct Key128Hash {
+  std::size_t operator()(const Key128& k) const { return mix(k.hi ^ mix(k.lo)); }
+};
+Key128 def_key(const VertexDef& v) {
+  return {uint64_t(v.kind) << 32 | v.a, uint64_t(v.b) << 32 | v.c};
+}
 
 // Polygons live in flat arrays: polygon i owns vertex/label entries [first, first + count).
 struct PolygonStore {
@@ -99,10 +160,10 @@ struct PolygonStore {
   std::vector<uint32_t> vertex;  // geometric vertex ids
   std::vector<uint32_t> label;   // label of the edge from vertex i to vertex i+1
 
-  uint32_t add(uint32_t tri, const std::vector<uint32_t>& v, const std::vector<uint32_t>& l) {
-    polygons.push_back({tri, static_cast<uint32_t>(vertex.size()), static_cast<uint32_t>(v.size())});
-    vertex.insert(vertex.end(), v.begin(), v.end());
-    label.insert(label.end(), l.begin(), l.end());
+  uint32_t add(uint32_t tri, const uint32_t* v, const uint32_t* l, uint32_t count) {
+    polygons.push_back({tri, static_cast<uint32_t>(vertex.size()), count});
+    vertex.insert(vertex.end(), v, v + count);
+    label.insert(label.end(), l, l + count);
     return static_cast<uint32_t>(polygons.size() - 1);
   }
 };
@@ -113,7 +174,7 @@ struct BuildNode {
   uint32_t plane = 0;
   int32_t front = kNoChild;
   int32_t back = kNoChild;
-  std::vector<uint32_t> polygons;  // coplanar with the plane
+  uint32_t first = 0, count = 0;  // the polygons coplanar with the plane: node_polys_[first, first + count)
 };
 
 // A connected component of the input (triangles sharing points), a candidate convex shell.
@@ -157,6 +218,11 @@ class Builder {
   void merge_coplanar_planes();
   void build_tree();
   int32_t add_node(int32_t parent, bool front_side, std::size_t depth, uint32_t plane);
+  // Polygons join the newest node only, so each node's polygons are contiguous in node_polys_.
+  void add_to_node(int32_t id, uint32_t poly) {
+    node_polys_.push_back(poly);
+    ++nodes_[id].count;
+  }
   void find_components();
   bool certify_convex_shell(uint32_t component, ConvexShell& shell) const;
   bool try_convex_chain(Work& w);
@@ -182,9 +248,12 @@ class Builder {
   std::unique_ptr<Kernel> kernel_;
   std::vector<VertexDef> defs_;
   std::vector<glm::dvec3> positions_;  // cache of kernel_->position, NaN until computed
-  std::unordered_map<VertexDef, uint32_t, VertexDefHash> def_ids_;
+  FlatMap<Key128, Key128Hash> def_ids_;  // vertices on edges and of three planes
+  std::vector<uint32_t> input_vertex_;   // input point -> its vertex, kNone until used
+  std::vector<uint32_t> split_scratch_[4];
   PolygonStore store_;
   std::vector<BuildNode> nodes_;
+  std::vector<uint32_t> node_polys_;
   int32_t root_ = kNoChild;
   std::vector<Work> stack_;
   std::size_t live_ = 0;                  // fragments in the tree
@@ -200,13 +269,10 @@ class Builder {
   std::size_t max_memory_ = 0;
   std::size_t memory_estimate() const;
   BuildStats stats_;
-  // Final polygons after T-junction repair, per node, as (tri, vertices, lines).
-  struct FinalPolygon {
-    uint32_t tri;
-    std::vector<uint32_t> vertex;
-    std::vector<uint64_t> line;
-  };
-  std::vector<std::vector<FinalPolygon>> final_;
+  // Final polygons after T-junction repair: polygon k has input triangle final_tri_[k] and vertices
+  // (with the line of the edge from each) final_vertex_/final_line_[final_first_[k], final_first_[k+1]);
+  // node n owns polygons [final_node_first_[n], final_node_first_[n + 1]).
+  std::vector<uint32_t> final_node_first_, final_tri_, final_first_, final_vertex_, final_line_;
   std::vector<uint32_t> merged_into_;  // union-find result of repair_tjunctions: vertex -> canonical vertex
 };
 
@@ -238,13 +304,15 @@ void Builder::gather_input() {
       return mix(b[0] ^ mix(b[1] ^ mix(b[2])));
     }
   };
-  std::unordered_map<glm::dvec3, uint32_t, PointHash> point_ids;
+  std::size_t corners = 0;
+  for (const Object& o : scene_.objects)
+    if (o.translucent) corners += 3 * o.mesh.triangles.size();
+  FlatMap<glm::dvec3, PointHash> point_ids(corners / 4);
+  tris_.reserve(corners / 3);
   auto weld = [&](const glm::dvec3& p) {
-    auto it = point_ids.find(p);
-    if (it != point_ids.end()) return it->second;
-    auto id = static_cast<uint32_t>(points_.size());
-    points_.push_back(p);
-    point_ids.emplace(p, id);
+    const auto next = static_cast<uint32_t>(points_.size());
+    const uint32_t id = point_ids.insert(p, next);
+    if (id == next) points_.push_back(p);
     return id;
   };
   uint32_t source = 0;
@@ -287,9 +355,11 @@ void Builder::merge_coplanar_planes() {
   }
   const double scale = std::max(b.diagonal(), 1e-300);
   const glm::dvec3 center = b.center();
-  std::unordered_map<uint64_t, std::vector<uint32_t>> cells;  // cell hash -> plane ids
+  // Each triangle's cell; then, cell by cell and in triangle order, a triangle joins the first earlier
+  // triangle of its cell on exactly its plane, or defines a plane of its own.
+  std::vector<std::pair<uint64_t, uint32_t>> cells(tris_.size());  // (cell hash, triangle)
   for (std::size_t i = 0; i < tris_.size(); ++i) {
-    InputTriangle& t = tris_[i];
+    const InputTriangle& t = tris_[i];
     const glm::dvec3 &a = points_[t.point[0]], &p1 = points_[t.point[1]], &p2 = points_[t.point[2]];
     glm::dvec3 n = glm::cross(p1 - a, p2 - a);
     double len = glm::length(n);
@@ -305,20 +375,53 @@ void Builder::merge_coplanar_planes() {
       h = mix(uint64_t(int64_t(std::llround(n.x * q)))) ^ mix(uint64_t(int64_t(std::llround(n.y * q))) + 1) ^
           mix(uint64_t(int64_t(std::llround(n.z * q))) + 2) ^ mix(uint64_t(int64_t(std::llround(d * q))) + 3);
     }
-    uint32_t own = kernel_->add_plane(t.point[0], t.point[1], t.point[2]);
-    t.plane = own;
-    auto& cell = cells[h];
-    for (uint32_t other : cell) {
-      if (kernel_->same_plane(other, own)) {
-        t.plane = other;
-        break;
+    cells[i] = {h, static_cast<uint32_t>(i)};
+  }
+  std::sort(cells.begin(), cells.end());
+  std::vector<uint32_t> defining(tris_.size());  // triangle -> the triangle whose plane it gets
+  std::vector<uint32_t> reps;
+  for (std::size_t i = 0; i < cells.size();) {
+    std::size_t j = i;
+    while (j < cells.size() && cells[j].first == cells[i].first) ++j;
+    reps.clear();
+    for (std::size_t k = i; k < j; ++k) {
+      const uint32_t t = cells[k].second;
+      defining[t] = t;
+      for (uint32_t r : reps) {
+        const auto& rp = tris_[r].point;
+        bool same = true;
+        for (uint32_t p : tris_[t].point)
+          same = same && orient(points_[rp[0]], points_[rp[1]], points_[rp[2]], points_[p]) == 0;
+        if (same) {
+          defining[t] = r;
+          break;
+        }
       }
+      if (defining[t] == t) reps.push_back(t);
     }
-    if (t.plane == own) {
-      cell.push_back(own);
-    } else {
-      for (uint32_t p : t.point) kernel_->add_point_on_plane(t.plane, p);
+    i = j;
+  }
+  // Plane ids in triangle order; the corners of merged triangles are known to lie on their plane.
+  std::vector<std::pair<uint32_t, uint32_t>> on_plane;  // (plane, point)
+  for (std::size_t i = 0; i < tris_.size(); ++i) {
+    InputTriangle& t = tris_[i];
+    if (defining[i] == i) {
+      t.plane = kernel_->add_plane(t.point[0], t.point[1], t.point[2]);
+      continue;
     }
+    t.plane = tris_[defining[i]].plane;
+    for (uint32_t p : t.point) on_plane.emplace_back(t.plane, p);
+  }
+  std::sort(on_plane.begin(), on_plane.end());
+  on_plane.erase(std::unique(on_plane.begin(), on_plane.end()), on_plane.end());
+  std::vector<uint32_t> points;
+  for (std::size_t i = 0; i < on_plane.size();) {
+    points.clear();
+    std::size_t j = i;
+    for (; j < on_plane.size() && on_plane[j].first == on_plane[i].first; ++j)
+      points.push_back(on_plane[j].second);
+    kernel_->add_points_on_plane(on_plane[i].first, points);
+    i = j;
   }
 }
 
@@ -326,11 +429,17 @@ void Builder::merge_coplanar_planes() {
 // 2. Tree
 
 uint32_t Builder::intern(const VertexDef& def) {
-  auto it = def_ids_.find(def);
-  if (it != def_ids_.end()) return it->second;
-  auto id = static_cast<uint32_t>(defs_.size());
-  defs_.push_back(def);
-  def_ids_.emplace(def, id);
+  const auto next = static_cast<uint32_t>(defs_.size());
+  uint32_t id;
+  if (def.kind == VertexKind::Input) {
+    if (input_vertex_.empty()) input_vertex_.assign(points_.size(), kNone);
+    uint32_t& slot = input_vertex_[def.a];
+    if (slot == kNone) slot = next;
+    id = slot;
+  } else {
+    id = def_ids_.insert(def_key(def), next);
+  }
+  if (id == next) defs_.push_back(def);
   return id;
 }
 
@@ -376,7 +485,9 @@ Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sid
 void Builder::split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front,
                     uint32_t* back) {
   const PolygonStore::Polygon P = store_.polygons[poly];
-  std::vector<uint32_t> fv, fl, bv, bl;
+  std::vector<uint32_t>&fv = split_scratch_[0], &fl = split_scratch_[1], &bv = split_scratch_[2],
+  &bl = split_scratch_[3];
+  fv.clear(), fl.clear(), bv.clear(), bl.clear();
   for (uint32_t i = 0; i < P.count; ++i) {
     uint32_t j = (i + 1) % P.count;
     uint32_t vi = store_.vertex[P.first + i], li = store_.label[P.first + i];
@@ -398,8 +509,8 @@ void Builder::split(uint32_t poly, uint32_t plane, const std::vector<int>& sides
       bl.push_back(si < 0 ? plane : li);
     }
   }
-  *front = store_.add(P.tri, fv, fl);
-  *back = store_.add(P.tri, bv, bl);
+  *front = store_.add(P.tri, fv.data(), fl.data(), static_cast<uint32_t>(fv.size()));
+  *back = store_.add(P.tri, bv.data(), bl.data(), static_cast<uint32_t>(bv.size()));
   ++stats_.splits;
   ++live_;
   Component& c = components_[component_of_[P.tri]];
@@ -410,9 +521,9 @@ void Builder::split(uint32_t poly, uint32_t plane, const std::vector<int>& sides
 std::size_t Builder::memory_estimate() const {
   const std::size_t store = 2 * (store_.vertex.capacity() + store_.label.capacity()) * sizeof(uint32_t) +
                             2 * store_.polygons.capacity() * sizeof(PolygonStore::Polygon);
-  const std::size_t vertices = defs_.capacity() * (sizeof(VertexDef) + 48);  // + hash map node
-  const std::size_t per_node = sizeof(BuildNode) + 16;
-  return store + vertices + nodes_.capacity() * per_node + points_.capacity() * 64 + tris_.capacity() * 128;
+  const std::size_t vertices = defs_.capacity() * sizeof(VertexDef) + def_ids_.bytes();
+  const std::size_t nodes = nodes_.capacity() * sizeof(BuildNode) + node_polys_.capacity() * sizeof(uint32_t);
+  return store + vertices + nodes + points_.capacity() * 64 + tris_.capacity() * 128;
 }
 
 uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed) {
@@ -463,6 +574,7 @@ int32_t Builder::add_node(int32_t parent, bool front_side, std::size_t depth, ui
   auto id = static_cast<int32_t>(nodes_.size());
   nodes_.emplace_back();
   nodes_[id].plane = plane;
+  nodes_[id].first = static_cast<uint32_t>(node_polys_.size());
   if (parent == kNoChild) {
     root_ = id;
   } else if (front_side) {
@@ -489,9 +601,11 @@ void Builder::check_limits() const {
 void Builder::build_tree() {
   for (uint32_t i = 0; i < tris_.size(); ++i) {
     const auto& t = tris_[i];
-    store_.add(i, {intern({VertexKind::Input, t.point[0], 0, 0}), intern({VertexKind::Input, t.point[1], 0, 0}),
-                   intern({VertexKind::Input, t.point[2], 0, 0})},
-               {kInputEdge | 0u, kInputEdge | 1u, kInputEdge | 2u});
+    const uint32_t v[3] = {intern({VertexKind::Input, t.point[0], 0, 0}),
+                           intern({VertexKind::Input, t.point[1], 0, 0}),
+                           intern({VertexKind::Input, t.point[2], 0, 0})};
+    const uint32_t l[3] = {kInputEdge | 0u, kInputEdge | 1u, kInputEdge | 2u};
+    store_.add(i, v, l, 3);
   }
   if (tris_.empty()) return;
   find_components();
@@ -517,7 +631,9 @@ void Builder::build_tree() {
       switch (classify(p, plane, sides)) {
         case Placement::Front: front.push_back(p); break;
         case Placement::Back: back.push_back(p); break;
-        case Placement::Coplanar: nodes_[id].polygons.push_back(p); break;
+        case Placement::Coplanar:
+          add_to_node(id, p);
+          break;
         case Placement::Spanning: {
           uint32_t f, b;
           split(p, plane, sides, &f, &b);
@@ -527,7 +643,7 @@ void Builder::build_tree() {
         }
       }
     }
-    placed_ += nodes_[id].polygons.size();
+    placed_ += nodes_[id].count;
     check_limits();
     if (placed_ >= next_report) {
       progress("tree", double(placed_) / double(live_));
@@ -953,7 +1069,7 @@ bool Builder::try_convex_chain(Work& w) {
   };
   for (const Link& l : hull) {
     const int32_t id = chain_node(l);
-    nodes_[id].polygons.assign(hull_tris.begin() + l.first, hull_tris.begin() + l.first + l.count);
+    for (uint32_t k = 0; k < l.count; ++k) add_to_node(id, hull_tris[l.first + k]);
     placed_ += l.count;
   }
 
@@ -997,11 +1113,10 @@ bool Builder::try_convex_chain(Work& w) {
     }
     const Link& link = chords[l];
     const int32_t id = chain_node(link);
-    auto& on_plane = nodes_[id].polygons;
     for (uint32_t k = 0; k < link.count; ++k) {
       auto& f = fragments[reflex_index(chord_tris[link.first + k])];
       if (f.empty()) continue;
-      on_plane.insert(on_plane.end(), f.begin(), f.end());
+      for (uint32_t p : f) add_to_node(id, p);
       f.clear();
       --left[l];
     }
@@ -1015,7 +1130,7 @@ bool Builder::try_convex_chain(Work& w) {
       for (uint32_t p : f) {
         const Placement where = classify(p, link.plane, sides);
         if (where == Placement::Coplanar) {
-          on_plane.push_back(p);
+          add_to_node(id, p);
         } else if (where == Placement::Spanning) {
           uint32_t fp, bp;
           split(p, link.plane, sides, &fp, &bp);
@@ -1030,7 +1145,7 @@ bool Builder::try_convex_chain(Work& w) {
       f.assign(keep.begin(), keep.end());
       if (f.empty()) placed_out(i);
     }
-    placed_ += on_plane.size();
+    placed_ += nodes_[id].count;
     if (!done[l]) finish(l);
     if (!outer.empty()) stack_.push_back({id, link.o > 0, std::move(outer), depth});
   }
@@ -1061,106 +1176,130 @@ uint64_t Builder::line_key(uint32_t tri, uint32_t label) const {
 }
 
 void Builder::repair_tjunctions() {
-  // Collect, per line, every vertex that ends an edge on it.
-  std::unordered_map<uint64_t, uint32_t> line_ids;
-  std::vector<std::vector<uint32_t>> line_vertices;
-  std::vector<uint64_t> line_keys;
-  auto line_of = [&](uint64_t key) {
-    auto it = line_ids.find(key);
-    if (it != line_ids.end()) return it->second;
-    auto id = static_cast<uint32_t>(line_vertices.size());
-    line_ids.emplace(key, id);
-    line_vertices.emplace_back();
-    line_keys.push_back(key);
-    return id;
-  };
-  for (const BuildNode& node : nodes_) {
-    for (uint32_t p : node.polygons) {
+  // Every edge of every node polygon (node_polys_ is in node order): its line, and per line every
+  // vertex that ends an edge on it (CSR).
+  FlatMap<uint64_t, U64Hash> line_ids(node_polys_.size() * 2);
+  std::vector<uint32_t> edge_line, line_first(1, 0);
+  edge_line.reserve(3 * node_polys_.size());
+  for (uint32_t p : node_polys_) {
+    const auto& P = store_.polygons[p];
+    for (uint32_t i = 0; i < P.count; ++i) {
+      const auto next = static_cast<uint32_t>(line_first.size() - 1);
+      const uint32_t l = line_ids.insert(line_key(P.tri, store_.label[P.first + i]), next);
+      if (l == next) line_first.push_back(0);
+      line_first[l + 1] += 2;
+      edge_line.push_back(l);
+    }
+  }
+  const auto lines = static_cast<uint32_t>(line_first.size() - 1);
+  for (uint32_t l = 0; l < lines; ++l) line_first[l + 1] += line_first[l];
+  std::vector<uint32_t> line_vertex(line_first[lines]);
+  {
+    std::vector<uint32_t> fill(line_first.begin(), line_first.end() - 1);
+    std::size_t e = 0;
+    for (uint32_t p : node_polys_) {
       const auto& P = store_.polygons[p];
-      for (uint32_t i = 0; i < P.count; ++i) {
-        uint32_t l = line_of(line_key(P.tri, store_.label[P.first + i]));
-        line_vertices[l].push_back(store_.vertex[P.first + i]);
-        line_vertices[l].push_back(store_.vertex[P.first + (i + 1) % P.count]);
+      for (uint32_t i = 0; i < P.count; ++i, ++e) {
+        line_vertex[fill[edge_line[e]]++] = store_.vertex[P.first + i];
+        line_vertex[fill[edge_line[e]]++] = store_.vertex[P.first + (i + 1) % P.count];
       }
     }
   }
 
   // Sort each line's vertices exactly along its dominant axis; equal points (different definitions of
   // one point) are merged with a union-find whose root is the smallest id, so the result is
-  // independent of processing order.
+  // independent of processing order. A line with two vertices (an edge nobody split) has nothing to
+  // sort, and its two end points differ: a split makes a vertex only strictly inside an edge.
   std::vector<uint32_t> parent(defs_.size());
   std::iota(parent.begin(), parent.end(), 0u);
   auto find = [&](uint32_t v) {
     while (parent[v] != v) v = parent[v] = parent[parent[v]];
     return v;
   };
-  std::vector<int> line_axis(line_vertices.size(), 0);
-  for (std::size_t l = 0; l < line_vertices.size(); ++l) {
-    auto& vs = line_vertices[l];
-    std::sort(vs.begin(), vs.end());
-    vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+  std::vector<uint32_t> line_size(lines);
+  bool merged = false;
+  for (uint32_t l = 0; l < lines; ++l) {
+    uint32_t* vs = line_vertex.data() + line_first[l];
+    uint32_t* end = line_vertex.data() + line_first[l + 1];
+    std::sort(vs, end);
+    end = std::unique(vs, end);
+    line_size[l] = static_cast<uint32_t>(end - vs);
+    if (line_size[l] <= 2) continue;
     // Dominant axis from the two approximate extremes; it is exactly non-zero for any real edge.
-    glm::dvec3 a = position_of(vs.front()), d(0.0);
-    for (uint32_t v : vs) {
-      glm::dvec3 e = position_of(v) - a;
+    glm::dvec3 a = position_of(vs[0]), d(0.0);
+    for (const uint32_t* v = vs; v != end; ++v) {
+      glm::dvec3 e = position_of(*v) - a;
       if (glm::length(e) > glm::length(d)) d = e;
     }
     glm::dvec3 ad = glm::abs(d);
     int axis = ad.x >= ad.y ? (ad.x >= ad.z ? 0 : 2) : (ad.y >= ad.z ? 1 : 2);
-    line_axis[l] = axis;
-    std::stable_sort(vs.begin(), vs.end(), [&](uint32_t u, uint32_t v) {
+    std::stable_sort(vs, end, [&](uint32_t u, uint32_t v) {
       return kernel_->compare_coordinate(axis, defs_[u], defs_[v]) < 0;
     });
-    for (std::size_t i = 1; i < vs.size(); ++i) {
-      if (kernel_->compare_coordinate(axis, defs_[vs[i - 1]], defs_[vs[i]]) == 0) {
-        uint32_t a0 = find(vs[i - 1]), a1 = find(vs[i]);
-        if (a0 != a1) parent[std::max(a0, a1)] = std::min(a0, a1);
+    for (const uint32_t* v = vs + 1; v != end; ++v) {
+      if (kernel_->compare_coordinate(axis, defs_[v[-1]], defs_[*v]) == 0) {
+        uint32_t a0 = find(v[-1]), a1 = find(*v);
+        if (a0 != a1) parent[std::max(a0, a1)] = std::min(a0, a1), merged = true;
       }
     }
   }
   merged_into_.resize(parent.size());
   for (uint32_t v = 0; v < parent.size(); ++v) merged_into_[v] = find(v);
-  for (auto& vs : line_vertices) {
-    for (auto& v : vs) v = find(v);
-    vs.erase(std::unique(vs.begin(), vs.end()), vs.end());  // merged ones are adjacent after sorting
+  if (merged) {
+    for (uint32_t l = 0; l < lines; ++l) {
+      uint32_t* vs = line_vertex.data() + line_first[l];
+      for (uint32_t i = 0; i < line_size[l]; ++i) vs[i] = merged_into_[vs[i]];
+      line_size[l] =
+          static_cast<uint32_t>(std::unique(vs, vs + line_size[l]) - vs);  // merged ones are adjacent
+    }
   }
 
   // Rewrite every polygon: canonical vertices, and on each edge the line's vertices strictly between
-  // its end points, in order.
-  final_.assign(nodes_.size(), {});
+  // its end points, in order; then drop zero-length edges left by merged vertices.
+  final_node_first_.assign(nodes_.size() + 1, 0);
+  final_tri_.clear();
+  final_first_.assign(1, 0);
+  final_vertex_.clear();
+  final_line_.clear();
+  std::size_t e = 0;
+  std::vector<uint32_t> out_v, out_l;
   for (std::size_t n = 0; n < nodes_.size(); ++n) {
-    for (uint32_t p : nodes_[n].polygons) {
-      const auto& P = store_.polygons[p];
-      FinalPolygon out;
-      out.tri = P.tri;
-      for (uint32_t i = 0; i < P.count; ++i) {
-        uint32_t u = find(store_.vertex[P.first + i]);
-        uint32_t v = find(store_.vertex[P.first + (i + 1) % P.count]);
-        uint64_t key = line_key(P.tri, store_.label[P.first + i]);
-        uint32_t l = line_ids.at(key);
-        const auto& vs = line_vertices[l];
-        out.vertex.push_back(u);
-        out.line.push_back(l);
-        auto iu = std::find(vs.begin(), vs.end(), u) - vs.begin();
-        auto iv = std::find(vs.begin(), vs.end(), v) - vs.begin();
+    for (uint32_t k = 0; k < nodes_[n].count; ++k) {
+      const auto& P = store_.polygons[node_polys_[nodes_[n].first + k]];
+      out_v.clear();
+      out_l.clear();
+      for (uint32_t i = 0; i < P.count; ++i, ++e) {
+        const uint32_t u = merged_into_[store_.vertex[P.first + i]];
+        const uint32_t v = merged_into_[store_.vertex[P.first + (i + 1) % P.count]];
+        const uint32_t l = edge_line[e];
+        out_v.push_back(u);
+        out_l.push_back(l);
+        if (line_size[l] <= 2) continue;
+        const uint32_t* vs = line_vertex.data() + line_first[l];
+        const auto iu = std::find(vs, vs + line_size[l], u) - vs,
+                   iv = std::find(vs, vs + line_size[l], v) - vs;
         if (iu < iv) {
-          for (auto k = iu + 1; k < iv; ++k) out.vertex.push_back(vs[k]), out.line.push_back(l);
+          for (auto j = iu + 1; j < iv; ++j) out_v.push_back(vs[j]), out_l.push_back(l);
         } else {
-          for (auto k = iu - 1; k > iv; --k) out.vertex.push_back(vs[k]), out.line.push_back(l);
+          for (auto j = iu - 1; j > iv; --j) out_v.push_back(vs[j]), out_l.push_back(l);
         }
         stats_.tjunction_vertices += std::size_t(std::abs(iv - iu) - 1);
       }
-      // Drop zero-length edges left by merged vertices.
-      FinalPolygon clean;
-      clean.tri = out.tri;
-      for (std::size_t i = 0; i < out.vertex.size(); ++i) {
-        std::size_t j = (i + 1) % out.vertex.size();
-        if (out.vertex[i] == out.vertex[j]) continue;
-        clean.vertex.push_back(out.vertex[i]);
-        clean.line.push_back(out.line[i]);
+      const std::size_t before = final_vertex_.size();
+      for (std::size_t i = 0; i < out_v.size(); ++i) {
+        if (out_v[i] == out_v[(i + 1) % out_v.size()]) continue;
+        final_vertex_.push_back(out_v[i]);
+        final_line_.push_back(out_l[i]);
       }
-      if (clean.vertex.size() >= 3) final_[n].push_back(std::move(clean));
+      if (final_vertex_.size() - before < 3) {
+        final_vertex_.resize(before);
+        final_line_.resize(before);
+        continue;
+      }
+      final_tri_.push_back(P.tri);
+      final_first_.push_back(static_cast<uint32_t>(final_vertex_.size()));
     }
+    final_node_first_[n + 1] = static_cast<uint32_t>(final_tri_.size());
   }
 }
 
@@ -1170,7 +1309,8 @@ void Builder::repair_tjunctions() {
 // Ear clipping of a convex polygon with collinear runs. A corner is strict when its two edges lie on
 // different lines; the ear at a strict corner has positive area. Pick an ear that leaves at least three
 // strict corners (or a triangle), which always exists while four or more vertices remain.
-void triangulate(std::vector<uint32_t> v, std::vector<uint64_t> line, uint64_t next_line,
+// v and line are consumed (the caller's scratch).
+void triangulate(std::vector<uint32_t>& v, std::vector<uint64_t>& line, uint64_t next_line,
                  std::vector<std::array<uint32_t, 3>>& out) {
   while (v.size() > 3) {
     const std::size_t n = v.size();
@@ -1209,16 +1349,12 @@ void Builder::emit_model(BuildResult& result) {
   // edge when it has the same ones), or the triangle's interior.
   struct OutKey {
     uint32_t geom, kind, object, a, b;  // kind 0: corner (a = attribute vertex), 1: edge (a, b), 2: interior (a = tri)
-    bool operator==(const OutKey& o) const {
-      return geom == o.geom && kind == o.kind && object == o.object && a == o.a && b == o.b;
+    Key128 packed() const {
+      return {uint64_t(kind) << 62 | uint64_t(object) << 32 | geom, uint64_t(a) << 32 | b};
     }
   };
-  struct OutKeyHash {
-    std::size_t operator()(const OutKey& k) const {
-      return mix((uint64_t(k.geom) << 32 | k.kind) ^ mix(uint64_t(k.a) << 32 | k.b) ^ mix(k.object));
-    }
-  };
-  std::unordered_map<OutKey, uint32_t, OutKeyHash> out_ids;
+  if (scene_.objects.size() >= (std::size_t(1) << 30)) throw BuildError(scene_.source + ": too many objects");
+  FlatMap<Key128, Key128Hash> out_ids(final_vertex_.size());
   std::vector<VertexDef> out_defs;
   std::vector<uint32_t> out_geom;
   auto output_vertex = [&](uint32_t tri, uint32_t g) -> uint32_t {
@@ -1241,8 +1377,8 @@ void Builder::emit_model(BuildResult& result) {
       if (t.point[edge] > t.point[(edge + 1) % 3]) std::swap(ap, aq);
       key = {g, 1, obj, ap, aq};
     }
-    auto it = out_ids.find(key);
-    if (it != out_ids.end()) return it->second;
+    const uint32_t known = out_ids.find(key.packed());
+    if (known != kNone) return known;
 
     glm::dvec3 pos = position_of(g);
     detail::VertexAttributes va;
@@ -1279,7 +1415,7 @@ void Builder::emit_model(BuildResult& result) {
       va.uv = blend(a0.uv, a1.uv, a2.uv);
     }
     uint32_t id = assembler.add_vertex(pos, va);
-    out_ids.emplace(key, id);
+    out_ids.insert(key.packed(), id);
     out_defs.push_back(d);
     out_geom.push_back(g);
     return id;
@@ -1303,6 +1439,8 @@ void Builder::emit_model(BuildResult& result) {
   model.nodes.resize(preorder.size());
   uint64_t next_line = uint64_t(1) << 40;  // diagonal labels, distinct from all line ids
   std::vector<std::array<uint32_t, 3>> tris;
+  std::vector<uint32_t> poly_vertex;
+  std::vector<uint64_t> poly_line;
   for (std::size_t i = 0; i < preorder.size(); ++i) {
     const BuildNode& bn = nodes_[preorder[i]];
     BspNode& node = model.nodes[i];
@@ -1322,15 +1460,18 @@ void Builder::emit_model(BuildResult& result) {
     node.front = bn.front == kNoChild ? kNoChild : order_of[bn.front];
     node.back = bn.back == kNoChild ? kNoChild : order_of[bn.back];
     node.first_triangle = static_cast<uint32_t>(model.indices.size() / 3);
-    for (const FinalPolygon& fp : final_[preorder[i]]) {
+    for (uint32_t k = final_node_first_[preorder[i]]; k < final_node_first_[preorder[i] + 1]; ++k) {
+      const uint32_t tri = final_tri_[k];
+      poly_vertex.assign(final_vertex_.begin() + final_first_[k],
+                         final_vertex_.begin() + final_first_[k + 1]);
+      poly_line.assign(final_line_.begin() + final_first_[k], final_line_.begin() + final_first_[k + 1]);
       tris.clear();
-      triangulate(fp.vertex, std::vector<uint64_t>(fp.line.begin(), fp.line.end()), next_line, tris);
-      next_line += fp.vertex.size();
+      next_line += poly_vertex.size();
+      triangulate(poly_vertex, poly_line, next_line - poly_vertex.size(), tris);
       ++stats_.polygons;
-      const InputTriangle& t = tris_[fp.tri];
+      const InputTriangle& t = tris_[tri];
       for (const auto& tr : tris) {
-        uint32_t a = output_vertex(fp.tri, tr[0]), b = output_vertex(fp.tri, tr[1]),
-                 c = output_vertex(fp.tri, tr[2]);
+        uint32_t a = output_vertex(tri, tr[0]), b = output_vertex(tri, tr[1]), c = output_vertex(tri, tr[2]);
         assembler.add_triangle(a, b, c, t.object, t.source);
       }
     }

@@ -24,6 +24,7 @@
 #include <unordered_map>
 
 #include "lucent/exact_points_impl.hpp"
+#include "robust_orient3d.hpp"
 
 namespace lucent::exact {
 namespace {
@@ -223,7 +224,10 @@ int Kernel::side_of_point(uint32_t plane, uint32_t point) {
   auto it = impl_->undecided.find(key);
   if (it != impl_->undecided.end()) return it->second;
   ++stats_.exact_fallbacks;
-  s = rational_sign(value_at(impl_->rational_plane(plane), to_vec<Rational>(impl_->points[point])));
+  // value_at is orient3d of the plane's three points and the point: all four are input doubles, so
+  // Shewchuk's expansions decide it exactly, far faster than rationals.
+  const auto& pts = impl_->points;
+  s = detail::orient3d_sign_exact(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[point][0]);
   impl_->undecided.emplace(key, static_cast<int8_t>(s));
   return s;
 }
@@ -270,6 +274,15 @@ void Kernel::add_point_on_plane(uint32_t plane, uint32_t point) {
   auto& extra = impl_->extra_points[plane];
   auto it = std::lower_bound(extra.begin(), extra.end(), point);
   if (it == extra.end() || *it != point) extra.insert(it, point);
+}
+
+void Kernel::add_points_on_plane(uint32_t plane, const std::vector<uint32_t>& points) {
+  const auto& t = impl_->plane_points[plane];
+  auto& extra = impl_->extra_points[plane];
+  for (uint32_t p : points)
+    if (p != t[0] && p != t[1] && p != t[2]) extra.push_back(p);
+  std::sort(extra.begin(), extra.end());
+  extra.erase(std::unique(extra.begin(), extra.end()), extra.end());
 }
 
 bool Kernel::same_plane(uint32_t p, uint32_t q) {
@@ -319,8 +332,25 @@ glm::dvec3 Kernel::position(const VertexDef& v) {
 }
 
 std::array<double, 4> Kernel::plane_equation(uint32_t plane) const {
-  Plane<Rational> P = impl_->rational_plane(plane);
-  double n[3] = {CGAL::to_double(P.n.x), CGAL::to_double(P.n.y), CGAL::to_double(P.n.z)};
+  // The normal (b - a) x (c - a) rounded to double: the interval's midpoint when the interval is within
+  // 2^-50 of its magnitude (or exactly zero), else the rational value rounded. Either is far inside the
+  // 2^-46 the runtime's validation allows (normal_fits_points).
+  double n[3];
+  bool tight = true;
+  {
+    const Plane<Interval>& I = impl_->interval_planes[plane];
+    const Interval* c[3] = {&I.n.x, &I.n.y, &I.n.z};
+    for (int k = 0; k < 3; ++k) {
+      const double lo = c[k]->inf(), hi = c[k]->sup();
+      n[k] = 0.5 * lo + 0.5 * hi;
+      const bool zero = lo == 0 && hi == 0;
+      tight &= zero || ((lo > 0 || hi < 0) && hi - lo <= std::ldexp(std::fabs(n[k]), -50));
+    }
+  }
+  if (!tight) {
+    Plane<Rational> P = impl_->rational_plane(plane);
+    n[0] = CGAL::to_double(P.n.x), n[1] = CGAL::to_double(P.n.y), n[2] = CGAL::to_double(P.n.z);
+  }
   // Normalise in long double so tiny (1e-6 scale) and huge (1e6) inputs keep full precision.
   long double len = std::sqrt((long double)n[0] * n[0] + (long double)n[1] * n[1] + (long double)n[2] * n[2]);
   const glm::dvec3& a = impl_->points[impl_->plane_points[plane][0]];

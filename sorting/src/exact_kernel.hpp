@@ -59,6 +59,8 @@ class Kernel {
   /// Records that an input point lies exactly on the plane (known by construction, e.g. the corners of
   /// triangles merged into it), so that its side test is answered without evaluation.
   void add_point_on_plane(uint32_t plane, uint32_t point);
+  /// The same for many points at once (any order, repeats allowed).
+  void add_points_on_plane(uint32_t plane, const std::vector<uint32_t>& points);
 
   /// Exact comparison of coordinate `axis` (0, 1, 2) of two vertices: -1, 0, +1.
   int compare_coordinate(int axis, const VertexDef& u, const VertexDef& v);
