@@ -22,6 +22,7 @@ add_subdirectory(cli)
 lucent_test(bsp_build_test SOURCES sorting/bsp_build_test.cpp LIBS lucent_build)
 lucent_test(bsp_stability_test SOURCES sorting/bsp_stability_test.cpp LIBS lucent_build)
 lucent_test(kernel_test SOURCES sorting/kernel_test.cpp LIBS lucent_build)
+lucent_test(deep_tree_test SOURCES sorting/deep_tree_test.cpp LIBS lucent_build)
 
 # Issue 5: fuzz corpus regressions and input size limits.
 add_subdirectory(reliability)
