@@ -5,7 +5,8 @@
 # binary to count allocations (steady-state traversal, decoding huge counts).
 lucent_test(runtime_test
   SOURCES runtime_lbsp_io_test.cpp runtime_lbsp_write_test.cpp runtime_traversal_test.cpp
-          runtime_baseline_test.cpp runtime_orient3d_test.cpp runtime_alloc_counter.cpp
+          runtime_baseline_test.cpp runtime_orient3d_test.cpp runtime_prepared_order_test.cpp
+          runtime_alloc_counter.cpp
   LIBS lucent_runtime)
 # runtime_orient3d_test.cpp tests the internal predicate header.
 target_include_directories(runtime_test PRIVATE ${PROJECT_SOURCE_DIR}/sorting/src)

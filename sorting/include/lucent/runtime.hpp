@@ -22,6 +22,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -136,13 +137,58 @@ struct View {
 };
 
 /// Translucent triangles (ids in [0, translucent_triangles)) far to near for `view`, written into
-/// `out` (resized to translucent_triangles). No allocation when out already has the capacity.
+/// `out` (resized to translucent_triangles). No allocation when out already has the capacity. For an
+/// order every frame, prepare a BackToFrontOrder once instead: the same order, several times faster on
+/// large trees.
 void back_to_front_triangles(const BspModel& model, const View& view, OrderMethod method,
                              std::vector<uint32_t>& out);
 
 /// The same order as a GL index buffer: 3 vertex indices per triangle, written into `out`.
 void back_to_front_indices(const BspModel& model, const View& view, OrderMethod method,
                            std::vector<uint32_t>& out);
+
+/// The BSP order prepared once for per-frame use: the fast form of back_to_front_triangles and
+/// back_to_front_indices with OrderMethod::Bsp, giving exactly the same orders.
+///
+/// The constructor lays the tree out as one flat array in preorder (each node's front child right after
+/// it), 32 bytes per node: the plane scaled and rounded to float, the size of the front subtree and the
+/// triangle range. A call reads that array once from start to end, without recursion, and writes each
+/// node's triangles (from the model's index buffer) straight to their place in the caller's buffer. It
+/// allocates nothing once this thread's scratch stack (thread_local, only grows, a few bytes per level
+/// of a balanced tree) has the size the tree needs, so concurrent calls from several threads are fine.
+/// Each side test is decided by the float plane when a proven error bound allows it, and otherwise by
+/// the model's own node exactly as back_to_front_triangles decides it: the same sign decisions, so the
+/// same order, for every view.
+///
+/// The model must be valid (decode_lbsp or validate_lbsp_model) and must outlive the order, unchanged:
+/// the order keeps a pointer to it (index buffer, exact plane points). A call throws std::logic_error
+/// if the model's triangle or node counts changed since.
+class BackToFrontOrder {
+ public:
+  BackToFrontOrder();  ///< no triangles
+  /// O(nodes) time, 32 bytes per node. Throws std::invalid_argument if the nodes are not a tree from
+  /// root, their ranges do not tile the translucent triangles, or there are 2^31 nodes or more.
+  explicit BackToFrontOrder(const BspModel& model);
+  BackToFrontOrder(const BspModel&&) = delete;  // would keep a pointer to a temporary
+  BackToFrontOrder(BackToFrontOrder&&) noexcept;
+  BackToFrontOrder& operator=(BackToFrontOrder&&) noexcept;
+  ~BackToFrontOrder();
+
+  /// Translucent triangles: triangles() writes this many ids, indices() three times as many values.
+  std::size_t triangle_count() const { return triangles_; }
+  /// Translucent triangle ids far to near, into out[0, triangle_count()).
+  void triangles(const View& view, uint32_t* out) const;
+  /// The same order as a GL index buffer, 3 vertex indices per triangle, into out[0, 3 * triangle_count()).
+  void indices(const View& view, uint32_t* out) const;
+  /// Bytes of the flat node array, which a call reads once (besides the index buffer): for benchmarks.
+  std::size_t node_bytes() const;
+
+ private:
+  struct Tables;
+  const BspModel* model_ = nullptr;
+  std::unique_ptr<const Tables> tables_;
+  std::size_t triangles_ = 0;
+};
 
 /// The engine-style orders only (Unsorted, Object, Triangle; Bsp throws std::invalid_argument), as
 /// triangle ids like back_to_front_triangles, which calls it for those methods. Deterministic: ties are
