@@ -1,19 +1,28 @@
 // order_bench.cpp — order emission at 10^5 and 10^6 fragments, against the two speeds that frame it:
 //
-//   <model>/bsp            back_to_front_indices(model, view, OrderMethod::Bsp, out): the BSP walk
-//   <model>/memcpy         a memcpy of as many bytes as the walk reads and writes (every node read once,
-//                          plus the index bytes written): what "memory speed" means for this model
-//   <model>/triangle-sort  back_to_front_indices(..., OrderMethod::Triangle, out): a per-frame std::sort
-//                          of centroid depths, what engines do
+//   <model>/bsp            BackToFrontOrder::indices(view, out): the prepared BSP walk (flat 32-byte
+//                          nodes), writing into the caller's buffer: what an engine calls per frame
+//   <model>/bsp-model      back_to_front_indices(model, view, OrderMethod::Bsp, out): the same order
+//                          walked on the model's 120-byte BspNodes, for comparison
+//   <model>/memcpy         a memcpy of as many bytes as the prepared walk reads and writes: its node
+//                          array (read once) plus the index bytes written. What "memory speed" means
+//   <model>/triangle-sort  back_to_front_indices(..., OrderMethod::Triangle, out): the per-frame
+//                          std::sort of centroid depths (distance from the eye, in double) that
+//                          `lucent order --method triangle` times, centroids taken from the vertices
+//   <model>/engine-sort    the leanest per-frame std::sort an engine would write: centroids computed
+//                          once at load (float), per frame a float squared distance per triangle, a
+//                          std::sort of 8-byte (depth, id) keys, then the index buffer gathered
 //
-// All three run in the same process on the same model and eye, and each reports per_fragment (CPU time
-// per fragment) and bytes/s (of the walk's traffic). After the run one line per model gives the ratios bsp/memcpy and
-// sort/bsp (medians when --benchmark_repetitions is given); --summary-csv FILE also writes them as CSV.
+// All run in the same process on the same model and eye, and each reports per_fragment (CPU time per
+// fragment) and bytes/s (of the prepared walk's traffic). After the run one line per model gives the
+// ratios bsp/memcpy, triangle-sort/bsp and engine-sort/bsp (medians when --benchmark_repetitions is
+// given); --summary-csv=FILE also writes them as CSV.
 //
 // Models: synthetic-N is a balanced BSP built directly (a k-d split per node, small triangles lying in
-// each node's plane inside its cell, so the triangles never overlap and the tree is a valid order),
-// because the exact builder would take minutes at 10^6; shells-100k is the real builder's output on
-// nested shells (about 10^5 fragments, built once, a few seconds). synthetic-1k is for the CI smoke test.
+// each node's plane inside its cell, so the triangles never overlap and the tree is a valid order; exact
+// plane points on every node, as the builder writes them), because the exact builder would take minutes
+// at 10^6; shells-100k is the real builder's output on nested shells (10^5 fragments, built once,
+// a few seconds). synthetic-1k is for the CI smoke test.
 
 #include <unistd.h>
 
@@ -36,7 +45,8 @@ namespace {
 struct OrderCase {
   lucent::BspModel model;
   lucent::View view;
-  std::size_t traffic_bytes = 0;  // nodes read + index bytes written by one traversal
+  lucent::BackToFrontOrder order;  // prepared once, as an engine would at load
+  std::size_t traffic_bytes = 0;   // nodes read + index bytes written by one traversal
 };
 
 // Balanced k-d BSP over the box [lo, hi]: this node's plane halves the box along `axis`, its triangles
@@ -56,6 +66,11 @@ int32_t add_kd_nodes(lucent::BspModel& m, glm::dvec3 lo, glm::dvec3 hi, std::siz
     lucent::BspNode& node = m.nodes.back();
     node.plane[axis] = 1.0;
     node.plane[3] = -mid;
+    // p0 on the plane, then steps along u and v: (p1 - p0) x (p2 - p0) points along +axis.
+    double* p = node.plane_points;
+    for (int j = 0; j < 3; ++j) p[j] = p[3 + j] = p[6 + j] = j == axis ? mid : lo[j];
+    p[3 + u] = hi[u];
+    p[6 + v] = hi[v];
     node.first_triangle = m.translucent_triangles;
     node.triangle_count = own;
     m.translucent_triangles += own;
@@ -86,8 +101,10 @@ int32_t add_kd_nodes(lucent::BspModel& m, glm::dvec3 lo, glm::dvec3 hi, std::siz
   return index;
 }
 
-std::size_t traffic_bytes(const lucent::BspModel& m) {
-  return m.nodes.size() * sizeof(lucent::BspNode) + std::size_t(m.translucent_triangles) * 3 * sizeof(uint32_t);
+// Prepares the order as an engine would at load, and the memcpy size that matches its walk.
+void prepare(OrderCase& c) {
+  c.order = lucent::BackToFrontOrder(c.model);
+  c.traffic_bytes = c.order.node_bytes() + c.order.triangle_count() * 3 * sizeof(uint32_t);
 }
 
 std::unique_ptr<OrderCase> synthetic(std::size_t fragments) {
@@ -105,14 +122,14 @@ std::unique_ptr<OrderCase> synthetic(std::size_t fragments) {
   c->view.eye[0] = 0.3712;
   c->view.eye[1] = 0.6183;
   c->view.eye[2] = 0.4521;
-  c->traffic_bytes = traffic_bytes(m);
+  prepare(*c);
   return c;
 }
 
 std::unique_ptr<OrderCase> built_shells() {
   auto c = std::make_unique<OrderCase>();
-  // 10 * 64 * 62 = 39,680 input triangles; the builder's growth brings it to about 10^5 fragments.
-  lucent::Scene scene = lucent::generate_scene("nested-shells", R"({"shells": 10, "segments": 64})");
+  // 10 * 100 * 98 = 98,000 input triangles: closed, disjoint shells, which the builder does not split.
+  lucent::Scene scene = lucent::generate_scene("nested-shells", R"({"shells": 10, "segments": 100})");
   lucent::BuildOptions options;
   options.exact_vertices = false;
   c->model = lucent::build_bsp(scene, options).model;
@@ -120,7 +137,7 @@ std::unique_ptr<OrderCase> built_shells() {
   c->view.eye[0] = 0.021;
   c->view.eye[1] = -0.013;
   c->view.eye[2] = 0.017;
-  c->traffic_bytes = traffic_bytes(c->model);
+  prepare(*c);
   return c;
 }
 
@@ -147,12 +164,65 @@ void set_counters(benchmark::State& state, const OrderCase& c) {
   state.counters["nodes"] = double(c.model.nodes.size());
 }
 
-void order(benchmark::State& state, const std::string& name, lucent::OrderMethod method) {
+void prepared_order(benchmark::State& state, const std::string& name) {
+  const OrderCase& c = get_case(name);
+  std::vector<uint32_t> out(3 * c.order.triangle_count());
+  c.order.indices(c.view, out.data());  // sizes the walk's stack
+  for (auto _ : state) {
+    c.order.indices(c.view, out.data());
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, c);
+}
+
+void model_order(benchmark::State& state, const std::string& name, lucent::OrderMethod method) {
   const OrderCase& c = get_case(name);
   std::vector<uint32_t> out;
-  lucent::back_to_front_indices(c.model, c.view, method, out);  // sizes `out` and the walk's stack
+  lucent::back_to_front_indices(c.model, c.view, method, out);  // sizes `out` and the scratch buffers
   for (auto _ : state) {
     lucent::back_to_front_indices(c.model, c.view, method, out);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, c);
+}
+
+struct EngineKey {
+  float depth;  // squared distance from the eye: larger is farther
+  uint32_t id;
+};
+
+void engine_sort(benchmark::State& state, const std::string& name) {
+  const OrderCase& c = get_case(name);
+  const lucent::BspModel& m = c.model;
+  const std::size_t n = m.translucent_triangles;
+  // At load: centroids relative to the model origin, and the eye there once per frame.
+  std::vector<float> centroids(3 * n);
+  for (std::size_t t = 0; t < n; ++t)
+    for (int k = 0; k < 3; ++k) {
+      float sum = 0;
+      for (int i = 0; i < 3; ++i) sum += m.positions[3 * std::size_t(m.indices[3 * t + i]) + k];
+      centroids[3 * t + k] = sum / 3.0f;
+    }
+  std::vector<EngineKey> keys(n);
+  std::vector<uint32_t> out(3 * n);
+  for (auto _ : state) {
+    float eye[3];
+    for (int k = 0; k < 3; ++k) eye[k] = float(c.view.eye[k] - m.origin[k]);
+    for (std::size_t t = 0; t < n; ++t) {
+      const float x = centroids[3 * t] - eye[0], y = centroids[3 * t + 1] - eye[1],
+                  z = centroids[3 * t + 2] - eye[2];
+      keys[t] = {x * x + y * y + z * z, uint32_t(t)};
+    }
+    std::sort(keys.begin(), keys.end(), [](const EngineKey& a, const EngineKey& b) {
+      return a.depth > b.depth || (a.depth == b.depth && a.id < b.id);
+    });
+    uint32_t* w = out.data();
+    for (const EngineKey& k : keys) {
+      std::memcpy(w, &m.indices[3 * std::size_t(k.id)], 3 * sizeof(uint32_t));
+      w += 3;
+    }
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
@@ -230,10 +300,15 @@ int main(int argc, char** argv) {
 
   const std::vector<std::string> models = {"synthetic-1k", "synthetic-100k", "shells-100k", "synthetic-1M"};
   for (const std::string& model : models) {
-    benchmark::RegisterBenchmark((model + "/bsp").c_str(), order, model, lucent::OrderMethod::Bsp)
+    benchmark::RegisterBenchmark((model + "/bsp").c_str(), prepared_order, model)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark((model + "/bsp-model").c_str(), model_order, model, lucent::OrderMethod::Bsp)
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark((model + "/memcpy").c_str(), copy, model)->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark((model + "/triangle-sort").c_str(), order, model, lucent::OrderMethod::Triangle)
+    benchmark::RegisterBenchmark((model + "/triangle-sort").c_str(), model_order, model,
+                                 lucent::OrderMethod::Triangle)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark((model + "/engine-sort").c_str(), engine_sort, model)
         ->Unit(benchmark::kMicrosecond);
   }
   SummaryReporter reporter;
@@ -248,20 +323,26 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "lucent_order_bench: %s: cannot open for writing\n", summary_csv.c_str());
       return 4;
     }
-    std::fprintf(csv, "model,fragments,bsp_ms,memcpy_ms,triangle_sort_ms,bsp_ns_per_fragment,bsp_over_memcpy,"
-                      "sort_over_bsp\n");
+    std::fprintf(csv,
+                 "model,fragments,bsp_ms,bsp_model_ms,memcpy_ms,triangle_sort_ms,engine_sort_ms,"
+                 "bsp_ns_per_fragment,bsp_over_memcpy,triangle_sort_over_bsp,engine_sort_over_bsp\n");
   }
   for (const std::string& model : models) {
-    const double bsp = reporter.seconds(model + "/bsp"), mem = reporter.seconds(model + "/memcpy"),
-                 sort = reporter.seconds(model + "/triangle-sort");
-    if (bsp <= 0 || mem <= 0 || sort <= 0) continue;  // filtered out
+    const double bsp = reporter.seconds(model + "/bsp"), walk = reporter.seconds(model + "/bsp-model"),
+                 mem = reporter.seconds(model + "/memcpy"), sort = reporter.seconds(model + "/triangle-sort"),
+                 engine = reporter.seconds(model + "/engine-sort");
+    if (bsp <= 0 || mem <= 0 || sort <= 0 || engine <= 0) continue;  // filtered out
     const double n = reporter.fragments(model + "/bsp");
-    std::printf("%s: %.0f fragments -> bsp order %.3f ms (%.2f ns/fragment), memcpy %.3f ms, triangle sort %.3f ms: "
-                "bsp/memcpy %.2f, sort/bsp %.1f\n",
-                model.c_str(), n, 1e3 * bsp, 1e9 * bsp / n, 1e3 * mem, 1e3 * sort, bsp / mem, sort / bsp);
+    std::printf(
+        "%s: %.0f fragments -> bsp order %.3f ms (%.2f ns/fragment; on the model's nodes %.3f ms), "
+        "memcpy %.3f ms, triangle sort %.3f ms, engine sort %.3f ms: bsp/memcpy %.2f, "
+        "triangle-sort/bsp %.1f, engine-sort/bsp %.1f\n",
+        model.c_str(), n, 1e3 * bsp, 1e9 * bsp / n, 1e3 * walk, 1e3 * mem, 1e3 * sort, 1e3 * engine,
+        bsp / mem, sort / bsp, engine / bsp);
     if (csv)
-      std::fprintf(csv, "%s,%.0f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", model.c_str(), n, 1e3 * bsp, 1e3 * mem, 1e3 * sort,
-                   1e9 * bsp / n, bsp / mem, sort / bsp);
+      std::fprintf(csv, "%s,%.0f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", model.c_str(), n, 1e3 * bsp,
+                   1e3 * walk, 1e3 * mem, 1e3 * sort, 1e3 * engine, 1e9 * bsp / n, bsp / mem, sort / bsp,
+                   engine / bsp);
   }
   if (csv) std::fclose(csv);
   return 0;

@@ -58,12 +58,20 @@ struct TriangleGeometry {
   double area;
 };
 
-TriangleGeometry triangle_geometry(const BspModel& m, uint32_t t) {
-  double v[3][3];
+void corners(const BspModel& m, uint32_t t, double v[3][3]) {
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k) v[i][k] = m.positions[3 * static_cast<std::size_t>(m.indices[3 * t + i]) + k];
+}
+
+void centroid(const double v[3][3], double out[3]) {
+  for (int k = 0; k < 3; ++k) out[k] = (v[0][k] + v[1][k] + v[2][k]) / 3.0;
+}
+
+TriangleGeometry triangle_geometry(const BspModel& m, uint32_t t) {
+  double v[3][3];
+  corners(m, t, v);
   TriangleGeometry g;
-  for (int k = 0; k < 3; ++k) g.centroid[k] = (v[0][k] + v[1][k] + v[2][k]) / 3.0;
+  centroid(v, g.centroid);
   const double a[3] = {v[1][0] - v[0][0], v[1][1] - v[0][1], v[1][2] - v[0][2]};
   const double b[3] = {v[2][0] - v[0][0], v[2][1] - v[0][1], v[2][2] - v[0][2]};
   const double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
@@ -84,7 +92,13 @@ void triangle_order(const BspModel& m, const View& view, std::vector<uint32_t>& 
   thread_local std::vector<DepthKey> keys;
   const DepthOf depth_of(m, view);
   keys.resize(m.translucent_triangles);
-  for (uint32_t t = 0; t < m.translucent_triangles; ++t) keys[t] = {depth_of(triangle_geometry(m, t).centroid), t};
+  // The centroid only: the area (a cross product and a square root) is for object_order.
+  for (uint32_t t = 0; t < m.translucent_triangles; ++t) {
+    double v[3][3], c[3];
+    corners(m, t, v);
+    centroid(v, c);
+    keys[t] = {depth_of(c), t};
+  }
   std::sort(keys.begin(), keys.end(), farther_first);
   out.resize(keys.size());
   for (std::size_t i = 0; i < keys.size(); ++i) out[i] = keys[i].id;
