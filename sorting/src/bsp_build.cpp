@@ -53,6 +53,7 @@ constexpr uint32_t kNone = 0xffffffffu;
 // side the normal points to (Shewchuk's filtered predicate with an exact expansion fallback; exact for
 // coordinates that are 0 or in [2^-300, 2^300], which the builder enforces for input points).
 int orient(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& d) {
+  if (d == a || d == b || d == c) return 0;  // zero by construction; the filter would not see it
   return detail::orient3d_sign(&a[0], &b[0], &c[0], &d[0]);
 }
 
@@ -191,11 +192,8 @@ struct ConvexShell {
   glm::dvec3 inside{0.0};                // a point strictly inside K
   std::vector<uint32_t> hull_tris;       // input triangles that are faces of K's boundary, ascending
   std::vector<uint32_t> reflex_tris;     // the others (flipped away; chords of K), ascending
-  std::vector<uint32_t> points;          // K's vertices (point ids, ascending): local vertex ids
+  std::vector<uint32_t> points;          // K's vertices (point ids) by local id
   std::vector<uint32_t> adj_first, adj;  // edges of K's triangulated boundary, CSR over local ids
-  uint32_t local(uint32_t point) const {
-    return static_cast<uint32_t>(std::lower_bound(points.begin(), points.end(), point) - points.begin());
-  }
 };
 
 // A node still to build: the polygons that reach it and where it hangs.
@@ -224,7 +222,7 @@ class Builder {
     ++nodes_[id].count;
   }
   void find_components();
-  bool certify_convex_shell(uint32_t component, ConvexShell& shell) const;
+  bool certify_convex_shell(uint32_t component, ConvexShell& shell);
   bool try_convex_chain(Work& w);
   void check_limits() const;
   uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed);
@@ -265,6 +263,7 @@ class Builder {
   std::vector<uint32_t> component_count_;  // scratch of try_convex_chain, zero between calls
   std::vector<uint8_t> component_split_;
   std::vector<uint32_t> touched_;
+  std::vector<uint32_t> point_local_;  // scratch: point -> local vertex of the shell being tried, or kNone
   std::size_t max_fragments_ = 0;
   std::size_t max_memory_ = 0;
   std::size_t memory_estimate() const;
@@ -756,15 +755,17 @@ void Builder::find_components() {
   component_split_.assign(components_.size(), 0);
 }
 
-bool Builder::certify_convex_shell(uint32_t component, ConvexShell& shell) const {
+bool Builder::certify_convex_shell(uint32_t component, ConvexShell& shell) {
   const Component& comp = components_[component];
   const uint32_t* tri = component_tris_.data() + comp.first;
   const uint32_t faces = comp.count, half_edges = 3 * faces;
+  // Local vertex ids in order of first use (point_local_ is reset by the caller).
+  if (point_local_.empty()) point_local_.assign(points_.size(), kNone);
   shell.points.clear();
   for (uint32_t f = 0; f < faces; ++f)
-    for (uint32_t p : tris_[tri[f]].point) shell.points.push_back(p);
-  std::sort(shell.points.begin(), shell.points.end());
-  shell.points.erase(std::unique(shell.points.begin(), shell.points.end()), shell.points.end());
+    for (uint32_t p : tris_[tri[f]].point)
+      if (point_local_[p] == kNone)
+        point_local_[p] = static_cast<uint32_t>(shell.points.size()), shell.points.push_back(p);
   const auto vertices = static_cast<uint32_t>(shell.points.size());
   auto P = [&](uint32_t v) -> const glm::dvec3& { return points_[shell.points[v]]; };
 
@@ -772,41 +773,44 @@ bool Builder::certify_convex_shell(uint32_t component, ConvexShell& shell) const
   std::vector<uint32_t> fv(half_edges), original(faces), twin(half_edges);
   for (uint32_t f = 0; f < faces; ++f) {
     original[f] = tri[f];
-    for (int k = 0; k < 3; ++k) fv[3 * f + k] = shell.local(tris_[tri[f]].point[k]);
+    for (int k = 0; k < 3; ++k) fv[3 * f + k] = point_local_[tris_[tri[f]].point[k]];
   }
   auto next = [](uint32_t h) { return h % 3 == 2 ? h - 2 : h + 1; };
   auto prev = [](uint32_t h) { return h % 3 == 0 ? h + 2 : h - 1; };
 
-  // (1) Closed, oriented, manifold, Euler characteristic 2.
+  // (1) Closed, oriented, manifold, Euler characteristic 2. Half-edges by origin (CSR); the twin of
+  // u -> v is the one v -> u, which must exist once, as u -> v itself.
+  std::vector<uint32_t> out_first(vertices + 1, 0), out_edges(half_edges);
+  for (uint32_t h = 0; h < half_edges; ++h) ++out_first[fv[h] + 1];
+  for (uint32_t v = 0; v < vertices; ++v) out_first[v + 1] += out_first[v];
   {
-    std::vector<std::pair<uint64_t, uint32_t>> directed(half_edges);
-    for (uint32_t h = 0; h < half_edges; ++h) directed[h] = {uint64_t(fv[h]) << 32 | fv[next(h)], h};
-    std::sort(directed.begin(), directed.end());
-    for (uint32_t i = 1; i < half_edges; ++i)
-      if (directed[i].first == directed[i - 1].first) return false;  // an edge used twice one way
-    for (uint32_t h = 0; h < half_edges; ++h) {
-      const uint64_t reverse = uint64_t(fv[next(h)]) << 32 | fv[h];
-      auto it = std::lower_bound(directed.begin(), directed.end(), std::make_pair(reverse, 0u));
-      if (it == directed.end() || it->first != reverse) return false;  // a border or a flipped face
-      twin[h] = it->second;
-    }
+    std::vector<uint32_t> fill(out_first.begin(), out_first.end() - 1);
+    for (uint32_t h = 0; h < half_edges; ++h) out_edges[fill[fv[h]]++] = h;
+  }
+  for (uint32_t h = 0; h < half_edges; ++h) {
+    const uint32_t u = fv[h], v = fv[next(h)];
+    uint32_t found = 0, same = 0;
+    for (uint32_t i = out_first[v]; i < out_first[v + 1]; ++i)
+      if (fv[next(out_edges[i])] == u) twin[h] = out_edges[i], ++found;
+    for (uint32_t i = out_first[u]; i < out_first[u + 1]; ++i) same += fv[next(out_edges[i])] == v;
+    if (found != 1 || same != 1) return false;  // a border, a flipped face or an edge used twice
   }
   if (int64_t(vertices) - int64_t(half_edges / 2) + int64_t(faces) != 2) return false;
-  {
-    std::vector<uint32_t> out_degree(vertices, 0), out_edge(vertices, 0);
-    for (uint32_t h = 0; h < half_edges; ++h) ++out_degree[fv[h]], out_edge[fv[h]] = h;
-    for (uint32_t v = 0; v < vertices; ++v) {
-      uint32_t h = out_edge[v], fan = 0;
-      do {
-        h = twin[prev(h)];
-        if (++fan > out_degree[v]) return false;
-      } while (h != out_edge[v]);
-      if (fan != out_degree[v]) return false;  // two fans meet at the vertex
-    }
+  for (uint32_t v = 0; v < vertices; ++v) {
+    const uint32_t start = out_edges[out_first[v]], degree = out_first[v + 1] - out_first[v];
+    uint32_t h = start, fan = 0;
+    do {
+      h = twin[prev(h)];
+      if (++fan > degree) return false;
+    } while (h != start);
+    if (fan != degree) return false;  // two fans meet at the vertex
   }
 
   // (3) Flip reflex edges until none is left. Each flip adds the positive volume of the tetrahedron of
   // its quad to the enclosed volume, so no configuration repeats; the budget only bounds the work.
+  // Worklist: an edge is tested again only when a face beside it changes. The new diagonal of a flip
+  // needs no test: its determinant is the flipped edge's with the sign reversed (an odd permutation of
+  // the same four points), so it is strictly convex.
   auto reflex = [&](uint32_t h) {
     const uint32_t f = h - h % 3;
     return orient(P(fv[f]), P(fv[f + 1]), P(fv[f + 2]), P(fv[prev(twin[h])])) > 0;
@@ -831,15 +835,24 @@ bool Builder::certify_convex_shell(uint32_t component, ConvexShell& shell) const
     original[f1 / 3] = original[f2 / 3] = kNone;
     return true;
   };
-  std::size_t flips = 0;
-  for (int pass = 0;; ++pass) {
-    bool any = false;
-    for (uint32_t h = 0; h < half_edges; ++h) {
-      if (twin[h] < h || !reflex(h)) continue;
-      any = true;
-      if (pass >= 16 || ++flips > half_edges || !flip(h)) return false;
+  {
+    std::vector<uint32_t> work;
+    std::vector<uint8_t> queued(half_edges, 0);
+    for (uint32_t h = half_edges; h-- > 0;)
+      if (h < twin[h]) work.push_back(h), queued[h] = 1;
+    std::size_t flips = 0;
+    while (!work.empty()) {
+      const uint32_t h = work.back();
+      work.pop_back();
+      queued[h] = 0;
+      if (!reflex(h)) continue;
+      if (++flips > half_edges || !flip(h)) return false;
+      const uint32_t f1 = h - h % 3, f2 = twin[f1 + 2] - 2;
+      for (uint32_t e : {f1, f1 + 1, f2, f2 + 1}) {
+        const uint32_t r = std::min(e, twin[e]);  // one half-edge per edge in the worklist
+        if (!queued[r] && !queued[std::max(e, twin[e])]) work.push_back(r), queued[r] = 1;
+      }
     }
-    if (!any) break;  // a whole pass found every edge convex
   }
 
   // (2) The average of the vertices, strictly behind every face.
@@ -929,6 +942,13 @@ bool Builder::try_convex_chain(Work& w) {
   if (others && !std::isfinite(ball_radius)) return false;
 
   ConvexShell shell;
+  struct ResetLocal {  // point_local_ back to kNone on every way out
+    std::vector<uint32_t>& local;
+    const std::vector<uint32_t>& points;
+    ~ResetLocal() {
+      for (uint32_t p : points) local[p] = kNone;
+    }
+  } reset_local{point_local_, shell.points};
   if (!certify_convex_shell(best, shell)) {
     components_[best].eligible = false;
     --eligible_components_;
@@ -1005,38 +1025,51 @@ bool Builder::try_convex_chain(Work& w) {
   for (uint32_t l = 0; l < nchords; ++l)
     for (uint32_t i = 0; i < chords[l].count; ++i)
       chord_of[reflex_index(chord_tris[chords[l].first + i])] = l;
-  // Reflex triangles at each vertex of K (CSR).
+  // Reflex triangles at each vertex of K (CSR), and their corners as local vertices.
   const auto nvertices = static_cast<uint32_t>(shell.points.size());
-  std::vector<uint32_t> at_first(nvertices + 1, 0), at;
-  for (uint32_t t : shell.reflex_tris)
-    for (uint32_t p : tris_[t].point) ++at_first[shell.local(p) + 1];
+  std::vector<uint32_t> corner(3 * nreflex), at_first(nvertices + 1, 0), at(3 * nreflex);
+  for (uint32_t i = 0; i < nreflex; ++i)
+    for (int k = 0; k < 3; ++k)
+      ++at_first[(corner[3 * i + k] = point_local_[tris_[shell.reflex_tris[i]].point[k]]) + 1];
   for (uint32_t v = 0; v < nvertices; ++v) at_first[v + 1] += at_first[v];
-  at.resize(at_first[nvertices]);
   {
     std::vector<uint32_t> fill(at_first.begin(), at_first.end() - 1);
-    for (uint32_t i = 0; i < nreflex; ++i)
-      for (uint32_t p : tris_[shell.reflex_tris[i]].point) at[fill[shell.local(p)]++] = i;
+    for (uint32_t i = 0; i < 3 * nreflex; ++i) at[fill[corner[i]]++] = i / 3;
   }
-  std::vector<uint32_t> cand_first(nchords + 1, 0), cand;  // touching triangles, per link
-  std::vector<std::pair<uint32_t, uint32_t>> blocks;       // (blocking link, blocked link)
+  // Per link, the touching triangles and whether each would be cut (else it is wholly in front). The
+  // signs are taken against the link's first triangle, whose plane is the link's and whose orientation
+  // is outward; each vertex's sign is computed once per link.
+  struct Candidate {
+    uint32_t reflex;
+    bool spanning;
+  };
+  std::vector<uint32_t> cand_first(nchords + 1, 0);
+  std::vector<Candidate> cand;
+  std::vector<std::pair<uint32_t, uint32_t>> blocks;  // (blocking link, blocked link)
   std::vector<uint32_t> stamp(nvertices, kNone), seen(nreflex, kNone), front, queue;
+  std::vector<int8_t> sign(nvertices, 0);
   std::size_t budget = 32 * std::size_t(components_[best].count) + 4096;  // walk steps and candidates
-  std::vector<int> sides;
   for (uint32_t l = 0; l < nchords; ++l) {
     const Link& link = chords[l];
-    const auto& tp = tris_[chord_tris[link.first]].point;  // its orientation is outward
-    const glm::dvec3 &a = points_[tp[0]], &b = points_[tp[1]], &d = points_[tp[2]];
+    const uint32_t own = reflex_index(chord_tris[link.first]);
+    const glm::dvec3 &a = points_[shell.points[corner[3 * own]]],
+                     &b = points_[shell.points[corner[3 * own + 1]]],
+                     &d = points_[shell.points[corner[3 * own + 2]]];
+    auto side = [&](uint32_t v) {
+      if (stamp[v] != l)
+        stamp[v] = l, sign[v] = static_cast<int8_t>(orient(a, b, d, points_[shell.points[v]]));
+      return sign[v];
+    };
+    for (int k = 0; k < 3; ++k) stamp[corner[3 * own + k]] = l, sign[corner[3 * own + k]] = 0;
     front.clear();
-    queue.assign(1, shell.local(tp[0]));
-    stamp[queue[0]] = l;
+    queue.assign(1, corner[3 * own]);
     for (std::size_t qi = 0; qi < queue.size(); ++qi) {
       const uint32_t v = queue[qi];
       for (uint32_t e = shell.adj_first[v]; e < shell.adj_first[v + 1]; ++e) {
         const uint32_t u = shell.adj[e];
         if (stamp[u] == l) continue;
-        stamp[u] = l;
         if (budget-- == 0) return false;
-        if (orient(a, b, d, points_[shell.points[u]]) > 0) front.push_back(u), queue.push_back(u);
+        if (side(u) > 0) front.push_back(u), queue.push_back(u);
       }
     }
     for (uint32_t v : front)
@@ -1045,9 +1078,10 @@ bool Builder::try_convex_chain(Work& w) {
         if (seen[i] == l || chord_of[i] == l) continue;
         seen[i] = l;
         if (budget-- == 0) return false;
-        cand.push_back(i);
-        if (classify(shell.reflex_tris[i], link.plane, sides) == Placement::Spanning)
-          blocks.emplace_back(chord_of[i], l);
+        const bool spanning =
+            side(corner[3 * i]) < 0 || side(corner[3 * i + 1]) < 0 || side(corner[3 * i + 2]) < 0;
+        cand.push_back({i, spanning});
+        if (spanning) blocks.emplace_back(chord_of[i], l);
       }
     cand_first[l + 1] = static_cast<uint32_t>(cand.size());
   }
@@ -1086,6 +1120,7 @@ bool Builder::try_convex_chain(Work& w) {
   deps.reserve(blocks.size());
   for (const auto& b : blocks) deps.push_back(b.second);  // sorted by blocking link: CSR order
   std::vector<uint8_t> done(nchords, 0);
+  std::vector<int> sides;
   std::set<uint32_t> ready;
   for (uint32_t l = 0; l < nchords; ++l)
     if (blocked_by[l] == 0) ready.insert(l);
@@ -1123,9 +1158,15 @@ bool Builder::try_convex_chain(Work& w) {
     std::vector<uint32_t> outer;
     const Placement outward = link.o > 0 ? Placement::Front : Placement::Back;
     for (uint32_t e = cand_first[l]; e < cand_first[l + 1]; ++e) {
-      const uint32_t i = cand[e];
+      const uint32_t i = cand[e].reflex;
       auto& f = fragments[i];
       if (f.empty()) continue;
+      if (!cand[e].spanning && f.size() == 1 && f[0] == shell.reflex_tris[i]) {  // whole, and known in front
+        outer.push_back(f[0]);
+        f.clear();
+        placed_out(i);
+        continue;
+      }
       keep.clear();
       for (uint32_t p : f) {
         const Placement where = classify(p, link.plane, sides);

@@ -16,6 +16,7 @@
 
 #include <CGAL/Exact_rational.h>
 #include <CGAL/Interval_nt.h>
+#include <CGAL/Mpzf.h>
 #include <CGAL/intersections.h>
 
 #include <algorithm>
@@ -333,7 +334,7 @@ glm::dvec3 Kernel::position(const VertexDef& v) {
 
 std::array<double, 4> Kernel::plane_equation(uint32_t plane) const {
   // The normal (b - a) x (c - a) rounded to double: the interval's midpoint when the interval is within
-  // 2^-50 of its magnitude (or exactly zero), else the rational value rounded. Either is far inside the
+  // 2^-50 of its magnitude (or exactly zero), else the exact value rounded. Either is far inside the
   // 2^-46 the runtime's validation allows (normal_fits_points).
   double n[3];
   bool tight = true;
@@ -347,9 +348,12 @@ std::array<double, 4> Kernel::plane_equation(uint32_t plane) const {
       tight &= zero || ((lo > 0 || hi < 0) && hi - lo <= std::ldexp(std::fabs(n[k]), -50));
     }
   }
-  if (!tight) {
-    Plane<Rational> P = impl_->rational_plane(plane);
-    n[0] = CGAL::to_double(P.n.x), n[1] = CGAL::to_double(P.n.y), n[2] = CGAL::to_double(P.n.z);
+  if (!tight) {  // exact in CGAL's Mpzf (products and differences of doubles, no division), then rounded
+    const auto& t = impl_->plane_points[plane];
+    const Vec<CGAL::Mpzf> a = to_vec<CGAL::Mpzf>(impl_->points[t[0]]);
+    const Vec<CGAL::Mpzf> N = cross(sub(to_vec<CGAL::Mpzf>(impl_->points[t[1]]), a),
+                                    sub(to_vec<CGAL::Mpzf>(impl_->points[t[2]]), a));
+    n[0] = N.x.to_double(), n[1] = N.y.to_double(), n[2] = N.z.to_double();
   }
   // Normalise in long double so tiny (1e-6 scale) and huge (1e6) inputs keep full precision.
   long double len = std::sqrt((long double)n[0] * n[0] + (long double)n[1] * n[1] + (long double)n[2] * n[2]);
