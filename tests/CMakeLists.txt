@@ -21,6 +21,7 @@ add_subdirectory(cli)
 # The builder's suite (owned with sorting/src/bsp_build.cpp).
 lucent_test(bsp_build_test SOURCES sorting/bsp_build_test.cpp LIBS lucent_build)
 lucent_test(bsp_stability_test SOURCES sorting/bsp_stability_test.cpp LIBS lucent_build)
+lucent_test(convex_shell_test SOURCES sorting/convex_shell_test.cpp LIBS lucent_build)
 lucent_test(kernel_test SOURCES sorting/kernel_test.cpp LIBS lucent_build)
 lucent_test(deep_tree_test SOURCES sorting/deep_tree_test.cpp LIBS lucent_build)
 
