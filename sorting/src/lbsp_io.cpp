@@ -16,12 +16,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "lucent/runtime.hpp"
@@ -34,11 +36,13 @@ static_assert(std::numeric_limits<float>::is_iec559 && std::numeric_limits<doubl
               ".lbsp stores IEEE-754 binary32 and binary64");
 
 constexpr char kMagic[4] = {'L', 'B', 'S', 'P'};
-constexpr uint32_t kVersion = 2;  // 2: nodes carry plane_points
+constexpr uint32_t kVersion = 3;  // 2: nodes carry plane_points; 3: as indices into a shared point list
 constexpr std::size_t kHeaderSize = 200;             // including the trailing 8-byte checksum
 constexpr std::size_t kHeaderChecked = kHeaderSize - 8;
 constexpr std::size_t kSectionHeaderSize = 20;       // tag, u64 length, u64 checksum
-constexpr std::size_t kNodeRecordSize = 120;
+constexpr std::size_t kNodeRecordSize = 48;          // without plane points
+constexpr std::size_t kNodePointRefsSize = 12;       // three u32 plane point indices, when there are any
+constexpr std::size_t kPlanePointSize = 24;          // f64 x, y, z
 constexpr std::size_t kObjectRecordMin = 28;         // an object with two empty strings
 
 constexpr uint32_t kFlagNormals = 1u << 0;
@@ -54,13 +58,13 @@ constexpr uint32_t kMaxStringBytes = 4096;
 constexpr uint8_t kMaxBlend = 3;   // lucent::BlendMode::Additive (geometry.hpp; not included here)
 constexpr uint32_t kMaxKernel = 2;  // BuildInfo::kernel: 0 exact, 1 filtered, 2 double
 
-enum Section { kPositions, kNormals, kColors, kUvs, kIndices, kTriangleObject, kTriangleSource, kNodes,
-               kObjects, kSectionCount };
+enum Section { kPositions, kNormals, kColors, kUvs, kIndices, kTriangleObject, kTriangleSource, kPlanePoints,
+               kNodes, kObjects, kSectionCount };
 constexpr char kSectionTag[kSectionCount][5] = {"POSN", "NORM", "COLR", "TXUV", "INDX",
-                                                "TOBJ", "TSRC", "NODE", "OBJS"};
+                                                "TOBJ", "TSRC", "PLPT", "NODE", "OBJS"};
 constexpr const char* kSectionName[kSectionCount] = {"positions", "normals", "colours",
                                                      "uvs", "indices", "triangle_object",
-                                                     "triangle_source", "nodes", "objects"};
+                                                     "triangle_source", "plane_points", "nodes", "objects"};
 
 uint64_t fnv1a64(const uint8_t* data, std::size_t size) {
   uint64_t h = 0xcbf29ce484222325ull;
@@ -153,8 +157,52 @@ class Reader {
 
 struct Counts {
   uint64_t vertices = 0, triangles = 0, translucent = 0, nodes = 0, objects = 0;
+  uint64_t plane_points = 0;  // distinct plane points; 0: the nodes have none
   uint32_t flags = 0;
 };
+
+// The nodes' plane points, each distinct point once (bit for bit), in order of first use, and per node
+// the indices of its three. Nodes share most of them: a mesh vertex is on the planes of all its faces.
+struct PlanePointList {
+  std::vector<double> points;  // x, y, z per point
+  std::vector<uint32_t> refs;  // p0, p1, p2 per node
+};
+
+bool has_plane_points(const BspNode& n) {
+  for (double v : n.plane_points)
+    if (v != 0) return true;
+  return false;
+}
+
+PlanePointList plane_point_list(const BspModel& m) {
+  PlanePointList list;
+  if (m.nodes.empty() || !has_plane_points(m.nodes[0])) return list;  // all or none (validated)
+  using Key = std::array<uint64_t, 3>;
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      uint64_t h = k[0] * 0x9e3779b97f4a7c15ull;
+      h = (h ^ (h >> 29) ^ k[1]) * 0xbf58476d1ce4e5b9ull;
+      h = (h ^ (h >> 31) ^ k[2]) * 0x94d049bb133111ebull;
+      return static_cast<std::size_t>(h ^ (h >> 32));
+    }
+  };
+  std::unordered_map<Key, uint32_t, KeyHash> index;
+  index.reserve(m.nodes.size());
+  list.refs.reserve(3 * m.nodes.size());
+  for (const BspNode& n : m.nodes)
+    for (int i = 0; i < 3; ++i) {
+      Key key;
+      std::memcpy(key.data(), n.plane_points + 3 * i, sizeof key);  // bits: -0.0 stays -0.0
+      const auto [it, added] = index.emplace(key, static_cast<uint32_t>(index.size()));
+      if (added) {
+        if (index.size() > std::numeric_limits<uint32_t>::max())
+          fail("encode_lbsp", "more than 2^32 - 1 distinct plane points");
+        list.points.insert(list.points.end(), n.plane_points + 3 * i, n.plane_points + 3 * i + 3);
+      }
+      list.refs.push_back(it->second);
+    }
+  return list;
+}
 
 // Payload size of each fixed-size section; objects are variable (their minimum is returned).
 uint64_t expected_section_bytes(Section s, const Counts& c) {
@@ -166,7 +214,8 @@ uint64_t expected_section_bytes(Section s, const Counts& c) {
     case kIndices: return c.triangles * 12;
     case kTriangleObject: return c.triangles * 4;
     case kTriangleSource: return c.triangles * 4;
-    case kNodes: return c.nodes * kNodeRecordSize;
+    case kPlanePoints: return c.plane_points * kPlanePointSize;
+    case kNodes: return c.nodes * (kNodeRecordSize + (c.plane_points ? kNodePointRefsSize : 0));
     case kObjects: return c.objects * kObjectRecordMin;
     default: return 0;
   }
@@ -177,7 +226,7 @@ void write_string(Writer& w, const std::string& s) {
   w.bytes(s.data(), s.size());
 }
 
-void write_section_payload(Writer& w, Section s, const BspModel& m) {
+void write_section_payload(Writer& w, Section s, const BspModel& m, const PlanePointList& points) {
   switch (s) {
     case kPositions: for (float v : m.positions) w.f32(v); break;
     case kNormals: for (float v : m.normals) w.f32(v); break;
@@ -186,14 +235,17 @@ void write_section_payload(Writer& w, Section s, const BspModel& m) {
     case kIndices: for (uint32_t v : m.indices) w.u32(v); break;
     case kTriangleObject: for (uint32_t v : m.triangle_object) w.u32(v); break;
     case kTriangleSource: for (uint32_t v : m.triangle_source) w.u32(v); break;
+    case kPlanePoints: for (double v : points.points) w.f64(v); break;
     case kNodes:
-      for (const BspNode& n : m.nodes) {
+      for (std::size_t i = 0; i < m.nodes.size(); ++i) {
+        const BspNode& n = m.nodes[i];
         for (double p : n.plane) w.f64(p);
         w.i32(n.front);
         w.i32(n.back);
         w.u32(n.first_triangle);
         w.u32(n.triangle_count);
-        for (double p : n.plane_points) w.f64(p);
+        if (!points.refs.empty())
+          for (int k = 0; k < 3; ++k) w.u32(points.refs[3 * i + k]);
       }
       break;
     case kObjects:
@@ -248,12 +300,6 @@ void parse_u32s(const Frame& f, std::vector<uint32_t>& out) {
   out.resize(f.length / 4);
   Reader r(f.payload);
   for (uint32_t& v : out) v = r.u32();
-}
-
-bool has_plane_points(const BspNode& n) {
-  for (double v : n.plane_points)
-    if (v != 0) return true;
-  return false;
 }
 
 // The traversal's exact side test relies on all of this (traversal.cpp, robust_orient3d.hpp): points in
@@ -427,6 +473,8 @@ std::vector<uint8_t> encode_lbsp(const BspModel& m) {
   c.objects = m.objects.size();
   c.flags = (m.normals.empty() ? 0 : kFlagNormals) | (m.colors.empty() ? 0 : kFlagColors) |
             (m.uvs.empty() ? 0 : kFlagUvs);
+  const PlanePointList points = plane_point_list(m);
+  c.plane_points = points.points.size() / 3;
 
   std::vector<uint8_t> bytes;
   uint64_t total = kHeaderSize;
@@ -456,7 +504,7 @@ std::vector<uint8_t> encode_lbsp(const BspModel& m) {
   w.u64(m.info.input_triangles);
   w.u64(m.info.dropped_degenerate);
   w.u32(m.info.depth);
-  w.u32(0);  // reserved, keeps the doubles after it 8-byte aligned
+  w.u32(static_cast<uint32_t>(c.plane_points));
   w.f64(m.info.build_seconds);
   w.u64(fnv1a64(bytes.data(), kHeaderChecked));
 
@@ -466,7 +514,7 @@ std::vector<uint8_t> encode_lbsp(const BspModel& m) {
     w.u64(0);  // length and checksum, patched once the payload is written
     w.u64(0);
     const std::size_t start = w.size();
-    write_section_payload(w, static_cast<Section>(s), m);
+    write_section_payload(w, static_cast<Section>(s), m, points);
     w.patch_u64(length_at, w.size() - start);
     w.patch_u64(length_at + 8, fnv1a64(bytes.data() + start, w.size() - start));
   }
@@ -511,7 +559,7 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
   m.info.input_triangles = r.u64();
   m.info.dropped_degenerate = r.u64();
   m.info.depth = r.u32();
-  if (r.u32() != 0) fail(name, "reserved header field is not zero");
+  c.plane_points = r.u32();
   m.info.build_seconds = r.f64();
 
   // Limits first, so that the section sizes computed from the counts cannot overflow.
@@ -523,6 +571,9 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
   if (c.nodes > kMaxNodes) fail(name, "node count " + str(c.nodes) + " exceeds " + str(kMaxNodes));
   if (c.objects > kMaxObjects) fail(name, "object count " + str(c.objects) + " exceeds " + str(kMaxObjects));
   if (c.vertices == 0 && c.flags != 0) fail(name, "attribute flags set without vertices");
+  if (c.plane_points > 3 * c.nodes)
+    fail(name,
+         "plane point count " + str(c.plane_points) + " exceeds 3 per node (" + str(c.nodes) + " nodes)");
   if (section_count != kSectionCount)
     fail(name, "section count " + str(section_count) + " is not " + str(kSectionCount) + " (version " + str(kVersion) + ")");
   m.translucent_triangles = static_cast<uint32_t>(c.translucent);
@@ -564,16 +615,33 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
   parse_u32s(frames[kTriangleObject], m.triangle_object);
   parse_u32s(frames[kTriangleSource], m.triangle_source);
 
+  std::vector<double> points(3 * c.plane_points);
+  Reader pr(frames[kPlanePoints].payload);
+  for (double& v : points) v = pr.f64();
+  std::vector<uint8_t> used(c.plane_points, 0);
   m.nodes.resize(c.nodes);
   Reader nr(frames[kNodes].payload);
-  for (BspNode& n : m.nodes) {
+  for (uint64_t i = 0; i < c.nodes; ++i) {
+    BspNode& n = m.nodes[i];
     for (double& p : n.plane) p = nr.f64();
     n.front = nr.i32();
     n.back = nr.i32();
     n.first_triangle = nr.u32();
     n.triangle_count = nr.u32();
-    for (double& p : n.plane_points) p = nr.f64();
+    if (c.plane_points == 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t ref = nr.u32();
+      if (ref >= c.plane_points)
+        fail(name, "node " + str(i) + " plane point " + str(k) + " is " + str(ref) + " (plane point count " +
+                       str(c.plane_points) + ")");
+      used[ref] = 1;
+      std::memcpy(n.plane_points + 3 * k, &points[3 * static_cast<std::size_t>(ref)], 3 * sizeof(double));
+    }
   }
+  for (uint64_t p = 0; p < c.plane_points; ++p)
+    if (!used[p]) fail(name, "plane point " + str(p) + " is used by no node");
+  if (c.plane_points > 0 && !has_plane_points(m.nodes[0]))
+    fail(name, "node 0 refers to plane points that are all zero (a file without plane points has none)");
 
   m.objects.resize(c.objects);
   Reader orr(frames[kObjects].payload);

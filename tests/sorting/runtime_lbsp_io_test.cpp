@@ -24,9 +24,9 @@ using Bytes = std::vector<uint8_t>;
 
 // Header field offsets (docs/lbsp-format.md).
 constexpr std::size_t kVersionAt = 4, kHeaderSizeAt = 8, kFlagsAt = 12, kVerticesAt = 16, kTrianglesAt = 24,
-                      kTranslucentAt = 32, kNodesAt = 40, kObjectsAt = 48, kRootAt = 56, kReservedAt = 180,
+                      kTranslucentAt = 32, kNodesAt = 40, kObjectsAt = 48, kRootAt = 56, kPlanePointsAt = 180,
                       kHeaderChecksumAt = 192, kHeaderSize = 200;
-constexpr std::size_t kNodeSize = 120;
+constexpr std::size_t kNodeSize = 60, kPlanePointSize = 24;  // a node with plane point indices; one point
 
 uint64_t fnv1a64(const uint8_t* p, std::size_t n) {
   uint64_t h = 14695981039346656037ull;
@@ -138,11 +138,32 @@ TEST(LbspIo, RoundTripKeepsPlanePoints) {
   expect_same_model(back, m);
   EXPECT_EQ(back.nodes[0].plane_points[0], 1e7 + 0.125);
   EXPECT_EQ(back.nodes[1].plane_points[2], 7.0);
+  EXPECT_EQ(find_section(encode_lbsp(m), "PLPT").length, 6 * kPlanePointSize);
 
   BspModel legacy = three_node_model();  // no plane points anywhere: still a valid file
   for (BspNode& n : legacy.nodes)
     for (double& p : n.plane_points) p = 0;
   expect_same_model(decode(encode_lbsp(legacy)), legacy);
+}
+
+// Nodes share plane points (a mesh vertex is on all its faces' planes): each distinct point is stored
+// once, bit for bit (0.0 and -0.0 are two points), and every node gets its own three back.
+TEST(LbspIo, SharedPlanePointsAreStoredOnce) {
+  ModelBuilder b;
+  b.add_object("glass");
+  const Point o = {0, 0, 0}, x = {1, 0, 0}, y = {0, 1, 0}, z = {0, 0, 1}, mz = {-0.0, 0, 1};
+  const int32_t root = b.add_node({0, 0, 1, 0}, {{o, x, y}}, {{{o, x, y}}});
+  const int32_t front = b.add_node({1, 0, 0, 0}, {{o, y, z}}, {{{o, y, z}}});
+  const int32_t back = b.add_node({1, 0, 0, 0}, {{o, y, mz}}, {{{o, y, mz}}});
+  b.link(root, front, back);
+  const BspModel m = b.finish(root);
+  const Bytes bytes = encode_lbsp(m);
+  EXPECT_EQ(get(bytes, kPlanePointsAt, 4), 5u);  // o, x, y, z, -0.0 z
+  EXPECT_EQ(find_section(bytes, "PLPT").length, 5 * kPlanePointSize);
+  const BspModel back_model = decode(bytes);
+  expect_same_model(back_model, m);
+  EXPECT_TRUE(std::signbit(back_model.nodes[2].plane_points[6]));
+  EXPECT_FALSE(std::signbit(back_model.nodes[1].plane_points[6]));
 }
 
 TEST(LbspIo, EncodingIsDeterministic) {
@@ -156,7 +177,7 @@ TEST(LbspIo, HeaderStartsWithMagicAndVersion) {
   const Bytes b = good_file();
   ASSERT_GE(b.size(), kHeaderSize);
   EXPECT_EQ(std::string(b.begin(), b.begin() + 4), "LBSP");
-  EXPECT_EQ(get(b, kVersionAt, 4), 2u);
+  EXPECT_EQ(get(b, kVersionAt, 4), 3u);
   EXPECT_EQ(get(b, kHeaderSizeAt, 4), kHeaderSize);
   EXPECT_EQ(get(b, kFlagsAt, 4), 7u);
   EXPECT_EQ(get(b, kVerticesAt, 8), 15u);
@@ -164,6 +185,8 @@ TEST(LbspIo, HeaderStartsWithMagicAndVersion) {
   EXPECT_EQ(get(b, kTranslucentAt, 8), 4u);
   EXPECT_EQ(get(b, kNodesAt, 8), 3u);
   EXPECT_EQ(get(b, kObjectsAt, 8), 3u);
+  EXPECT_EQ(get(b, kPlanePointsAt, 4), 9u);
+  EXPECT_EQ(find_section(b, "PLPT").length, 9 * kPlanePointSize);
   EXPECT_EQ(find_section(b, "NODE").length, 3 * kNodeSize);
 }
 
@@ -181,7 +204,7 @@ TEST(LbspIo, TruncationMessageNamesTheSection) {
   const Bytes b = good_file();
   const SectionAt nodes = find_section(b, "NODE");
   const Bytes cut(b.begin(), b.begin() + nodes.payload + 100);
-  expect_rejected(cut, "truncated: section 'nodes' needs 360 bytes, 100 left");
+  expect_rejected(cut, "truncated: section 'nodes' needs 180 bytes, 100 left");
   expect_rejected(Bytes(b.begin(), b.begin() + 57), "truncated: header needs 200 bytes, 57 left");
 }
 
@@ -212,7 +235,11 @@ TEST(LbspIo, WrongMagicAndVersion) {
   b = good_file();
   put(b, kVersionAt, 1, 4);  // version 1 had 48-byte nodes without plane points
   reseal(b);
-  expect_rejected(b, "unsupported format version 1 (this reader knows 2)");
+  expect_rejected(b, "unsupported format version 1 (this reader knows 3)");
+  b = good_file();
+  put(b, kVersionAt, 2, 4);  // version 2 had the plane points in each node record
+  reseal(b);
+  expect_rejected(b, "unsupported format version 2 (this reader knows 3)");
   b = good_file();
   put(b, kHeaderSizeAt, 208, 4);
   reseal(b);
@@ -238,7 +265,7 @@ TEST(LbspIo, HugeCountsAreRejectedWithoutAllocating) {
       {kTrianglesAt, huge, "triangle count 1099511627776 exceeds"},
       {kNodesAt, huge, "node count 1099511627776 exceeds"},
       {kObjectsAt, huge, "object count 1099511627776 exceeds"},
-      {kNodesAt, uint64_t{1} << 30, "section 'nodes' is 360 bytes, expected 128849018880"},
+      {kNodesAt, uint64_t{1} << 30, "section 'nodes' is 180 bytes, expected 64424509440"},
       {kObjectsAt, uint64_t{1} << 31, "section 'objects' is"},
   };
   for (const Case& c : cases) {
@@ -256,7 +283,7 @@ TEST(LbspIo, HugeCountsAreRejectedWithoutAllocating) {
   put(b, find_section(b, "NODE").header + 4, (uint64_t{1} << 30) * kNodeSize, 8);
   reseal(b);
   CountAllocations allocations;
-  expect_rejected(b, "truncated: section 'nodes' needs 128849018880 bytes");
+  expect_rejected(b, "truncated: section 'nodes' needs 64424509440 bytes");
   EXPECT_LT(allocations.largest(), 4096u);
 }
 
@@ -279,7 +306,13 @@ struct Patch {
 std::size_t node_field(const Bytes& b, int node, std::size_t field_offset) {
   return find_section(b, "NODE").payload + node * kNodeSize + field_offset;
 }
-constexpr std::size_t kPlane = 0, kFront = 32, kBack = 36, kFirst = 40, kCount = 44, kPoints = 48;
+constexpr std::size_t kPlane = 0, kFront = 32, kBack = 36, kFirst = 40, kCount = 44, kPointRefs = 48;
+
+// Coordinate k (0..8) of a node's plane points p0, p1, p2 in good_file(), whose nodes share none: node
+// i's points are i * 3 .. i * 3 + 2 in the plane point list.
+std::size_t plane_point(const Bytes& b, int node, int k) {
+  return find_section(b, "PLPT").payload + (3 * node + k / 3) * kPlanePointSize + (k % 3) * 8;
+}
 
 class LbspPatched : public ::testing::TestWithParam<Patch> {};
 
@@ -311,38 +344,38 @@ INSTANTIATE_TEST_SUITE_P(
               "node 2 has a non-finite plane"},
         Patch{"zero normal", [](Bytes& b) { put_f64(b, node_field(b, 1, kPlane), 0.0); },
               "node 1 has a zero plane normal"},
-        Patch{"nan plane point", [](Bytes& b) { put_f64(b, node_field(b, 1, kPoints + 8 * 4), kNaN); },
+        Patch{"nan plane point", [](Bytes& b) { put_f64(b, plane_point(b, 1, 4), kNaN); },
               "node 1 has a non-finite plane point"},
-        Patch{"inf plane point", [](Bytes& b) { put_f64(b, node_field(b, 2, kPoints), -INFINITY); },
+        Patch{"inf plane point", [](Bytes& b) { put_f64(b, plane_point(b, 2, 0), -INFINITY); },
               "node 2 has a non-finite plane point"},
-        Patch{"subnormal plane point", [](Bytes& b) { put_f64(b, node_field(b, 0, kPoints + 8), 1e-310); },
+        Patch{"subnormal plane point", [](Bytes& b) { put_f64(b, plane_point(b, 0, 1), 1e-310); },
               "node 0 has a plane point coordinate outside 0 or [2^-300, 2^300]"},
-        Patch{"huge plane point", [](Bytes& b) { put_f64(b, node_field(b, 1, kPoints + 8 * 8), 1e100); },
+        Patch{"huge plane point", [](Bytes& b) { put_f64(b, plane_point(b, 1, 8), 1e100); },
               "node 1 has a plane point coordinate outside"},
         Patch{"tiny normal", [](Bytes& b) { put_f64(b, node_field(b, 2, kPlane + 8), 1e-100); },
               "node 2 has a plane normal component outside"},
         // Node 1 is x = 1 through (1,0,0), (1,1,0), (1,0,1): move p2 onto the line p0 p1.
         Patch{"collinear points",
               [](Bytes& b) {
-                put_f64(b, node_field(b, 1, kPoints + 8 * 7), 2.0);
-                put_f64(b, node_field(b, 1, kPoints + 8 * 8), 0.0);
+                put_f64(b, plane_point(b, 1, 7), 2.0);
+                put_f64(b, plane_point(b, 1, 8), 0.0);
               },
               "node 1 has collinear plane points"},
-        Patch{"points without plane", [](Bytes& b) { put_f64(b, node_field(b, 1, kPoints), 1.5); },
+        Patch{"points without plane", [](Bytes& b) { put_f64(b, plane_point(b, 1, 0), 1.5); },
               "node 1 plane normal is not the normal of its plane points"},
         Patch{"flipped points",  // p1 and p2 swapped: the normal points the other way
               [](Bytes& b) {
-                put_f64(b, node_field(b, 2, kPoints + 8 * 4), 0.0);
-                put_f64(b, node_field(b, 2, kPoints + 8 * 5), 1.0);
-                put_f64(b, node_field(b, 2, kPoints + 8 * 7), 1.0);
-                put_f64(b, node_field(b, 2, kPoints + 8 * 8), 0.0);
+                put_f64(b, plane_point(b, 2, 4), 0.0);
+                put_f64(b, plane_point(b, 2, 5), 1.0);
+                put_f64(b, plane_point(b, 2, 7), 1.0);
+                put_f64(b, plane_point(b, 2, 8), 0.0);
               },
               "node 2 plane normal is not the normal of its plane points"},
         Patch{"tilted normal", [](Bytes& b) { put_f64(b, node_field(b, 0, kPlane + 8), 1e-9); },
               "node 0 plane normal is not the normal of its plane points"},
         Patch{"one node without points",
               [](Bytes& b) {
-                for (int k = 0; k < 9; ++k) put_f64(b, node_field(b, 2, kPoints + 8 * k), 0.0);
+                for (int k = 0; k < 9; ++k) put_f64(b, plane_point(b, 2, k), 0.0);
               },
               "node 2 has no plane points but node 0 has"},
         Patch{"cycle to root", [](Bytes& b) { put(b, node_field(b, 1, kFront), 0, 4); },
@@ -368,8 +401,22 @@ INSTANTIATE_TEST_SUITE_P(
         Patch{"unknown flag", [](Bytes& b) { put(b, kFlagsAt, 8 | 7, 4); }, "unknown flag bits 8"},
         Patch{"missing attribute", [](Bytes& b) { put(b, kFlagsAt, 6, 4); },
               "section 'normals' is 180 bytes, expected 0"},
-        Patch{"reserved", [](Bytes& b) { put(b, kReservedAt, 1, 4); }, "reserved header field is not zero"},
-        Patch{"section count", [](Bytes& b) { put(b, 60, 10, 4); }, "section count 10 is not 9"},
+        Patch{"plane point index", [](Bytes& b) { put(b, node_field(b, 1, kPointRefs + 4), 99, 4); },
+              "node 1 plane point 1 is 99 (plane point count 9)"},
+        Patch{"unused plane point", [](Bytes& b) { put(b, node_field(b, 1, kPointRefs + 4), 3, 4); },
+              "plane point 4 is used by no node"},
+        Patch{"plane points all zero",
+              [](Bytes& b) {
+                for (int k = 0; k < 9; ++k) put_f64(b, plane_point(b, 0, k), 0.0);
+              },
+              "node 0 refers to plane points that are all zero"},
+        Patch{"plane point count", [](Bytes& b) { put(b, kPlanePointsAt, 10, 4); },
+              "plane point count 10 exceeds 3 per node (3 nodes)"},
+        Patch{"plane point length", [](Bytes& b) { put(b, kPlanePointsAt, 8, 4); },
+              "section 'plane_points' is 216 bytes, expected 192"},
+        Patch{"no plane point count", [](Bytes& b) { put(b, kPlanePointsAt, 0, 4); },
+              "section 'plane_points' is 216 bytes, expected 0"},
+        Patch{"section count", [](Bytes& b) { put(b, 60, 9, 4); }, "section count 9 is not 10"},
         Patch{"kernel", [](Bytes& b) { put(b, 136, 3, 4); }, "unknown kernel 3"},
         Patch{"nan origin", [](Bytes& b) { put_f64(b, 112, kNaN); }, "origin is not finite"},
         Patch{"bounds order", [](Bytes& b) { put_f64(b, 64, 1e9); }, "bounds_min exceeds bounds_max on axis 0"},

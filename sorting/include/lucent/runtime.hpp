@@ -15,9 +15,9 @@
 // File format (.lbsp, little-endian; specified in docs/lbsp-format.md): header (magic "LBSP", version, counts,
 // bounds, origin (double), build options, header checksum), then sections, each with its own checksum:
 // vertex positions (float, relative to the origin), normals, colours (RGBA8), UVs, triangles (three
-// uint32 vertex indices each), per-triangle object and source ids, nodes (with their exact plane
-// points), objects. read_lbsp validates every count, index, range and checksum before use, proves the
-// nodes form a tree, and throws LbspError.
+// uint32 vertex indices each), per-triangle object and source ids, the nodes' exact plane points (each
+// distinct point once), nodes (referring to them), objects. read_lbsp validates every count, index,
+// range and checksum before use, proves the nodes form a tree, and throws LbspError.
 #pragma once
 
 #include <cstddef>
