@@ -21,8 +21,9 @@
 // Models: synthetic-N is a balanced BSP built directly (a k-d split per node, small triangles lying in
 // each node's plane inside its cell, so the triangles never overlap and the tree is a valid order; exact
 // plane points on every node, as the builder writes them), because the exact builder would take minutes
-// at 10^6; shells-100k is the real builder's output on nested shells (10^5 fragments, built once,
-// a few seconds). synthetic-1k is for the CI smoke test.
+// at 10^6 for arbitrary scenes; shells-100k and shells-1M are the real builder's output on nested
+// shells (closed, so not split: 98,000 and 1,032,192 fragments, each shell one long chain of nodes;
+// built once, about 1 and 5 s, 0.8 GB at 10^6). synthetic-1k is for the CI smoke test.
 
 #include <unistd.h>
 
@@ -126,10 +127,12 @@ std::unique_ptr<OrderCase> synthetic(std::size_t fragments) {
   return c;
 }
 
-std::unique_ptr<OrderCase> built_shells() {
+// Closed, disjoint shells, which the builder does not split: shells * segments * (segments - 2) fragments.
+std::unique_ptr<OrderCase> built_shells(int shells, int segments) {
   auto c = std::make_unique<OrderCase>();
-  // 10 * 100 * 98 = 98,000 input triangles: closed, disjoint shells, which the builder does not split.
-  lucent::Scene scene = lucent::generate_scene("nested-shells", R"({"shells": 10, "segments": 100})");
+  lucent::Scene scene =
+      lucent::generate_scene("nested-shells", "{\"shells\": " + std::to_string(shells) +
+                                                  ", \"segments\": " + std::to_string(segments) + "}");
   lucent::BuildOptions options;
   options.exact_vertices = false;
   c->model = lucent::build_bsp(scene, options).model;
@@ -146,7 +149,10 @@ const OrderCase& get_case(const std::string& name) {
   static std::map<std::string, std::unique_ptr<OrderCase>> cache;
   std::unique_ptr<OrderCase>& slot = cache[name];
   if (!slot) {
-    if (name == "shells-100k") slot = built_shells();
+    if (name == "shells-100k")
+      slot = built_shells(10, 100);  // 98,000
+    else if (name == "shells-1M")
+      slot = built_shells(64, 128);  // 1,032,192
     else if (name == "synthetic-1k") slot = synthetic(1000);
     else if (name == "synthetic-100k") slot = synthetic(100000);
     else slot = synthetic(1000000);
@@ -298,7 +304,8 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&count, args.data());
   if (benchmark::ReportUnrecognizedArguments(count, args.data())) return 1;
 
-  const std::vector<std::string> models = {"synthetic-1k", "synthetic-100k", "shells-100k", "synthetic-1M"};
+  const std::vector<std::string> models = {"synthetic-1k", "synthetic-100k", "shells-100k", "synthetic-1M",
+                                           "shells-1M"};
   for (const std::string& model : models) {
     benchmark::RegisterBenchmark((model + "/bsp").c_str(), prepared_order, model)
         ->Unit(benchmark::kMicrosecond);
