@@ -315,12 +315,23 @@ int run_order(const OrderCommand& c) {
   std::printf("triangles: %zu\n", order.size());
   if (c.repeat > 0) {
     // Times the GL index buffer a renderer would upload; the buffer is reused, as in a frame loop.
-    std::vector<uint32_t> indices;
+    // The BSP order is prepared once, as a viewer does at load; the preparation is reported apart.
+    std::vector<uint32_t> indices(3 * std::size_t(model.translucent_triangles));
     std::vector<double> ms;
     ms.reserve(c.repeat);
+    BackToFrontOrder prepared;
+    if (method == OrderMethod::Bsp) {
+      auto t0 = std::chrono::steady_clock::now();
+      prepared = BackToFrontOrder(model);
+      auto t1 = std::chrono::steady_clock::now();
+      std::printf("order_prepare_ms: %.4f\n", std::chrono::duration<double, std::milli>(t1 - t0).count());
+    }
     for (uint32_t r = 0; r < c.repeat; ++r) {
       auto t0 = std::chrono::steady_clock::now();
-      back_to_front_indices(model, view, method, indices);
+      if (method == OrderMethod::Bsp)
+        prepared.indices(view, indices.data());
+      else
+        back_to_front_indices(model, view, method, indices);
       auto t1 = std::chrono::steady_clock::now();
       ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     }
