@@ -1,6 +1,7 @@
 // Exact BSP construction over translucent triangles (an autopartition: every splitting plane is the
-// support plane of an input triangle). Fuchs, Kedem and Naylor, "On visible surface generation by a
-// priori tree structures", SIGGRAPH 1980; splitter scoring after Naylor's "good trees" heuristics.
+// support plane of an input triangle, except separating planes between objects, which pass through
+// three input points). Fuchs, Kedem and Naylor, "On visible surface generation by a priori tree
+// structures", SIGGRAPH 1980; splitter scoring after Naylor's "good trees" heuristics.
 //
 // Phases, each in order in this file:
 //  1. Gather the translucent triangles, weld their positions exactly, and merge coplanar support planes
@@ -9,9 +10,11 @@
 //     candidate planes, score each on a bounded sample of fragments (splits and balance), and classify
 //     every fragment exactly against the winner: front, back, coplanar (stays in the node) or spanning
 //     (cut into a front and a back part). Fragments are convex polygons whose vertices are defined from
-//     the input (see exact_kernel.hpp) and whose edges remember the line they lie on.
-//     Convex shells (2a): when a node holds a whole closed component proven to be in convex position
-//     and everything else is proven strictly inside it, the component becomes one chain of nodes with
+//     the input (see exact_kernel.hpp) and whose edges remember the line they lie on. A connected
+//     component whose ball is proven on one side moves there whole, unclassified; where the node
+//     holds several, a plane between them that cuts none is preferred.
+//     Convex shells (2a): when a node holds (pieces of) a closed component proven to be in convex
+//     position and everything else is proven inside it, the component becomes one chain of nodes with
 //     no pair classified, which turns nested shells from quadratic into linear work.
 //  3. Make vertices unique along every line (exact comparisons) and repair T-junctions: a vertex that
 //     lies strictly inside an edge of another fragment on the same line is inserted into it, so that
@@ -183,7 +186,9 @@ struct Component {
   uint32_t first = 0, count = 0;  // its triangles: component_tris_[first, first + count), ascending
   glm::dvec3 center{0.0};
   double radius = 0.0;   // proven: every point of the component is within radius of center
+  uint32_t extreme[6] = {};  // points of smallest and largest x, y, z (the first such point)
   bool eligible = true;  // not yet split, certificate not yet failed
+  int8_t certified = -1;  // the convex-shell certificate: -1 not tried yet, 0 failed, 1 holds
 };
 
 // The certificate of a convex shell (see certify_convex_shell): its surface after the edge flips that
@@ -223,9 +228,14 @@ class Builder {
   }
   void find_components();
   bool certify_convex_shell(uint32_t component, ConvexShell& shell);
+  const ConvexShell* shell_of(uint32_t component);
+  void retire(uint32_t component);
+  void group_node(const std::vector<uint32_t>& polys);
   bool try_convex_chain(Work& w);
   void check_limits() const;
   uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed);
+  uint32_t separating_plane();
+  const uint32_t* points_at(int axis, double c);
   Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
   void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
   uint32_t vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane);
@@ -261,9 +271,18 @@ class Builder {
   std::vector<Component> components_;
   std::size_t eligible_components_ = 0;
   std::vector<uint32_t> component_count_;  // scratch of try_convex_chain, zero between calls
-  std::vector<uint8_t> component_split_;
-  std::vector<uint32_t> touched_;
-  std::vector<uint32_t> point_local_;  // scratch: point -> local vertex of the shell being tried, or kNone
+  std::vector<int8_t> component_side_;     // scratch of the general path: a whole component's side, or 0
+  std::vector<uint32_t> touched_;          // components with polygons at the node being built
+  std::vector<std::unique_ptr<ConvexShell>> shell_cache_;  // certified shells not yet laid out
+  std::vector<uint32_t> point_local_;  // scratch: point -> local vertex of the shell being laid out, or kNone
+  std::vector<uint32_t> tri_poly_;     // scratch: input triangle -> its polygon at the node, or kNone
+  double position_error_ = -1.0;       // bound on |position_of - exact| (distance), once needed
+  struct Level {
+    uint32_t point[3] = {};
+    uint32_t count = 0;
+  };
+  FlatMap<Key128, Key128Hash> level_ids_;  // (axis, coordinate) -> levels_, for separating_plane
+  std::vector<Level> levels_;
   std::size_t max_fragments_ = 0;
   std::size_t max_memory_ = 0;
   std::size_t memory_estimate() const;
@@ -512,8 +531,6 @@ void Builder::split(uint32_t poly, uint32_t plane, const std::vector<int>& sides
   *back = store_.add(P.tri, bv.data(), bl.data(), static_cast<uint32_t>(bv.size()));
   ++stats_.splits;
   ++live_;
-  Component& c = components_[component_of_[P.tri]];
-  if (c.eligible) c.eligible = false, --eligible_components_;
 }
 
 // Bytes the build holds now, with the next doubling of the polygon store counted as already taken.
@@ -525,7 +542,82 @@ std::size_t Builder::memory_estimate() const {
   return store + vertices + nodes + points_.capacity() * 64 + tris_.capacity() * 128;
 }
 
+// Three input points, not on one line, whose coordinate `axis` is exactly c (any in the scene), for
+// the values where a component has its smallest or largest coordinate; null when there are none.
+const uint32_t* Builder::points_at(int axis, double c) {
+  auto key = [](int a, double x) {
+    x = x == 0.0 ? 0.0 : x;  // -0 is +0
+    uint64_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    return Key128{uint64_t(a), bits};
+  };
+  if (levels_.empty()) {
+    for (const Component& k : components_)
+      for (int e = 0; e < 6; ++e) {
+        const auto next = static_cast<uint32_t>(levels_.size());
+        if (level_ids_.insert(key(e / 2, points_[k.extreme[e]][e / 2]), next) == next) levels_.push_back({});
+      }
+    for (uint32_t p = 0; p < points_.size(); ++p)
+      for (int a = 0; a < 3; ++a) {
+        const uint32_t id = level_ids_.find(key(a, points_[p][a]));
+        if (id == kNone) continue;
+        Level& l = levels_[id];
+        if (l.count == 3 || (l.count > 0 && points_[p] == points_[l.point[0]]) ||
+            (l.count > 1 && points_[p] == points_[l.point[1]]))
+          continue;
+        if (l.count == 2) {
+          int signs[3];
+          detail::cross_signs(&points_[l.point[0]][0], &points_[l.point[1]][0], &points_[p][0], signs);
+          if (signs[0] == 0 && signs[1] == 0 && signs[2] == 0) continue;  // collinear
+        }
+        l.point[l.count++] = p;
+      }
+  }
+  const uint32_t id = level_ids_.find(key(axis, c));
+  return id != kNone && levels_[id].count == 3 ? levels_[id].point : nullptr;
+}
+
+// Components often sit apart along an axis, and copies of one mesh share their extreme coordinates
+// exactly (a grid of translated spheres has the east poles of a column at one x). Three input points
+// at such a coordinate c span the plane x = c itself, and when no component here reaches across c
+// (its smallest coordinate below c and its largest above, on input doubles) that plane cuts nothing.
+// Of those, the most balanced; kNone if none.
+uint32_t Builder::separating_plane() {
+  uint32_t best_plane[3] = {kNone, kNone, kNone};
+  std::size_t best_imbalance = std::size_t(-1);
+  std::vector<uint32_t> order(touched_);
+  std::vector<double> suffix_low(order.size() + 1);
+  for (int a = 0; a < 3; ++a) {
+    auto low = [&](uint32_t c) { return points_[components_[c].extreme[2 * a]][a]; };
+    auto high = [&](uint32_t c) { return points_[components_[c].extreme[2 * a + 1]][a]; };
+    std::sort(order.begin(), order.end(),
+              [&](uint32_t x, uint32_t y) { return high(x) < high(y) || (high(x) == high(y) && x < y); });
+    suffix_low[order.size()] = HUGE_VAL;
+    for (std::size_t i = order.size(); i-- > 0;) suffix_low[i] = std::min(suffix_low[i + 1], low(order[i]));
+    std::size_t total = 0, below = 0;
+    for (uint32_t c : order) total += component_count_[c];
+    for (std::size_t i = 0; i + 1 < order.size(); ++i) {
+      below += component_count_[order[i]];
+      const double c = high(order[i]);
+      if (high(order[i + 1]) == c || suffix_low[i + 1] < c) continue;  // not the last at c, or reached across
+      const std::size_t imbalance = below > total - below ? 2 * below - total : total - 2 * below;
+      if (imbalance >= best_imbalance) continue;
+      const uint32_t* q = points_at(a, c);
+      if (!q) continue;
+      best_imbalance = imbalance;
+      std::copy(q, q + 3, best_plane);
+    }
+  }
+  if (best_plane[0] == kNone) return kNone;
+  ++stats_.separating_planes;
+  return kernel_->add_plane(best_plane[0], best_plane[1], best_plane[2]);
+}
+
 uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed) {
+  if (touched_.size() > 1) {
+    const uint32_t plane = separating_plane();
+    if (plane != kNone) return plane;
+  }
   // Candidate planes: all distinct ones when few, else a seeded sample.
   std::vector<uint32_t> candidates;
   const std::size_t k = std::max<uint32_t>(1, options_.candidates);
@@ -618,6 +710,7 @@ void Builder::build_tree() {
   while (!stack_.empty()) {
     Work w = std::move(stack_.back());
     stack_.pop_back();
+    group_node(w.polys);
     if (eligible_components_ > 0 && try_convex_chain(w)) {
       check_limits();
       continue;
@@ -625,8 +718,27 @@ void Builder::build_tree() {
     const int32_t id = add_node(w.parent, w.front_side, w.depth, 0);
     uint32_t plane = choose_splitter(w.polys, mix(options_.seed ^ mix(uint64_t(id))));
     nodes_[id].plane = plane;
+    // A component whose ball is proven strictly on one side moves there whole, unclassified.
+    bool moves = false;
+    for (uint32_t c : touched_) {
+      component_side_[c] = 0;
+      if (touched_.size() < 2 || component_count_[c] < 4) continue;
+      const Component& k = components_[c];
+      if (kernel_->ball_on_side(plane, k.center, k.radius, 1))
+        component_side_[c] = 1;
+      else if (kernel_->ball_on_side(plane, k.center, k.radius, -1))
+        component_side_[c] = -1;
+      moves |= component_side_[c] != 0;
+    }
     std::vector<uint32_t> front, back;
     for (uint32_t p : w.polys) {
+      if (moves) {
+        const int8_t whole = component_side_[component_of_[store_.polygons[p].tri]];
+        if (whole != 0) {
+          (whole > 0 ? front : back).push_back(p);
+          continue;
+        }
+      }
       switch (classify(p, plane, sides)) {
         case Placement::Front: front.push_back(p); break;
         case Placement::Back: back.push_back(p); break;
@@ -655,6 +767,8 @@ void Builder::build_tree() {
     if (!front.empty()) stack_.push_back({id, true, std::move(front), w.depth + 1});
   }
   stats_.nodes = nodes_.size();
+  shell_cache_.clear();
+  shell_cache_.shrink_to_fit();
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -693,9 +807,13 @@ void Builder::build_tree() {
 // Layout at the node: first one node per plane of the M' faces (coplanar faces share it), then the
 // reflex triangles' planes in an order that lets each one's front neighbours (usually the other half
 // of its quad) go into its front subtree without a split, then, below the last link, the subtree of
-// everything else at the node. That rest is proven strictly inside every one of the chain's planes
-// at once: a ball around it (the union of its components' balls) on the inner side, decided in
-// interval arithmetic. Anything the proofs cannot settle goes back to the general path.
+// everything else at the node. That rest is proven behind every link at once: a ball around it (its
+// components' balls, or the vertices of pieces) on the inner side, decided in interval arithmetic,
+// or, for a few polygons, by exact classification. A link it is not proven behind waits below the
+// chain with it (a partial chain; with a face waiting, every chord waits too, since the chords'
+// proof assumes the faces placed). All of this holds for any subset of the shell's triangles and for
+// pieces of them (each lies inside its triangle), so the pieces of a cut shell are chains too.
+// Anything the proofs cannot settle goes back to the general path.
 
 void Builder::find_components() {
   const auto n = static_cast<uint32_t>(tris_.size());
@@ -740,6 +858,15 @@ void Builder::find_components() {
     for (uint32_t i = 0; i < c.count; ++i)
       for (uint32_t p : tris_[tri[i]].point) lo = glm::min(lo, points_[p]), hi = glm::max(hi, points_[p]);
     c.center = 0.5 * lo + 0.5 * hi;
+    for (uint32_t i = 0; i < c.count; ++i)
+      for (uint32_t p : tris_[tri[i]].point)
+        for (int a = 0; a < 3; ++a) {
+          uint32_t& low = c.extreme[2 * a];
+          uint32_t& high = c.extreme[2 * a + 1];
+          if (i == 0 && p == tris_[tri[0]].point[0]) low = high = p;
+          if (points_[p][a] < points_[low][a] || (points_[p][a] == points_[low][a] && p < low)) low = p;
+          if (points_[p][a] > points_[high][a] || (points_[p][a] == points_[high][a] && p < high)) high = p;
+        }
     double far = 0.0;
     for (uint32_t i = 0; i < c.count; ++i)
       for (uint32_t p : tris_[tri[i]].point) {
@@ -752,7 +879,7 @@ void Builder::find_components() {
     eligible_components_ += c.eligible;
   }
   component_count_.assign(components_.size(), 0);
-  component_split_.assign(components_.size(), 0);
+  component_side_.assign(components_.size(), 0);
 }
 
 bool Builder::certify_convex_shell(uint32_t component, ConvexShell& shell) {
@@ -899,49 +1026,118 @@ bool Builder::certify_convex_shell(uint32_t component, ConvexShell& shell) {
   return true;
 }
 
-bool Builder::try_convex_chain(Work& w) {
-  // A component qualifies when all its triangles are here, unsplit (a polygon id equal to its input
-  // triangle's id has never been cut). Take the largest one: the others must fit inside it.
+// Per node: which components have polygons here, and how many.
+void Builder::group_node(const std::vector<uint32_t>& polys) {
+  for (uint32_t c : touched_) component_count_[c] = 0;
   touched_.clear();
-  for (uint32_t p : w.polys) {
-    const uint32_t t = store_.polygons[p].tri, c = component_of_[t];
+  for (uint32_t p : polys) {
+    const uint32_t c = component_of_[store_.polygons[p].tri];
     if (component_count_[c]++ == 0) touched_.push_back(c);
-    if (p != t) component_split_[c] = 1;
   }
+}
+
+void Builder::retire(uint32_t component) {
+  Component& c = components_[component];
+  if (!c.eligible) return;
+  c.eligible = false;
+  --eligible_components_;
+  if (!shell_cache_.empty()) shell_cache_[component].reset();
+}
+
+// The certificate, computed once per component and kept until the shell is laid out or cut.
+const ConvexShell* Builder::shell_of(uint32_t component) {
+  Component& c = components_[component];
+  if (!c.eligible) return nullptr;
+  if (shell_cache_.empty()) shell_cache_.resize(components_.size());
+  if (c.certified < 0) {
+    auto shell = std::make_unique<ConvexShell>();
+    const bool ok = certify_convex_shell(component, *shell);
+    for (uint32_t p : shell->points) point_local_[p] = kNone;
+    c.certified = ok;
+    if (ok) shell_cache_[component] = std::move(shell);
+  }
+  if (!c.certified) {
+    retire(component);
+    return nullptr;
+  }
+  return shell_cache_[component].get();
+}
+
+bool Builder::try_convex_chain(Work& w) {
+  // Any component with polygons here qualifies: the pieces of a certified shell (a subset of its
+  // triangles, some of them cut) keep every property the chain relies on, since each piece lies inside
+  // its triangle (faces on supporting planes, chords with exact front sets). Take the largest one:
+  // the others must fit inside it.
   uint32_t best = kNone;
   for (uint32_t c : touched_) {
     const Component& k = components_[c];
-    if (k.eligible && component_count_[c] == k.count && !component_split_[c] &&
-        (best == kNone || k.radius > components_[best].radius ||
-         (k.radius == components_[best].radius && c < best)))
+    if (k.eligible && (best == kNone || k.radius > components_[best].radius ||
+                       (k.radius == components_[best].radius && c < best)))
       best = c;
   }
-  for (uint32_t c : touched_) component_count_[c] = 0, component_split_[c] = 0;
-  if (best == kNone) return false;
+  // The planning below is linear in the shell's size: not worth it for a few leftover pieces (the front
+  // subtrees of chords, usually one triangle), which the general path places as cheaply.
+  if (best == kNone || component_count_[best] < std::max<uint32_t>(8, components_[best].count / 64))
+    return false;
 
-  // The ball that holds everything else here: around the centre of the other components' balls.
+  // The ball that holds everything else here: the balls of the components wholly here, and the
+  // vertices (padded by their rounding) of the pieces of the others, which may be far smaller.
   bool others = false;
   glm::dvec3 lo(0.0), hi(0.0);
-  for (uint32_t c : touched_) {
-    if (c == best) continue;
-    const Component& k = components_[c];
-    const glm::dvec3 klo = k.center - glm::dvec3(k.radius), khi = k.center + glm::dvec3(k.radius);
+  auto cover = [&](const glm::dvec3& klo, const glm::dvec3& khi) {
     lo = others ? glm::min(lo, klo) : klo;
     hi = others ? glm::max(hi, khi) : khi;
     others = true;
-  }
-  const glm::dvec3 ball_center = 0.5 * lo + 0.5 * hi;
-  double ball_radius = 0.0;
+  };
+  bool pieces = false;
   for (uint32_t c : touched_) {
     if (c == best) continue;
     const Component& k = components_[c];
-    const glm::dvec3 d = k.center - ball_center;
-    const double r = exact::distance_bound(d.x * d.x + d.y * d.y + d.z * d.z) + k.radius;
-    ball_radius = std::max(ball_radius, std::nextafter(r, HUGE_VAL));  // rounded up
+    if (component_count_[c] < k.count) {
+      pieces = true;
+      continue;
+    }
+    cover(k.center - glm::dvec3(k.radius), k.center + glm::dvec3(k.radius));
+  }
+  auto piece = [&](uint32_t p) {
+    const uint32_t t = store_.polygons[p].tri, c = component_of_[t];
+    return c != best && component_count_[c] < components_[c].count;
+  };
+  if (pieces)
+    for (uint32_t p : w.polys)
+      if (piece(p)) {
+        const auto& P = store_.polygons[p];
+        for (uint32_t i = 0; i < P.count; ++i) {
+          const glm::dvec3& x = position_of(store_.vertex[P.first + i]);
+          cover(x, x);
+        }
+      }
+  const glm::dvec3 ball_center = 0.5 * lo + 0.5 * hi;
+  double ball_radius = 0.0;
+  auto reach = [&](const glm::dvec3& x, double r) {
+    const glm::dvec3 d = x - ball_center;
+    ball_radius =
+        std::max(ball_radius, std::nextafter(exact::distance_bound(d.x * d.x + d.y * d.y + d.z * d.z) + r,
+                                             HUGE_VAL));  // rounded up
+  };
+  for (uint32_t c : touched_)
+    if (c != best && component_count_[c] == components_[c].count)
+      reach(components_[c].center, components_[c].radius);
+  if (pieces) {
+    if (position_error_ < 0)
+      position_error_ = 2.0 * kernel_->position_error();  // per coordinate, so x2 > sqrt 3
+    for (uint32_t p : w.polys)
+      if (piece(p)) {
+        const auto& P = store_.polygons[p];
+        for (uint32_t i = 0; i < P.count; ++i)
+          reach(position_of(store_.vertex[P.first + i]), position_error_);
+      }
   }
   if (others && !std::isfinite(ball_radius)) return false;
 
-  ConvexShell shell;
+  const ConvexShell* certified = shell_of(best);
+  if (!certified) return false;
+  const ConvexShell& shell = *certified;
   struct ResetLocal {  // point_local_ back to kNone on every way out
     std::vector<uint32_t>& local;
     const std::vector<uint32_t>& points;
@@ -949,11 +1145,26 @@ bool Builder::try_convex_chain(Work& w) {
       for (uint32_t p : points) local[p] = kNone;
     }
   } reset_local{point_local_, shell.points};
-  if (!certify_convex_shell(best, shell)) {
-    components_[best].eligible = false;
-    --eligible_components_;
-    return false;
+  for (uint32_t v = 0; v < shell.points.size(); ++v) point_local_[shell.points[v]] = v;
+  if (tri_poly_.empty()) tri_poly_.assign(tris_.size(), kNone);
+  std::vector<uint32_t> here;  // the shell's triangles with a piece at this node (one piece each)
+  for (uint32_t p : w.polys) {
+    const uint32_t t = store_.polygons[p].tri;
+    if (component_of_[t] == best) here.push_back(t), tri_poly_[t] = p;
   }
+  struct ResetHere {
+    std::vector<uint32_t>& poly;
+    const std::vector<uint32_t>& tris;
+    ~ResetHere() {
+      for (uint32_t t : tris) poly[t] = kNone;
+    }
+  } reset_here{tri_poly_, here};
+  auto present = [&](const std::vector<uint32_t>& all) {
+    std::vector<uint32_t> out;
+    for (uint32_t t : all)
+      if (tri_poly_[t] != kNone) out.push_back(t);
+    return out;
+  };
   const glm::dvec3& inside = shell.inside;
 
   // A chain link: a plane, the triangles on it, and the sign o that turns the plane's own orientation
@@ -962,6 +1173,7 @@ bool Builder::try_convex_chain(Work& w) {
     uint32_t plane;
     int o;
     uint32_t first, count;  // its triangles in link_tris
+    bool laid = true;       // false: the rest is not proven behind it, the link waits below the chain
   };
   auto make_links = [&](const std::vector<uint32_t>& tris, std::vector<Link>& links,
                         std::vector<uint32_t>& link_tris) {
@@ -973,7 +1185,7 @@ bool Builder::try_convex_chain(Work& w) {
     link_tris.clear();
     for (std::size_t i = 0; i < by_plane.size(); ++i) {
       if (i > 0 && by_plane[i].first == by_plane[i - 1].first) continue;
-      links.push_back({by_plane[i].first, 0, 0, 0});
+      links.push_back({by_plane[i].first, 0, 0, 0, true});
       links.back().first = by_plane[i].second;  // smallest triangle, for the order below
     }
     std::sort(links.begin(), links.end(), [](const Link& a, const Link& b) { return a.first < b.first; });
@@ -998,19 +1210,45 @@ bool Builder::try_convex_chain(Work& w) {
     if (pp[0] == tp[0] && pp[1] == tp[1] && pp[2] == tp[2]) return st == 0 ? 0 : 1;
     return st * orient(points_[pp[0]], points_[pp[1]], points_[pp[2]], inside);
   };
-  auto proven = [&](std::vector<Link>& links, const std::vector<uint32_t>& link_tris) {
+  // The rest is proven behind a link by its ball or, when it is a few polygons (a wall through the
+  // shell, say), by classifying it exactly.
+  std::vector<uint32_t> rest;
+  rest.reserve(w.polys.size() - here.size());
+  for (uint32_t p : w.polys)
+    if (component_of_[store_.polygons[p].tri] != best) rest.push_back(p);
+  std::size_t exact_budget = 16 * std::size_t(here.size()) + 4096;  // polygons classified
+  std::vector<int> sides;
+  auto rest_behind = [&](const Link& l) {
+    if (rest.empty() || kernel_->ball_on_side(l.plane, ball_center, ball_radius, -l.o)) return true;
+    if (rest.size() > 64 || exact_budget < rest.size()) return false;
+    exact_budget -= rest.size();
+    const Placement inward = l.o > 0 ? Placement::Back : Placement::Front;
+    for (uint32_t p : rest)
+      if (classify(p, l.plane, sides) != inward) return false;
+    return true;
+  };
+  auto prove = [&](std::vector<Link>& links, const std::vector<uint32_t>& link_tris) {
+    std::size_t laid = 0;
     for (Link& l : links) {
       l.o = orientation(l, link_tris[l.first]);
-      if (l.o == 0) return false;
-      if (others && !kernel_->ball_on_side(l.plane, ball_center, ball_radius, -l.o)) return false;
+      l.laid = l.o != 0 && rest_behind(l);
+      laid += l.laid;
     }
-    return true;
+    return laid;
   };
   std::vector<Link> hull, chords;
   std::vector<uint32_t> hull_tris, chord_tris;
-  make_links(shell.hull_tris, hull, hull_tris);
-  make_links(shell.reflex_tris, chords, chord_tris);
-  if (!proven(hull, hull_tris) || !proven(chords, chord_tris)) return false;
+  make_links(present(shell.hull_tris), hull, hull_tris);
+  make_links(present(shell.reflex_tris), chords, chord_tris);
+  const std::size_t hull_laid = prove(hull, hull_tris);
+  // The chords rely on every face of K being placed above them: with a face waiting, they wait too.
+  const bool chords_too = hull_laid == hull.size();
+  const std::size_t chords_laid = chords_too ? prove(chords, chord_tris) : 0;
+  if (!chords_too)
+    for (Link& l : chords) l.laid = false;
+  // A short partial chain is not worth its planning (linear in the shell): leave it to the general
+  // path, which will split the rest off first.
+  if (4 * (hull_laid + chords_laid) < hull.size() + chords.size()) return false;
 
   // The chords: for each, the vertices of K in front of its plane (the walk), the triangles that touch
   // them (the only ones that can be anywhere but on or behind), and among those the ones that would be
@@ -1021,7 +1259,7 @@ bool Builder::try_convex_chain(Work& w) {
     return static_cast<uint32_t>(std::lower_bound(shell.reflex_tris.begin(), shell.reflex_tris.end(), t) -
                                  shell.reflex_tris.begin());
   };
-  std::vector<uint32_t> chord_of(nreflex);  // reflex triangle -> its link
+  std::vector<uint32_t> chord_of(nreflex, kNone);  // reflex triangle -> its link (kNone: not here)
   for (uint32_t l = 0; l < nchords; ++l)
     for (uint32_t i = 0; i < chords[l].count; ++i)
       chord_of[reflex_index(chord_tris[chords[l].first + i])] = l;
@@ -1051,6 +1289,10 @@ bool Builder::try_convex_chain(Work& w) {
   std::size_t budget = 32 * std::size_t(components_[best].count) + 4096;  // walk steps and candidates
   for (uint32_t l = 0; l < nchords; ++l) {
     const Link& link = chords[l];
+    if (!link.laid) {
+      cand_first[l + 1] = static_cast<uint32_t>(cand.size());
+      continue;
+    }
     const uint32_t own = reflex_index(chord_tris[link.first]);
     const glm::dvec3 &a = points_[shell.points[corner[3 * own]]],
                      &b = points_[shell.points[corner[3 * own + 1]]],
@@ -1075,7 +1317,7 @@ bool Builder::try_convex_chain(Work& w) {
     for (uint32_t v : front)
       for (uint32_t e = at_first[v]; e < at_first[v + 1]; ++e) {
         const uint32_t i = at[e];
-        if (seen[i] == l || chord_of[i] == l) continue;
+        if (seen[i] == l || chord_of[i] == l || tri_poly_[shell.reflex_tris[i]] == kNone) continue;
         seen[i] = l;
         if (budget-- == 0) return false;
         const bool spanning =
@@ -1088,9 +1330,7 @@ bool Builder::try_convex_chain(Work& w) {
 
   // All proven: lay the chain out.
   ++stats_.convex_shells;
-  stats_.convex_shell_triangles += components_[best].count;
-  components_[best].eligible = false;
-  --eligible_components_;
+  stats_.convex_shell_triangles += here.size();
   int32_t parent = w.parent;
   bool parent_front = w.front_side;
   std::size_t depth = w.depth;
@@ -1102,15 +1342,21 @@ bool Builder::try_convex_chain(Work& w) {
     return id;
   };
   for (const Link& l : hull) {
+    if (!l.laid) {
+      for (uint32_t k = 0; k < l.count; ++k) rest.push_back(tri_poly_[hull_tris[l.first + k]]);
+      stats_.convex_shell_triangles -= l.count;
+      continue;
+    }
     const int32_t id = chain_node(l);
-    for (uint32_t k = 0; k < l.count; ++k) add_to_node(id, hull_tris[l.first + k]);
+    for (uint32_t k = 0; k < l.count; ++k) add_to_node(id, tri_poly_[hull_tris[l.first + k]]);
     placed_ += l.count;
   }
 
   // Chords in dependency order (Kahn; the smallest ready link first; a cycle is broken at its smallest
   // link, and exact classification then splits what it must).
   std::vector<std::vector<uint32_t>> fragments(nreflex);
-  for (uint32_t i = 0; i < nreflex; ++i) fragments[i].push_back(shell.reflex_tris[i]);
+  for (uint32_t i = 0; i < nreflex; ++i)
+    if (tri_poly_[shell.reflex_tris[i]] != kNone) fragments[i].push_back(tri_poly_[shell.reflex_tris[i]]);
   std::vector<uint32_t> left(nchords), blocked_by(nchords, 0), dep_first(nchords + 1, 0), deps;
   for (uint32_t l = 0; l < nchords; ++l) left[l] = chords[l].count;
   std::sort(blocks.begin(), blocks.end());
@@ -1120,10 +1366,9 @@ bool Builder::try_convex_chain(Work& w) {
   deps.reserve(blocks.size());
   for (const auto& b : blocks) deps.push_back(b.second);  // sorted by blocking link: CSR order
   std::vector<uint8_t> done(nchords, 0);
-  std::vector<int> sides;
   std::set<uint32_t> ready;
   for (uint32_t l = 0; l < nchords; ++l)
-    if (blocked_by[l] == 0) ready.insert(l);
+    if (blocked_by[l] == 0 && chords[l].laid) ready.insert(l);
   auto finish = [&](uint32_t l) {
     done[l] = 1;
     ready.erase(l);
@@ -1135,6 +1380,8 @@ bool Builder::try_convex_chain(Work& w) {
     const uint32_t l = chord_of[i];
     if (--left[l] == 0 && !done[l]) finish(l);
   };
+  for (uint32_t l = 0; l < nchords; ++l)
+    if (!chords[l].laid) finish(l);  // waits below the chain with the rest; blocks nothing
   uint32_t next_unprocessed = 0;
   std::vector<uint32_t> keep;
   for (;;) {
@@ -1161,8 +1408,8 @@ bool Builder::try_convex_chain(Work& w) {
       const uint32_t i = cand[e].reflex;
       auto& f = fragments[i];
       if (f.empty()) continue;
-      if (!cand[e].spanning && f.size() == 1 && f[0] == shell.reflex_tris[i]) {  // whole, and known in front
-        outer.push_back(f[0]);
+      if (!cand[e].spanning) {  // its triangle is on or in front, so is every piece of it, and not on
+        outer.insert(outer.end(), f.begin(), f.end());
         f.clear();
         placed_out(i);
         continue;
@@ -1191,11 +1438,10 @@ bool Builder::try_convex_chain(Work& w) {
     if (!outer.empty()) stack_.push_back({id, link.o > 0, std::move(outer), depth});
   }
 
-  // The rest, strictly inside every plane of the chain.
-  std::vector<uint32_t> rest;
-  rest.reserve(w.polys.size() - components_[best].count);
-  for (uint32_t p : w.polys)
-    if (component_of_[store_.polygons[p].tri] != best) rest.push_back(p);
+  // The rest, behind every link of the chain, and whatever of the shell waits with it.
+  const std::size_t others_count = rest.size();
+  for (const auto& f : fragments) rest.insert(rest.end(), f.begin(), f.end());
+  stats_.convex_shell_triangles -= rest.size() - others_count;
   if (!rest.empty()) stack_.push_back({parent, parent_front, std::move(rest), depth});
   return true;
 }

@@ -332,6 +332,16 @@ glm::dvec3 Kernel::position(const VertexDef& v) {
   return {CGAL::to_double(r.x), CGAL::to_double(r.y), CGAL::to_double(r.z)};
 }
 
+// position() keeps an interval midpoint only when the interval is at most 2^-40 * extent wide (half of
+// that away from the exact value), else rounds the exact value (half an ulp of a coordinate). The
+// bound is doubled for the roundings of this expression.
+double Kernel::position_error() const {
+  double largest = 0.0;
+  for (const glm::dvec3& p : impl_->points)
+    largest = std::max({largest, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+  return std::ldexp(impl_->extent, -40) + std::ldexp(largest, -51);
+}
+
 std::array<double, 4> Kernel::plane_equation(uint32_t plane) const {
   // The normal (b - a) x (c - a) rounded to double: the interval's midpoint when the interval is within
   // 2^-50 of its magnitude (or exactly zero), else the exact value rounded. Either is far inside the

@@ -68,6 +68,8 @@ class Kernel {
   /// Double approximation of the vertex: a deterministic function of the definition alone, so two
   /// fragments that share a definition get bit-identical positions. Within a few ulps of exact.
   glm::dvec3 position(const VertexDef& v);
+  /// A bound on |position(v) - exact point| per coordinate, for every v.
+  double position_error() const;
   /// Unit normal and offset of the plane in double (n.p + d), for the runtime file.
   std::array<double, 4> plane_equation(uint32_t plane) const;
 

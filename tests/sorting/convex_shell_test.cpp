@@ -2,7 +2,8 @@
 // become one chain of nodes without pair classification. What it must show: the path is taken where it
 // applies (nested UV spheres, whose quads fold by an ulp; tessellated boxes with coplanar faces; a box
 // whose diagonals fold visibly inward, so that some triangles are chords of the hull), never where it
-// does not (non-convex, open, inside-out, intersected), and the order stays exact: 0 violations for eyes
+// does not (non-convex, open, inside-out, intersected), pieces of a cut shell still do, and the order
+// stays exact: 0 violations for eyes
 // inside each shell, between shells, outside, far away and exactly on the chain's planes.
 #include <gtest/gtest.h>
 
@@ -225,7 +226,36 @@ TEST(ConvexShells, SideBySideShellsEachBecomeAChain) {
   Object a = sphere("a", 12, 1.0, {-1.5, 0.0, 0.0}), b = sphere("b", 12, 1.0, {1.5, 0.0, 0.0});
   Scene scene = scene_of({a, b}, "side by side");
   BuildResult r = expect_exact_order(scene, {glm::dvec3(0.0), {-1.5, 0.0, 0.0}, {1.5, 0.2, 0.0}, {0, 5, 0}});
-  EXPECT_GE(r.stats.convex_shells, 1u) << "a sphere left alone at a node is a chain";
+  EXPECT_EQ(r.stats.fragments, r.stats.input_triangles) << "a plane between them cuts neither";
+  EXPECT_GE(r.stats.convex_shells, 2u);
+}
+
+// A big triangle through the middle of a sphere: the links whose planes have the wall behind them form
+// a partial chain, the rest of the sphere (pieces of a certified shell, some of them cut) follows.
+TEST(ConvexShells, ShellCutByAWall) {
+  Object s = sphere("s", 16, 1.0);
+  Object wall;
+  wall.name = "wall";
+  wall.mesh.positions = {{-3.0, -2.0, 0.013}, {3.0, -2.0, 0.021}, {0.0, 3.0, -0.017}};
+  wall.mesh.triangles = {{0, 1, 2}};
+  Scene scene = scene_of({s, wall}, "sphere cut by a wall");
+  BuildResult r = expect_exact_order(
+      scene, {glm::dvec3(0.0), {0.0, 0.0, 0.5}, {0.1, 0.0, -0.5}, {0.0, 0.3, 3.0}, {0.0, 0.0, 0.013}});
+  EXPECT_GT(r.stats.splits, 0u);
+  EXPECT_GE(r.stats.convex_shells, 1u);
+}
+
+TEST(ConvexShells, GridOfSpheres) {
+  std::vector<Object> objects;
+  for (int i = 0; i < 8; ++i)
+    objects.push_back(
+        sphere("s" + std::to_string(i), 10, 1.0, 2.5 * glm::dvec3(i & 1, (i >> 1) & 1, i >> 2)));
+  Scene scene = scene_of(objects, "grid of spheres");
+  BuildResult r =
+      expect_exact_order(scene, {{1.25, 1.25, 1.25}, {0.0, 0.0, 0.0}, {2.5, 1.25, 0.0}, {9, -7, 8}});
+  EXPECT_GE(r.stats.convex_shells, 8u);
+  EXPECT_GT(r.stats.separating_planes, 0u) << "translated copies share their extreme coordinates";
+  EXPECT_EQ(r.stats.splits, 0u);
 }
 
 }  // namespace

@@ -78,7 +78,8 @@ struct BuildStats {
   std::size_t side_tests = 0;       ///< exact side-of-plane predicates evaluated
   std::size_t exact_fallbacks = 0;  ///< predicates the interval filter could not decide (rationals used)
   std::size_t convex_shells = 0;    ///< closed components laid out whole as a chain (convex shells)
-  std::size_t convex_shell_triangles = 0;  ///< input triangles of those components
+  std::size_t convex_shell_triangles = 0;  ///< input triangles (or pieces of them) laid out by those chains
+  std::size_t separating_planes = 0;       ///< splitting planes through three input points between objects
   double seconds = 0.0;
   /// The same time by phase: input (gather, weld), planes (coplanar merge), tree, tjunctions (unique
   /// vertices along lines, T-junction repair), output (triangulation, attributes, layout).
