@@ -26,9 +26,9 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <new>
 #include <map>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -150,7 +150,8 @@ Measured measure_in_child(const Case& c, const Options& opt) {
   m.peak_rss_bytes = run.peak_rss_bytes;
   if (run.outcome == lucent::bench::ChildRun::Outcome::TimedOut) {
     m.outcome = Outcome::TimedOut;
-  } else if (run.outcome == lucent::bench::ChildRun::Outcome::Returned && run.bytes.size() == sizeof(CaseResult)) {
+  } else if (run.outcome == lucent::bench::ChildRun::Outcome::Returned &&
+             run.bytes.size() == sizeof(CaseResult)) {
     std::memcpy(&m.result, run.bytes.data(), sizeof m.result);
     m.outcome = m.result.ok ? Outcome::Ok : Outcome::Failed;
   } else {
@@ -180,10 +181,37 @@ std::vector<Case> all_cases(const Options& opt) {
                      [generator, params] { return lucent::generate_scene(generator, params); }, ""});
   };
   // Closed, non-intersecting objects: shells * segments * (segments - 2) triangles.
-  generated("nested-shells-1k", "nested-shells", R"({"shells": 4, "segments": 16})", true);       // 896
-  generated("nested-shells-10k", "nested-shells", R"({"shells": 10, "segments": 32})", false);    // 9,600
-  generated("nested-shells-100k", "nested-shells", R"({"shells": 25, "segments": 64})", false);   // 99,200
-  generated("nested-shells-1M", "nested-shells", R"({"shells": 64, "segments": 128})", false);    // 1,032,192
+  generated("nested-shells-1k", "nested-shells", R"({"shells": 4, "segments": 16})", true);      // 896
+  generated("nested-shells-10k", "nested-shells", R"({"shells": 10, "segments": 32})", false);   // 9,600
+  generated("nested-shells-100k", "nested-shells", R"({"shells": 25, "segments": 64})", false);  // 99,200
+  generated("nested-shells-1M", "nested-shells", R"({"shells": 64, "segments": 128})", false);   // 1,032,192
+  // Closed, disjoint objects on a grid: nx * ny * nz translated copies of a UV sphere (32 segments, 960
+  // triangles), spaced 2.5 radii apart.
+  auto grid = [&](const std::string& name, int nx, int ny, int nz, bool quick) {
+    const std::string params =
+        std::to_string(nx) + "x" + std::to_string(ny) + "x" + std::to_string(nz) + " spheres, 32 segments";
+    cases.push_back({name, "sphere-grid", params, quick,
+                     [nx, ny, nz] {
+                       const lucent::Scene one =
+                           lucent::generate_scene("nested-shells", R"({"shells": 1, "segments": 32})");
+                       lucent::Scene scene;
+                       scene.source = "sphere grid";
+                       for (int i = 0; i < nx; ++i)
+                         for (int j = 0; j < ny; ++j)
+                           for (int k = 0; k < nz; ++k) {
+                             lucent::Object o = one.objects.at(0);
+                             o.name = "sphere" + std::to_string(scene.objects.size());
+                             for (glm::dvec3& p : o.mesh.positions) p += 2.5 * glm::dvec3(i, j, k);
+                             scene.objects.push_back(std::move(o));
+                           }
+                       return scene;
+                     },
+                     ""});
+  };
+  grid("sphere-grid-1k", 1, 1, 1, true);      // 960
+  grid("sphere-grid-10k", 2, 2, 3, false);    // 11,520
+  grid("sphere-grid-100k", 5, 5, 4, false);   // 96,000
+  grid("sphere-grid-1M", 10, 10, 10, false);  // 960,000
   // Random intersecting triangles: the worst case for growth.
   generated("soup-1k", "soup", R"({"n": 1000, "seed": 1})", true);
   generated("soup-10k", "soup", R"({"n": 10000, "seed": 1})", false);
@@ -228,8 +256,8 @@ class CsvLog {
   CsvLog& operator=(const CsvLog&) = delete;
 
   void row(const Case& c, const std::string& status, const Measured* m, const std::string& message) {
-    std::fprintf(file_, "%s,%s,%s,%s,%s", run_.c_str(), csv_quote(c.name).c_str(), csv_quote(c.family).c_str(),
-                 csv_quote(c.params).c_str(), status.c_str());
+    std::fprintf(file_, "%s,%s,%s,%s,%s", run_.c_str(), csv_quote(c.name).c_str(),
+                 csv_quote(c.family).c_str(), csv_quote(c.params).c_str(), status.c_str());
     if (m && m->outcome == Outcome::Ok) {
       const CaseResult& r = m->result;
       const double n = double(r.input_triangles), f = double(r.fragments);
@@ -255,15 +283,16 @@ class CsvLog {
 };
 
 [[noreturn]] void usage(int code) {
-  std::fprintf(code ? stderr : stdout,
-               "usage: lucent_build_bench [--quick] [--filter SUBSTR] [--csv FILE] [--max-seconds S]\n"
-               "                          [--max-memory-mb M] [--data DIR]\n"
-               "  --quick          only the small cases (a CI smoke test, well under 2 s)\n"
-               "  --filter SUBSTR  only cases whose name contains SUBSTR\n"
-               "  --csv FILE       append one row per case (default out/bench/build.csv)\n"
-               "  --max-seconds S  stop a case after S s and skip the larger ones of its family (default 120)\n"
-               "  --max-memory-mb M  address-space limit of each case, 0 = none (default 8192)\n"
-               "  --data DIR       folder of the shared meshes (default ../shared/data/meshes)\n");
+  std::fprintf(
+      code ? stderr : stdout,
+      "usage: lucent_build_bench [--quick] [--filter SUBSTR] [--csv FILE] [--max-seconds S]\n"
+      "                          [--max-memory-mb M] [--data DIR]\n"
+      "  --quick          only the small cases (a CI smoke test, well under 2 s)\n"
+      "  --filter SUBSTR  only cases whose name contains SUBSTR\n"
+      "  --csv FILE       append one row per case (default out/bench/build.csv)\n"
+      "  --max-seconds S  stop a case after S s and skip the larger ones of its family (default 120)\n"
+      "  --max-memory-mb M  address-space limit of each case, 0 = none (default 8192)\n"
+      "  --data DIR       folder of the shared meshes (default ../shared/data/meshes)\n");
   std::exit(code);
 }
 
@@ -289,13 +318,20 @@ Options parse(int argc, char** argv) {
       }
       return x;
     };
-    if (a == "--quick") opt.quick = true;
-    else if (a == "--filter") opt.filter = value();
-    else if (a == "--csv") opt.csv = value();
-    else if (a == "--max-seconds") opt.max_seconds = number(0.001);
-    else if (a == "--max-memory-mb") opt.max_memory_mb = number(0.0);
-    else if (a == "--data") opt.data = value();
-    else if (a == "--help" || a == "-h") usage(0);
+    if (a == "--quick")
+      opt.quick = true;
+    else if (a == "--filter")
+      opt.filter = value();
+    else if (a == "--csv")
+      opt.csv = value();
+    else if (a == "--max-seconds")
+      opt.max_seconds = number(0.001);
+    else if (a == "--max-memory-mb")
+      opt.max_memory_mb = number(0.0);
+    else if (a == "--data")
+      opt.data = value();
+    else if (a == "--help" || a == "-h")
+      usage(0);
     else {
       std::fprintf(stderr, "lucent_build_bench: unknown argument '%s'\n", a.c_str());
       usage(1);
@@ -365,7 +401,8 @@ int main(int argc, char** argv) {
       // BuildError (e.g. the fragment limit) is a result of the case; anything else is a harness failure.
       if (!m.result.build_error) ++failures;
       std::printf("%s: %s after %.1f s: %s; larger %s cases skipped\n", c.name.c_str(),
-                  m.result.build_error ? "build error" : "failed", m.wall_s, m.result.error, c.family.c_str());
+                  m.result.build_error ? "build error" : "failed", m.wall_s, m.result.error,
+                  c.family.c_str());
       std::snprintf(why, sizeof why, "%s failed: %s", c.name.c_str(), m.result.error);
       csv->row(c, m.result.build_error ? "build-error" : "failed", &m, m.result.error);
     }
