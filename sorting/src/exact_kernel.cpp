@@ -22,7 +22,6 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <unordered_map>
 
 #include "lucent/exact_points_impl.hpp"
 #include "robust_orient3d.hpp"
@@ -157,9 +156,6 @@ struct Kernel::Impl {
   std::vector<std::array<uint32_t, 3>> plane_points;
   std::vector<Plane<Interval>> interval_planes;
   std::vector<std::vector<uint32_t>> extra_points;  // sorted; input points known to lie on the plane
-  // Point-plane pairs the interval filter could not decide: almost always exact zeros met again and
-  // again (a vertex shared by many fragments), so remember the rational answer.
-  std::unordered_map<uint64_t, int8_t> undecided;
 
   double extent = 0.0;  // largest side of the input's bounding box: positions are judged against it
 
@@ -215,22 +211,11 @@ int Kernel::side_of_point(uint32_t plane, uint32_t point) {
   const auto& extra = impl_->extra_points[plane];
   if (!extra.empty() && std::binary_search(extra.begin(), extra.end(), point)) return 0;
   ++stats_.side_tests;
-  int s;
-  {
-    CGAL::Protect_FPU_rounding<true> rounding;
-    s = certain_sign(value_at(impl_->interval_planes[plane], to_vec<Interval>(impl_->points[point])));
-  }
-  if (s != 2) return s;
-  const uint64_t key = (uint64_t(plane) << 32) | point;
-  auto it = impl_->undecided.find(key);
-  if (it != impl_->undecided.end()) return it->second;
-  ++stats_.exact_fallbacks;
-  // value_at is orient3d of the plane's three points and the point: all four are input doubles, so
-  // Shewchuk's expansions decide it exactly, far faster than rationals.
+  // value_at is orient3d of the plane's three points and the point, all four input doubles: Shewchuk's
+  // filter (plain double arithmetic with a proven error bound, no change of rounding mode) decides it
+  // almost always, and his expansions exactly otherwise.
   const auto& pts = impl_->points;
-  s = detail::orient3d_sign_exact(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[point][0]);
-  impl_->undecided.emplace(key, static_cast<int8_t>(s));
-  return s;
+  return detail::orient3d_sign(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[point][0]);
 }
 
 int Kernel::side(uint32_t plane, const VertexDef& v) {

@@ -6,8 +6,9 @@
 //   EdgePlane  the input edge (p, q) cut by plane Q
 //   ThreePlane the intersection of planes S (a triangle's support), Q1 and Q2
 // so every predicate is a polynomial of bounded degree in the input doubles. Each is evaluated first in
-// interval arithmetic and, only when the interval cannot decide, exactly with rationals (CGAL). The
-// signs are therefore exact, whatever the scale or the distance from the origin.
+// interval arithmetic and, only when the interval cannot decide, exactly with rationals (CGAL); the
+// side of an input point is orient3d of four input doubles, decided by Shewchuk's filter and
+// expansions instead. The signs are therefore exact, whatever the scale or the distance from the origin.
 #pragma once
 
 #include <array>
@@ -34,7 +35,8 @@ struct VertexDef {
 
 struct KernelStats {
   std::size_t side_tests = 0;      ///< side-of-plane predicates evaluated
-  std::size_t exact_fallbacks = 0;  ///< of those (and of comparisons), decided by rational arithmetic
+  std::size_t exact_fallbacks = 0;  ///< of those on constructed vertices (and of comparisons), decided by
+                                    ///< rational arithmetic
 };
 
 class Kernel {
