@@ -23,6 +23,7 @@
 //     is known from the edge lines, no geometry needed), interpolate attributes, lay the nodes out in
 //     depth-first order with each node's triangles contiguous, and append the opaque objects.
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -1150,7 +1151,9 @@ bool Builder::try_convex_chain(Work& w) {
   std::vector<uint32_t> here;  // the shell's triangles with a piece at this node (one piece each)
   for (uint32_t p : w.polys) {
     const uint32_t t = store_.polygons[p].tri;
-    if (component_of_[t] == best) here.push_back(t), tri_poly_[t] = p;
+    if (component_of_[t] != best) continue;
+    assert(tri_poly_[t] == kNone && "the two parts of a cut go to different subtrees");
+    here.push_back(t), tri_poly_[t] = p;
   }
   struct ResetHere {
     std::vector<uint32_t>& poly;

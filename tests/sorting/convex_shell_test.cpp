@@ -251,8 +251,13 @@ TEST(ConvexShells, GridOfSpheres) {
     objects.push_back(
         sphere("s" + std::to_string(i), 10, 1.0, 2.5 * glm::dvec3(i & 1, (i >> 1) & 1, i >> 2)));
   Scene scene = scene_of(objects, "grid of spheres");
-  BuildResult r =
-      expect_exact_order(scene, {{1.25, 1.25, 1.25}, {0.0, 0.0, 0.0}, {2.5, 1.25, 0.0}, {9, -7, 8}});
+  BuildResult r = expect_exact_order(scene, {{1.25, 1.25, 1.25},
+                                             {0.0, 0.0, 0.0},
+                                             {2.5, 1.25, 0.0},
+                                             {9, -7, 8},
+                                             {1.0, 1.25, 1.25},
+                                             {1.0, 0.0, 0.0},
+                                             {1.25, 1.0, 3.5}});  // on separating planes
   EXPECT_GE(r.stats.convex_shells, 8u);
   EXPECT_GT(r.stats.separating_planes, 0u) << "translated copies share their extreme coordinates";
   EXPECT_EQ(r.stats.splits, 0u);
