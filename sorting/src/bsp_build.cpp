@@ -33,10 +33,10 @@
 #include <string>
 #include <unordered_map>
 
-#include <unistd.h>
 
 #include "exact_kernel.hpp"
 #include "lucent/build.hpp"
+#include "build_common.hpp"
 #include "model_assembly.hpp"
 #include "robust_orient3d.hpp"
 #include "rounded_build.hpp"
@@ -78,13 +78,8 @@ struct InputTriangle {
   uint32_t plane = 0;      // canonical support plane id
 };
 
-// splitmix64: a tiny, portable PRNG so that sampling is identical on every platform.
-uint64_t mix(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
+using detail::mix;
+using detail::Placement;
 
 // Open addressing with linear probing for the builder's big tables (10^6 entries and more): two flat
 // arrays instead of a heap node per entry. Values are ids (never kNone); nothing is erased.
@@ -173,7 +168,6 @@ struct PolygonStore {
   }
 };
 
-enum class Placement { Front, Back, Coplanar, Spanning };
 
 struct BuildNode {
   uint32_t plane = 0;
@@ -218,7 +212,6 @@ class Builder {
 
  private:
   void gather_input();
-  void check_coordinate_range(const Object& o, uint32_t vertex) const;
   void merge_coplanar_planes();
   void build_tree();
   int32_t add_node(int32_t parent, bool front_side, std::size_t depth, uint32_t plane);
@@ -298,20 +291,6 @@ class Builder {
 // ---------------------------------------------------------------------------------------------------
 // 1. Input
 
-// The runtime decides sides exactly for coordinates that are 0 or of magnitude in [2^-300, 2^300]
-// (robust_orient3d.hpp); validate_scene keeps loaded scenes inside that, and so does the builder for
-// scenes made in code.
-void Builder::check_coordinate_range(const Object& o, uint32_t vertex) const {
-  const glm::dvec3& p = o.mesh.positions[vertex];
-  for (int c = 0; c < 3; ++c) {
-    const double a = std::fabs(p[c]);
-    if (!std::isfinite(a) || (a != 0.0 && (a < std::ldexp(1.0, -300) || a > 1e30)))
-      throw BuildError(scene_.source + ": object '" + o.name + "' vertex " + std::to_string(vertex) +
-                       " has coordinate " + std::to_string(p[c]) +
-                       " outside the supported range (0 or 2^-300 .. 1e30 in magnitude)");
-  }
-}
-
 void Builder::gather_input() {
   struct PointHash {
     std::size_t operator()(const glm::dvec3& p) const {
@@ -349,7 +328,7 @@ void Builder::gather_input() {
       it.mesh_tri = static_cast<uint32_t>(ti);
       for (int k = 0; k < 3; ++k) {
         it.attr[k] = t[k];
-        check_coordinate_range(o, t[k]);
+        detail::check_coordinate_range(scene_, o, t[k]);
         it.point[k] = weld(o.mesh.positions[t[k]]);
       }
       // validate_scene drops zero-area triangles; a triangle whose corners weld together is one too.
@@ -619,47 +598,10 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t n
     const uint32_t plane = separating_plane();
     if (plane != kNone) return plane;
   }
-  // Candidate planes: all distinct ones when few, else a seeded sample.
-  std::vector<uint32_t> candidates;
-  const std::size_t k = std::max<uint32_t>(1, options_.candidates);
-  auto add_candidate = [&](uint32_t plane) {
-    if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end()) candidates.push_back(plane);
-  };
-  if (polys.size() <= k) {
-    for (uint32_t p : polys) add_candidate(tris_[store_.polygons[p].tri].plane);
-  } else {
-    uint64_t s = node_seed;
-    for (std::size_t i = 0; i < k; ++i) {
-      s = mix(s);
-      add_candidate(tris_[store_.polygons[polys[s % polys.size()]].tri].plane);
-    }
-  }
-  if (candidates.size() == 1) return candidates[0];
-
-  // Score against an evenly strided sample of the fragments.
-  const std::size_t m = std::max<uint32_t>(1, options_.score_sample);
-  const std::size_t stride = std::max<std::size_t>(1, polys.size() / m);
   std::vector<int> sides;
-  double best_score = 0;
-  uint32_t best = candidates[0];
-  for (std::size_t c = 0; c < candidates.size(); ++c) {
-    std::size_t front = 0, back = 0, spans = 0;
-    for (std::size_t i = 0; i < polys.size(); i += stride) {
-      switch (classify(polys[i], candidates[c], sides)) {
-        case Placement::Front: ++front; break;
-        case Placement::Back: ++back; break;
-        case Placement::Spanning: ++spans; break;
-        case Placement::Coplanar: break;
-      }
-    }
-    double score = options_.split_weight * double(spans) +
-                   std::fabs(double(front) - double(back));
-    if (c == 0 || score < best_score) {
-      best_score = score;
-      best = candidates[c];
-    }
-  }
-  return best;
+  return detail::choose_splitter(
+      polys, node_seed, options_, [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; },
+      [&](uint32_t p, uint32_t plane) { return classify(p, plane, sides); });
 }
 
 int32_t Builder::add_node(int32_t parent, bool front_side, std::size_t depth, uint32_t plane) {
@@ -1688,21 +1630,8 @@ void Builder::emit_model(BuildResult& result) {
       va.color = glm::mix(ap.color, aq.color, f);
       va.uv = glm::mix(ap.uv, aq.uv, f);
     } else {
-      // Barycentric coordinates in the triangle's plane.
-      const glm::dvec3 &p0 = mesh.positions[t.attr[0]], &p1 = mesh.positions[t.attr[1]],
-                       &p2 = mesh.positions[t.attr[2]];
-      glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
-      double nn = glm::dot(n, n);
-      double w1 = glm::dot(glm::cross(pos - p0, p2 - p0), n) / nn;
-      double w2 = glm::dot(glm::cross(p1 - p0, pos - p0), n) / nn;
-      double w0 = 1.0 - w1 - w2;
-      const auto &a0 = A[t.attr[0]], &a1 = A[t.attr[1]], &a2 = A[t.attr[2]];
-      auto blend = [&](auto x0, auto x1, auto x2) {
-        return x0 * float(w0) + x1 * float(w1) + x2 * float(w2);
-      };
-      va.normal = blend(a0.normal, a1.normal, a2.normal);  // linear, as above
-      va.color = glm::clamp(blend(a0.color, a1.color, a2.color), 0.0f, 1.0f);
-      va.uv = blend(a0.uv, a1.uv, a2.uv);
+      va = detail::interpolate_attributes(pos, mesh.positions[t.attr[0]], mesh.positions[t.attr[1]],
+                                          mesh.positions[t.attr[2]], A[t.attr[0]], A[t.attr[1]], A[t.attr[2]]);
     }
     uint32_t id = assembler.add_vertex(pos, va);
     out_ids.insert(key.packed(), id);
@@ -1711,21 +1640,8 @@ void Builder::emit_model(BuildResult& result) {
     return id;
   };
 
-  // Depth-first preorder layout: parents before children, front subtree before back.
-  std::vector<int32_t> order_of(nodes_.size(), kNoChild);
-  std::vector<int32_t> preorder;
-  preorder.reserve(nodes_.size());
-  if (root_ != kNoChild) {
-    std::vector<int32_t> stack{root_};
-    while (!stack.empty()) {
-      int32_t n = stack.back();
-      stack.pop_back();
-      order_of[n] = static_cast<int32_t>(preorder.size());
-      preorder.push_back(n);
-      if (nodes_[n].back != kNoChild) stack.push_back(nodes_[n].back);
-      if (nodes_[n].front != kNoChild) stack.push_back(nodes_[n].front);
-    }
-  }
+  std::vector<int32_t> order_of;
+  const std::vector<int32_t> preorder = detail::preorder(nodes_, root_, order_of);
   model.nodes.resize(preorder.size());
   uint64_t next_line = uint64_t(1) << 40;  // diagonal labels, distinct from all line ids
   std::vector<std::array<uint32_t, 3>> tris;
@@ -1849,11 +1765,7 @@ BuildResult Builder::run() {
   };
   gather_input();
   max_fragments_ = options_.max_fragments ? options_.max_fragments : 16 * tris_.size() + 1000000;
-  max_memory_ = options_.max_memory_bytes;
-  if (max_memory_ == 0) {
-    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
-    max_memory_ = pages > 0 && page > 0 ? std::size_t(pages) / 4 * 3 * std::size_t(page) : std::size_t(1) << 34;
-  }
+  max_memory_ = detail::memory_limit(options_);
   phase_done(stats_.input_seconds);
   progress("planes", 0.0);
   merge_coplanar_planes();

@@ -64,6 +64,22 @@ ModelAssembler::ModelAssembler(const Scene& scene, BspModel& model) : model_(mod
   }
 }
 
+VertexAttributes interpolate_attributes(const glm::dvec3& pos, const glm::dvec3& p0, const glm::dvec3& p1,
+                                        const glm::dvec3& p2, const VertexAttributes& a0,
+                                        const VertexAttributes& a1, const VertexAttributes& a2) {
+  const glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
+  const double nn = glm::dot(n, n);
+  const double w1 = glm::dot(glm::cross(pos - p0, p2 - p0), n) / nn;
+  const double w2 = glm::dot(glm::cross(p1 - p0, pos - p0), n) / nn;
+  const double w0 = 1.0 - w1 - w2;
+  auto blend = [&](auto x0, auto x1, auto x2) { return x0 * float(w0) + x1 * float(w1) + x2 * float(w2); };
+  VertexAttributes va;
+  va.normal = blend(a0.normal, a1.normal, a2.normal);
+  va.color = glm::clamp(blend(a0.color, a1.color, a2.color), 0.0f, 1.0f);
+  va.uv = blend(a0.uv, a1.uv, a2.uv);
+  return va;
+}
+
 uint32_t ModelAssembler::add_vertex(const glm::dvec3& world, const VertexAttributes& a) {
   auto index = static_cast<uint32_t>(model_.positions.size() / 3);
   for (int k = 0; k < 3; ++k) model_.positions.push_back(static_cast<float>(world[k] - model_.origin[k]));

@@ -22,6 +22,13 @@ struct VertexAttributes {
 /// where there are no UVs, area-weighted normals (over vertices at equal positions) where there are none.
 std::vector<VertexAttributes> object_attributes(const Mesh& mesh);
 
+/// Attributes at `pos`, a point in the plane of triangle p0 p1 p2 whose corners carry a0, a1, a2: linear
+/// (barycentric) interpolation, as the rasteriser interpolates them; normals are not renormalised so
+/// that lit shading of the pieces matches the whole, colours are clamped to [0, 1].
+VertexAttributes interpolate_attributes(const glm::dvec3& pos, const glm::dvec3& p0, const glm::dvec3& p1,
+                                        const glm::dvec3& p2, const VertexAttributes& a0,
+                                        const VertexAttributes& a1, const VertexAttributes& a2);
+
 /// Appends vertices and triangles to a model. The constructor sets the origin (centre of the scene's
 /// bounds), the bounds and the object table.
 class ModelAssembler {

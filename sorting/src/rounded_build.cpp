@@ -26,10 +26,9 @@
 #include <string>
 #include <unordered_map>
 
-#include <unistd.h>
-
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
+#include "build_common.hpp"
 #include "exact_kernel.hpp"
 #include "model_assembly.hpp"
 
@@ -37,13 +36,6 @@ namespace lucent::detail {
 namespace {
 
 using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
-
-uint64_t mix(uint64_t x) {  // splitmix64, as the exact builder samples
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
 
 uint64_t bits(double v) {
   if (v == 0.0) v = 0.0;  // -0 and +0 alike
@@ -65,8 +57,6 @@ struct InputTriangle {
   double offset = 0.0;
 };
 
-enum class Placement { Front, Back, Coplanar, Spanning };
-
 struct Node {
   uint32_t plane = 0;  // input triangle whose support plane splits here
   int32_t front = kNoChild;
@@ -85,7 +75,6 @@ class RoundedBuilder {
   Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
   glm::dvec3 cut(uint32_t plane, glm::dvec3 p, glm::dvec3 q) const;
   void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
-  uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed);
   void build_tree();
   void emit_model(BuildResult& result);
   uint32_t add_polygon(uint32_t tri, const std::vector<glm::dvec3>& pts);
@@ -131,13 +120,7 @@ void RoundedBuilder::gather_input() {
       it.source = source++;
       for (int k = 0; k < 3; ++k) {
         const glm::dvec3& p = o.mesh.positions[t[k]];
-        for (int c = 0; c < 3; ++c) {
-          const double a = std::fabs(p[c]);
-          if (!std::isfinite(a) || (a != 0.0 && (a < std::ldexp(1.0, -300) || a > 1e30)))
-            throw BuildError(scene_.source + ": object '" + o.name + "' vertex " + std::to_string(t[k]) +
-                             " has coordinate " + std::to_string(p[c]) +
-                             " outside the supported range (0 or 2^-300 .. 1e30 in magnitude)");
-        }
+        check_coordinate_range(scene_, o, t[k]);
         it.attr[k] = t[k];
         it.point[k] = weld(p);
       }
@@ -236,45 +219,6 @@ void RoundedBuilder::split(uint32_t poly, uint32_t plane, const std::vector<int>
   ++stats_.splits;
 }
 
-uint32_t RoundedBuilder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed) {
-  std::vector<uint32_t> candidates;
-  const std::size_t k = std::max<uint32_t>(1, options_.candidates);
-  auto add_candidate = [&](uint32_t plane) {
-    if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end()) candidates.push_back(plane);
-  };
-  if (polys.size() <= k) {
-    for (uint32_t p : polys) add_candidate(polygons_[p].tri);
-  } else {
-    uint64_t s = node_seed;
-    for (std::size_t i = 0; i < k; ++i) {
-      s = mix(s);
-      add_candidate(polygons_[polys[s % polys.size()]].tri);
-    }
-  }
-  if (candidates.size() == 1) return candidates[0];
-  const std::size_t stride = std::max<std::size_t>(1, polys.size() / std::max<uint32_t>(1, options_.score_sample));
-  std::vector<int> sides;
-  double best_score = 0.0;
-  uint32_t best = candidates[0];
-  for (std::size_t c = 0; c < candidates.size(); ++c) {
-    std::size_t front = 0, back = 0, spans = 0;
-    for (std::size_t i = 0; i < polys.size(); i += stride) {
-      switch (classify(polys[i], candidates[c], sides)) {
-        case Placement::Front: ++front; break;
-        case Placement::Back: ++back; break;
-        case Placement::Spanning: ++spans; break;
-        case Placement::Coplanar: break;
-      }
-    }
-    const double score = options_.split_weight * double(spans) + std::fabs(double(front) - double(back));
-    if (c == 0 || score < best_score) {
-      best_score = score;
-      best = candidates[c];
-    }
-  }
-  return best;
-}
-
 void RoundedBuilder::build_tree() {
   for (uint32_t i = 0; i < tris_.size(); ++i)
     add_polygon(i, {points_[tris_[i].point[0]], points_[tris_[i].point[1]], points_[tris_[i].point[2]]});
@@ -305,7 +249,9 @@ void RoundedBuilder::build_tree() {
       nodes_[w.parent].back = id;
     stats_.depth = std::max(stats_.depth, w.depth);
 
-    const uint32_t plane = choose_splitter(w.polys, mix(options_.seed ^ mix(uint64_t(id))));
+    const uint32_t plane = choose_splitter(
+        w.polys, mix(options_.seed ^ mix(uint64_t(id))), options_, [&](uint32_t p) { return polygons_[p].tri; },
+        [&](uint32_t p, uint32_t pl) { return classify(p, pl, sides); });
     nodes_[id].plane = plane;
     std::vector<uint32_t> front, back;
     for (uint32_t p : w.polys) {
@@ -380,17 +326,8 @@ void RoundedBuilder::emit_model(BuildResult& result) {
     if (corner >= 0) {
       va = A[t.attr[corner]];
     } else {
-      const glm::dvec3 &p0 = points_[t.point[0]], &p1 = points_[t.point[1]], &p2 = points_[t.point[2]];
-      const glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
-      const double nn = glm::dot(n, n);
-      const double w1 = glm::dot(glm::cross(pos - p0, p2 - p0), n) / nn;
-      const double w2 = glm::dot(glm::cross(p1 - p0, pos - p0), n) / nn;
-      const double w0 = 1.0 - w1 - w2;
-      const auto &a0 = A[t.attr[0]], &a1 = A[t.attr[1]], &a2 = A[t.attr[2]];
-      auto blend = [&](auto x0, auto x1, auto x2) { return x0 * float(w0) + x1 * float(w1) + x2 * float(w2); };
-      va.normal = blend(a0.normal, a1.normal, a2.normal);
-      va.color = glm::clamp(blend(a0.color, a1.color, a2.color), 0.0f, 1.0f);
-      va.uv = blend(a0.uv, a1.uv, a2.uv);
+      va = interpolate_attributes(pos, points_[t.point[0]], points_[t.point[1]], points_[t.point[2]],
+                                  A[t.attr[0]], A[t.attr[1]], A[t.attr[2]]);
     }
     const uint32_t id = assembler.add_vertex(pos, va);
     ids.emplace(key, id);
@@ -399,18 +336,8 @@ void RoundedBuilder::emit_model(BuildResult& result) {
   };
 
   // Depth-first preorder, front subtree first, as the exact builder lays nodes out.
-  std::vector<int32_t> order_of(nodes_.size(), kNoChild), preorder;
-  if (root_ != kNoChild) {
-    std::vector<int32_t> stack{root_};
-    while (!stack.empty()) {
-      const int32_t n = stack.back();
-      stack.pop_back();
-      order_of[n] = static_cast<int32_t>(preorder.size());
-      preorder.push_back(n);
-      if (nodes_[n].back != kNoChild) stack.push_back(nodes_[n].back);
-      if (nodes_[n].front != kNoChild) stack.push_back(nodes_[n].front);
-    }
-  }
+  std::vector<int32_t> order_of;
+  const std::vector<int32_t> preorder = detail::preorder(nodes_, root_, order_of);
   // The runtime's exact side test needs the splitter's corners and its exactly rounded unit plane.
   exact::Kernel kernel(points_);
   model.nodes.resize(preorder.size());
@@ -464,11 +391,7 @@ BuildResult RoundedBuilder::run() {
   const auto start = std::chrono::steady_clock::now();
   gather_input();
   max_fragments_ = options_.max_fragments ? options_.max_fragments : 16 * tris_.size() + 1000000;
-  max_memory_ = options_.max_memory_bytes;
-  if (max_memory_ == 0) {
-    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
-    max_memory_ = pages > 0 && page > 0 ? std::size_t(pages) / 4 * 3 * std::size_t(page) : std::size_t(1) << 34;
-  }
+  max_memory_ = memory_limit(options_);
   progress("tree", 0.0);
   build_tree();
   BuildResult result;

@@ -1,0 +1,116 @@
+// Internal: what the exact builder (bsp_build.cpp) and the inexact kernels' builder (rounded_build.cpp)
+// share, so that the kernels differ only in their arithmetic: the deterministic sampling, the splitter
+// score, the input range check, the node layout and the memory default.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "lucent/build.hpp"
+
+namespace lucent::detail {
+
+/// splitmix64: a tiny, portable PRNG step, so that sampling is identical on every platform.
+inline uint64_t mix(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+/// Where a polygon lies against a plane.
+enum class Placement { Front, Back, Coplanar, Spanning };
+
+/// The runtime decides sides exactly for coordinates that are 0 or of magnitude in [2^-300, 2^300]
+/// (robust_orient3d.hpp); validate_scene keeps loaded scenes inside that, and the builders check scenes
+/// made in code. Throws BuildError naming the scene, the object and the vertex.
+inline void check_coordinate_range(const Scene& scene, const Object& o, uint32_t vertex) {
+  const glm::dvec3& p = o.mesh.positions[vertex];
+  for (int c = 0; c < 3; ++c) {
+    const double a = std::fabs(p[c]);
+    if (!std::isfinite(a) || (a != 0.0 && (a < std::ldexp(1.0, -300) || a > 1e30)))
+      throw BuildError(scene.source + ": object '" + o.name + "' vertex " + std::to_string(vertex) +
+                       " has coordinate " + std::to_string(p[c]) +
+                       " outside the supported range (0 or 2^-300 .. 1e30 in magnitude)");
+  }
+}
+
+/// options.max_memory_bytes, or three quarters of the machine's physical memory when it is 0.
+inline std::size_t memory_limit(const BuildOptions& options) {
+  if (options.max_memory_bytes) return options.max_memory_bytes;
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? std::size_t(pages) / 4 * 3 * std::size_t(page) : std::size_t(1) << 34;
+}
+
+/// The splitter of a node: among the candidate planes of `polys` (all distinct ones when there are at
+/// most options.candidates, else a seeded sample), the one with the lowest
+/// split_weight * spanning + |front - back| over an evenly strided sample of score_sample polygons.
+/// plane_of(poly) is a polygon's support plane; classify(poly, plane) its Placement.
+template <class PlaneOf, class Classify>
+uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed, const BuildOptions& options,
+                         PlaneOf&& plane_of, Classify&& classify) {
+  std::vector<uint32_t> candidates;
+  const std::size_t k = std::max<uint32_t>(1, options.candidates);
+  auto add_candidate = [&](uint32_t plane) {
+    if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end()) candidates.push_back(plane);
+  };
+  if (polys.size() <= k) {
+    for (uint32_t p : polys) add_candidate(plane_of(p));
+  } else {
+    uint64_t s = node_seed;
+    for (std::size_t i = 0; i < k; ++i) {
+      s = mix(s);
+      add_candidate(plane_of(polys[s % polys.size()]));
+    }
+  }
+  if (candidates.size() == 1) return candidates[0];
+
+  const std::size_t stride = std::max<std::size_t>(1, polys.size() / std::max<uint32_t>(1, options.score_sample));
+  double best_score = 0.0;
+  uint32_t best = candidates[0];
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    std::size_t front = 0, back = 0, spans = 0;
+    for (std::size_t i = 0; i < polys.size(); i += stride) {
+      switch (classify(polys[i], candidates[c])) {
+        case Placement::Front: ++front; break;
+        case Placement::Back: ++back; break;
+        case Placement::Spanning: ++spans; break;
+        case Placement::Coplanar: break;
+      }
+    }
+    const double score = options.split_weight * double(spans) + std::fabs(double(front) - double(back));
+    if (c == 0 || score < best_score) {
+      best_score = score;
+      best = candidates[c];
+    }
+  }
+  return best;
+}
+
+/// Depth-first preorder of the tree at `root` (parents before children, front subtree before back), as
+/// the .lbsp lays nodes out. `order_of` receives each node's position (kNoChild when unreachable).
+template <class Node>
+std::vector<int32_t> preorder(const std::vector<Node>& nodes, int32_t root, std::vector<int32_t>& order_of) {
+  order_of.assign(nodes.size(), kNoChild);
+  std::vector<int32_t> out;
+  out.reserve(nodes.size());
+  if (root == kNoChild) return out;
+  std::vector<int32_t> stack{root};
+  while (!stack.empty()) {
+    const int32_t n = stack.back();
+    stack.pop_back();
+    order_of[n] = static_cast<int32_t>(out.size());
+    out.push_back(n);
+    if (nodes[n].back != kNoChild) stack.push_back(nodes[n].back);
+    if (nodes[n].front != kNoChild) stack.push_back(nodes[n].front);
+  }
+  return out;
+}
+
+}  // namespace lucent::detail
