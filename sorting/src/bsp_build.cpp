@@ -1685,18 +1685,9 @@ void Builder::emit_model(BuildResult& result) {
     if (i % 1024 == 0) progress("output", double(i) / double(preorder.size()));
   }
   model.root = preorder.empty() ? kNoChild : 0;
-  model.translucent_triangles = static_cast<uint32_t>(model.indices.size() / 3);
+  const std::vector<glm::dvec3> opaque_points = assembler.finish_with_opaque_objects(scene_);
   stats_.fragments = model.translucent_triangles;
-
-  std::vector<glm::dvec3> opaque_points;
-  const std::size_t translucent_vertices = model.vertex_count();
-  assembler.append_opaque_objects(scene_);
   if (options_.exact_vertices) {
-    for (std::size_t v = translucent_vertices; v < model.vertex_count(); ++v) {
-      double w[3];
-      world_position(model, v, w);
-      opaque_points.emplace_back(w[0], w[1], w[2]);
-    }
     // Opaque vertices are not in the tree; their exact positions are their stored ones.
     result.exact_vertices = kernel_->exact_points(out_defs, opaque_points, vertex_planes(out_geom));
   }

@@ -109,6 +109,20 @@ void ModelAssembler::append_opaque_objects(const Scene& scene) {
   }
 }
 
+std::vector<glm::dvec3> ModelAssembler::finish_with_opaque_objects(const Scene& scene) {
+  model_.translucent_triangles = static_cast<uint32_t>(model_.indices.size() / 3);
+  const std::size_t first = model_.vertex_count();
+  append_opaque_objects(scene);
+  std::vector<glm::dvec3> out;
+  out.reserve(model_.vertex_count() - first);
+  for (std::size_t v = first; v < model_.vertex_count(); ++v) {
+    double w[3];
+    world_position(model_, v, w);
+    out.emplace_back(w[0], w[1], w[2]);
+  }
+  return out;
+}
+
 }  // namespace lucent::detail
 
 namespace lucent {
@@ -127,8 +141,7 @@ BspModel flat_model(const Scene& scene) {
     for (const auto& t : o.mesh.triangles)
       assembler.add_triangle(remap[t[0]], remap[t[1]], remap[t[2]], static_cast<uint32_t>(oi), source++);
   }
-  model.translucent_triangles = static_cast<uint32_t>(model.indices.size() / 3);
-  assembler.append_opaque_objects(scene);
+  assembler.finish_with_opaque_objects(scene);
   model.info.input_triangles = model.translucent_triangles;
   model.info.dropped_degenerate = scene.stats.dropped_degenerate;
   return model;

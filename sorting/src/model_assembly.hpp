@@ -38,6 +38,10 @@ class ModelAssembler {
   void add_triangle(uint32_t a, uint32_t b, uint32_t c, uint32_t object, uint32_t source);
   /// Copies every opaque object's triangles, unchanged, after whatever was added so far.
   void append_opaque_objects(const Scene& scene);
+  /// For the builders: ends the translucent part (model.translucent_triangles = the triangles added so
+  /// far), appends the opaque objects and returns their vertices' world positions (origin + stored
+  /// float offset: exact, they are what the file holds).
+  std::vector<glm::dvec3> finish_with_opaque_objects(const Scene& scene);
 
  private:
   BspModel& model_;

@@ -372,17 +372,10 @@ void RoundedBuilder::emit_model(BuildResult& result) {
     if (i % 1024 == 0) progress("output", double(i) / double(preorder.size()));
   }
   model.root = preorder.empty() ? kNoChild : 0;
-  model.translucent_triangles = static_cast<uint32_t>(model.indices.size() / 3);
+  const std::vector<glm::dvec3> opaque_points = assembler.finish_with_opaque_objects(scene_);
   stats_.fragments = model.translucent_triangles;
-
-  const std::size_t translucent_vertices = model.vertex_count();
-  assembler.append_opaque_objects(scene_);
   if (options_.exact_vertices) {
-    for (std::size_t v = translucent_vertices; v < model.vertex_count(); ++v) {
-      double w[3];
-      world_position(model, v, w);
-      exact_world.emplace_back(w[0], w[1], w[2]);
-    }
+    exact_world.insert(exact_world.end(), opaque_points.begin(), opaque_points.end());
     result.exact_vertices = ExactPoints::from_doubles(exact_world);
   }
 }
