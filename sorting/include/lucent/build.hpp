@@ -76,7 +76,10 @@ struct BuildStats {
   std::size_t nodes = 0;
   std::size_t depth = 0;
   std::size_t side_tests = 0;       ///< exact side-of-plane predicates evaluated
-  std::size_t exact_fallbacks = 0;  ///< predicates the interval filter could not decide (rationals used)
+  /// Predicates on constructed vertices (and comparisons) that the interval filter could not decide, so
+  /// rationals decided them. Sides of input points go to an adaptive exact orient3d (Shewchuk) whose
+  /// own fallbacks are not counted here.
+  std::size_t exact_fallbacks = 0;
   std::size_t convex_shells = 0;    ///< closed components laid out whole as a chain (convex shells)
   std::size_t convex_shell_triangles = 0;  ///< input triangles (or pieces of them) laid out by those chains
   std::size_t separating_planes = 0;       ///< splitting planes through three input points between objects
