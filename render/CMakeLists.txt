@@ -8,6 +8,7 @@ add_library(lucent_render
   src/depth_peel.cpp
   src/front_to_back_peel.cpp
   src/depth_complexity.cpp
+  src/coverage.cpp
   src/image_metrics.cpp
   src/png_io.cpp
   src/contact_sheet.cpp

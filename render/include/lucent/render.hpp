@@ -177,6 +177,41 @@ class Renderer {
 int depth_complexity(const BspModel& model, const Camera& camera, const RenderSettings& settings,
                      std::vector<uint32_t>* per_pixel = nullptr);
 
+// ---- coverage -----------------------------------------------------------------------------------
+
+/// Translucent layers per pixel: how many translucent triangles cover each pixel centre, as the GL
+/// rasteriser decides (each drawn flat with additive blending of 1/255, the red channel read back, in
+/// front of the opaque triangles' depth). width*height counts, row 0 at the top; exact up to 254,
+/// saturated at 255. Only settings.width and height are used.
+std::vector<uint8_t> coverage_counts(Renderer& renderer, const BspModel& model, const Camera& camera,
+                                     const RenderSettings& settings);
+
+/// Pixels whose layer count differs between `model` (e.g. build_bsp's output) and `reference` (the
+/// unsplit input, flat_model()): a crack where the model covers fewer times, double coverage where it
+/// covers more. Counted twice:
+/// - by the ideal rasteriser (depth_complexity(): double precision, pixel centres, top-left rule, no
+///   snapping): fragments that tile their input triangles with matching edges give none, since a
+///   shared edge counts once; a missing or overlapping fragment, an unrepaired T-junction or a split
+///   point off its edge gives some wherever a pixel centre falls into the gap or the overlap;
+/// - by the GPU (coverage_counts(), OSMesa), which snaps vertices to its sub-pixel grid (1/256 pixel on
+///   llvmpipe) and so moves every edge through a new vertex by up to that much: it also differs from
+///   the ideal count on the unsplit input at a few pixels (gpu_reference_noise), so a GPU count of a
+///   few pixels is no sign of a defect.
+struct CoverageDefects {
+  std::size_t pixels_differing = 0;  ///< ideal rasteriser: pixels whose count differs (fewer + more)
+  std::size_t pixels_fewer = 0;      ///< the model covers them fewer times: cracks
+  std::size_t pixels_more = 0;       ///< more times: overlaps, double coverage
+  std::size_t pixels_covered = 0;    ///< pixels either covers at least once (ideal rasteriser)
+  std::size_t gpu_pixels_differing = 0;  ///< the GPU's counts differ
+  std::size_t gpu_reference_noise = 0;   ///< the GPU's count of the reference differs from the ideal one
+  std::size_t pixels_saturated = 0;  ///< pixels at 255 in a GPU image (those GPU counts are not exact)
+  int max_layers = 0;                ///< the largest ideal count
+};
+/// `difference` (optional) receives width*height values, model minus reference, ideal counts.
+CoverageDefects coverage_defects(Renderer& renderer, const BspModel& reference, const BspModel& model,
+                                 const Camera& camera, const RenderSettings& settings,
+                                 std::vector<int>* difference = nullptr);
+
 // ---- images -------------------------------------------------------------------------------------
 
 /// Differences between two images of equal size (std::invalid_argument otherwise), over all four
