@@ -5,6 +5,17 @@
 add_library(lucent_bench_child STATIC child_process.cpp)
 target_include_directories(lucent_bench_child PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+# The robustness suite's cases and measurements (issue 4), shared by lucent_robustness_bench and
+# tests/sorting/kernel_robustness_test.cpp. Uses the tests' shared invariant helpers (header-only).
+add_library(lucent_robustness_cases STATIC robustness_cases.cpp)
+target_include_directories(lucent_robustness_cases PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+  PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(lucent_robustness_cases PUBLIC lucent_build lucent_render lucent_geometry lucent_bench_child)
+
+# The robustness sweep: every case x kernel in its own child; CSV and docs/robustness.md (scripts/robustness).
+add_executable(lucent_robustness_bench robustness_bench.cpp)
+target_link_libraries(lucent_robustness_bench PRIVATE lucent_robustness_cases)
+
 # The build harness: one child process per case, so peak RSS is per case.
 add_executable(lucent_build_bench build_bench.cpp)
 target_link_libraries(lucent_build_bench PRIVATE lucent_build lucent_geometry lucent_bench_child)
@@ -22,3 +33,9 @@ add_test(NAME bench_smoke_order
   COMMAND lucent_order_bench --benchmark_min_time=0.01 --benchmark_filter=^synthetic-1k/
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(bench_smoke_build bench_smoke_order PROPERTIES TIMEOUT 60 LABELS bench)
+# The robustness sweep on one scale's small cases, report not written (the full sweep writes docs/robustness.md).
+add_test(NAME bench_smoke_robustness
+  COMMAND lucent_robustness_bench --quick --filter scale-1/ --csv ${PROJECT_BINARY_DIR}/bench-smoke/robustness.csv
+          --report -
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(bench_smoke_robustness PROPERTIES TIMEOUT 60 LABELS bench)

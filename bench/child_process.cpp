@@ -34,9 +34,42 @@ bool write_all(int fd, const void* data, std::size_t size) {
   return true;
 }
 
+// A message on the pipe: its size (8 bytes), 1 if it is what the work returned, then the bytes.
+bool write_message(int fd, const std::string& bytes, bool last) {
+  const uint64_t size = bytes.size();
+  const char tag = last ? 1 : 0;
+  return write_all(fd, &size, sizeof size) && write_all(fd, &tag, 1) &&
+         write_all(fd, bytes.data(), bytes.size());
+}
+
+// Whole messages at the front of `buffer`, in order; a torn one at the end (the child died writing it)
+// is left out.
+void read_messages(const std::string& buffer, ChildRun& run, bool& returned) {
+  std::size_t at = 0;
+  uint64_t size = 0;
+  while (buffer.size() - at >= sizeof size + 1) {
+    std::memcpy(&size, buffer.data() + at, sizeof size);
+    if (buffer.size() - at - sizeof size - 1 < size) break;
+    const bool last = buffer[at + sizeof size] != 0;
+    std::string bytes = buffer.substr(at + sizeof size + 1, size);
+    at += sizeof size + 1 + size;
+    if (last) {
+      run.bytes = std::move(bytes);
+      returned = true;
+    } else {
+      run.sent.push_back(std::move(bytes));
+    }
+  }
+}
+
 }  // namespace
 
 ChildRun run_in_child(const std::function<std::string()>& work, const ChildLimits& limits) {
+  return run_in_child([&work](const SendToParent&) { return work(); }, limits);
+}
+
+ChildRun run_in_child(const std::function<std::string(const SendToParent& send)>& work,
+                      const ChildLimits& limits) {
   ChildRun run;
   int fds[2];
   if (pipe(fds) != 0) {
@@ -60,10 +93,13 @@ ChildRun run_in_child(const std::function<std::string()>& work, const ChildLimit
       rlimit limit{bytes, bytes};
       setrlimit(RLIMIT_AS, &limit);
     }
-    const std::string bytes = work();
-    // Length first, so that a child dying half-way through its write is told from one that finished.
-    const uint64_t size = bytes.size();
-    _exit(write_all(fds[1], &size, sizeof size) && write_all(fds[1], bytes.data(), bytes.size()) ? 0 : 1);
+    // Sizes first, so that a child dying half-way through a write is told from one that finished.
+    bool written = true;
+    const SendToParent send = [&](const std::string& bytes) {
+      written = written && write_message(fds[1], bytes, false);
+    };
+    const std::string bytes = work(send);
+    _exit(written && write_message(fds[1], bytes, true) ? 0 : 1);
   }
   close(fds[1]);
 
@@ -96,16 +132,15 @@ ChildRun run_in_child(const std::function<std::string()>& work, const ChildLimit
   }
   run.wall_s = ms_since(t0) / 1000.0;
   run.peak_rss_bytes = uint64_t(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
-  uint64_t size = 0;
-  if (buffer.size() >= sizeof size) std::memcpy(&size, buffer.data(), sizeof size);
+  bool returned = false;
+  read_messages(buffer, run, returned);
   if (timed_out) {
     run.outcome = ChildRun::Outcome::TimedOut;
     char text[96];
     std::snprintf(text, sizeof text, "timed out after %g s", limits.max_seconds);
     run.error = text;
-  } else if (buffer.size() >= sizeof size && buffer.size() - sizeof size == size) {
+  } else if (returned) {
     run.outcome = ChildRun::Outcome::Returned;
-    run.bytes = buffer.substr(sizeof size);
   } else if (WIFSIGNALED(status)) {
     run.outcome = ChildRun::Outcome::Signaled;
     run.signal = WTERMSIG(status);
