@@ -27,9 +27,9 @@ struct ChildRun {
   };
   Outcome outcome = Outcome::NotStarted;
   std::string bytes;  ///< what the work returned (Returned only)
-  std::vector<std::string>
-      sent;        ///< what the work sent before returning (see the second overload), whole messages only
-  int signal = 0;  ///< Signaled: the signal number
+  /// What the work sent before it returned (see the second overload); whole messages only.
+  std::vector<std::string> sent;
+  int signal = 0;               ///< Signaled: the signal number
   int exit_status = 0;          ///< the raw wait status (Exited)
   std::string error;            ///< a readable line for every outcome but Returned
   uint64_t peak_rss_bytes = 0;  ///< the child's ru_maxrss

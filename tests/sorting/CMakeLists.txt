@@ -85,3 +85,10 @@ cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL lucent_define_runtime_
 # ---- exact order checker (sorting/src/order_check.cpp) ---------------------------------------------
 lucent_test(order_check_test SOURCES order_check_test.cpp LIBS lucent_build)
 # ---- end of exact order checker tests -------------------------------------------------------------------
+
+# ---- robustness suite of issue 4 (bench/robustness_cases.cpp): every kernel on each class of case ------
+# The cases live in bench/ (lucent_robustness_cases, shared with lucent_robustness_bench).
+if(LUCENT_BUILD_BENCH)
+  lucent_test(kernel_robustness_test SOURCES kernel_robustness_test.cpp LIBS lucent_robustness_cases)
+endif()
+# ---- end of robustness suite tests ----------------------------------------------------------------------
