@@ -331,13 +331,17 @@ void Builder::gather_input() {
         detail::check_coordinate_range(scene_, o, t[k]);
         it.point[k] = weld(o.mesh.positions[t[k]]);
       }
-      // validate_scene drops zero-area triangles; a triangle whose corners weld together is one too.
-      if (it.point[0] == it.point[1] || it.point[1] == it.point[2] || it.point[0] == it.point[2]) continue;
+      // validate_scene drops zero-area triangles; a scene made in code may still hold some (corners that
+      // weld together, or exactly collinear ones: no plane), and they are dropped here the same way.
+      if (is_degenerate_triangle(points_[it.point[0]], points_[it.point[1]], points_[it.point[2]])) {
+        ++stats_.dropped_degenerate;
+        continue;
+      }
       tris_.push_back(it);
     }
   }
   stats_.input_triangles = tris_.size();
-  stats_.dropped_degenerate = scene_.stats.dropped_degenerate;
+  stats_.dropped_degenerate += scene_.stats.dropped_degenerate;
 }
 
 // Coplanar triangles get one plane id, so that lines, vertex keys and node membership agree. Candidates

@@ -124,7 +124,10 @@ void RoundedBuilder::gather_input() {
         it.attr[k] = t[k];
         it.point[k] = weld(p);
       }
-      if (it.point[0] == it.point[1] || it.point[1] == it.point[2] || it.point[0] == it.point[2]) continue;
+      if (is_degenerate_triangle(points_[it.point[0]], points_[it.point[1]], points_[it.point[2]])) {
+        ++stats_.dropped_degenerate;  // as validate_scene would have (a scene made in code)
+        continue;
+      }
       const glm::dvec3 &a = points_[it.point[0]], &b = points_[it.point[1]], &c = points_[it.point[2]];
       glm::dvec3 n = glm::cross(b - a, c - a);
       const double len = glm::length(n);
@@ -134,7 +137,7 @@ void RoundedBuilder::gather_input() {
     }
   }
   stats_.input_triangles = tris_.size();
-  stats_.dropped_degenerate = scene_.stats.dropped_degenerate;
+  stats_.dropped_degenerate += scene_.stats.dropped_degenerate;
 
   if (options_.kernel == ArithmeticKernel::Double) {
     Bounds b;

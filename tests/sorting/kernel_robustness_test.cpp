@@ -307,12 +307,10 @@ TEST(CoverageDefects, SeesAFragmentRemovedFromABuild) {
   EXPECT_EQ(f.cracked.pixels_more, 0u);
 }
 
-// Known defect of the exact builder, found by this suite (degenerate/pig-unvalidated): a scene that
-// did not go through validate_scene and holds exactly collinear triangles builds without an error
-// but with a wrong order (thousands of violations: a zero-area triangle's plane is no plane). The
-// builder must refuse such input with a BuildError or drop those triangles as load_scene does; enable
-// this test when it does.
-TEST(KernelRobustnessKnownDefects, DISABLED_ExactRefusesOrOrdersUnvalidatedCollinearTriangles) {
+// Found by this suite (degenerate/pig-unvalidated): a scene that did not go through validate_scene and
+// holds exactly collinear triangles built with a wrong order (a zero-area triangle's plane is no
+// plane). The builders now drop such triangles exactly as load_scene does.
+TEST(KernelRobustness, ExactRefusesOrOrdersUnvalidatedCollinearTriangles) {
   const robustness::Case* c = find_case("degenerate/pig-unvalidated");
   ASSERT_NE(c, nullptr);
   robustness::MeasureOptions options;
