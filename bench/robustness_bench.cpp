@@ -41,8 +41,7 @@ using lucent::robustness::Status;
 struct Options {
   bool quick = false;
   std::string filter;
-  std::vector<ArithmeticKernel> kernels{ArithmeticKernel::Exact, ArithmeticKernel::Filtered,
-                                        ArithmeticKernel::Double};
+  std::vector<lucent::robustness::KernelVariant> kernels = lucent::robustness::kernel_variants();
   std::string csv;     // default: out/robustness/robustness[-quick].csv
   std::string report;  // default: docs/robustness.md, or out/robustness/robustness-quick.md with --quick
   double max_seconds = 120.0;
@@ -108,7 +107,7 @@ bool ok(const Measurement& m) {
 // Exact build time over this one: > 1 means faster than exact. 0 when either did not build.
 double speed_vs_exact(const Row& row, std::size_t k, const Options& opt) {
   for (std::size_t e = 0; e < opt.kernels.size(); ++e) {
-    if (opt.kernels[e] != ArithmeticKernel::Exact) continue;
+    if (opt.kernels[e].kernel != ArithmeticKernel::Exact) continue;
     const Measurement &x = row.by_kernel[e], &m = row.by_kernel[k];
     if (ok(x) && ok(m) && m.build_seconds > 0) return x.build_seconds / m.build_seconds;
   }
@@ -131,7 +130,7 @@ std::string one_line(const Row& row, const Options& opt) {
   if (first) line += " " + thousands(first->input_triangles) + " tris";
   for (std::size_t k = 0; k < opt.kernels.size(); ++k) {
     const Measurement& m = row.by_kernel[k];
-    line += std::string(" | ") + lucent::kernel_name(opt.kernels[k]) + " " + status_text(m);
+    line += std::string(" | ") + opt.kernels[k].name + " " + status_text(m);
     if (m.status == Status::Ok || (m.status == Status::Timeout && m.fragments)) {
       line += ", " + thousands(m.fragments) + " fragments, " + thousands(m.violations) + " violations";
       if (m.status == Status::Ok && !m.checks_complete)
@@ -139,7 +138,7 @@ std::string one_line(const Row& row, const Options& opt) {
       if (m.coverage_cameras) line += ", " + thousands(m.coverage_differing) + " coverage defects";
       line += ", " + duration(m.build_seconds);
       const double s = speed_vs_exact(row, k, opt);
-      if (opt.kernels[k] != ArithmeticKernel::Exact && s > 0) line += " (" + fixed(s, 2) + "x exact)";
+      if (opt.kernels[k].kernel != ArithmeticKernel::Exact && s > 0) line += " (" + fixed(s, 2) + "x exact)";
     }
   }
   return line;
@@ -163,7 +162,7 @@ void write_csv(const std::string& path, const std::vector<Row>& rows, const Opti
       const Measurement& m = row.by_kernel[k];
       const bool built = m.fragments > 0 || ok(m);
       std::fprintf(f, "%s,%s,%s,%s,%s,", csv_quote(row.c->name).c_str(), csv_quote(row.c->family).c_str(),
-                   lucent::kernel_name(opt.kernels[k]),
+                   opt.kernels[k].name.c_str(),
                    row.missing ? "missing" : lucent::robustness::status_name(m.status),
                    csv_quote(m.error_kind).c_str());
       if (built) {
@@ -224,7 +223,7 @@ Totals totals(const std::vector<const Row*>& rows, std::size_t k, const Options&
   Totals t;
   std::size_t exact = opt.kernels.size();
   for (std::size_t e = 0; e < opt.kernels.size(); ++e)
-    if (opt.kernels[e] == ArithmeticKernel::Exact) exact = e;
+    if (opt.kernels[e].kernel == ArithmeticKernel::Exact) exact = e;
   for (const Row* row : rows) {
     if (row->missing) continue;
     const Measurement& m = row->by_kernel[k];
@@ -279,6 +278,41 @@ std::string failures_text(const Totals& t) {
   return s.empty() ? "none" : s;
 }
 
+// The report's fixed text: what the kernels are and what each column means.
+const char* const kKernelsAndColumns =
+    "The kernels:\n\n"
+    "- `exact` (the default): fragment vertices defined by the input (an input vertex, an input edge cut "
+    "by a plane, or three planes), exact predicates on them, shared split vertices and repaired "
+    "T-junctions. It must show 0 violations, 0 coverage defects, no crash and no timeout everywhere.\n"
+    "- `filtered`: exact predicates (CGAL Epick) on split points rounded to double: each decision is exact "
+    "for the rounded point it is asked about, but the points are off their planes by an ulp.\n"
+    "- `double`: plain double with a tolerance (`--epsilon`, default 1e-5 of the scene's diagonal).\n"
+    "- `double-abs`: the same with the fixed absolute tolerance common BSP libraries use (`--kernel double "
+    "--epsilon 1e-5 --epsilon-absolute`): coarse on small scenes, finer than rounding on big or far ones.\n\n"
+    "Columns:\n\n"
+    "- **status**: `ok`; `error (kind)` when the builder refused with a BuildError (kinds: fragment limit, "
+    "memory limit, coordinate range, ...); `crash (signal)`; `timeout` (the build ran past the time limit; "
+    "when only the checks did, the status is `ok` and the counts cover the views checked).\n"
+    "- **fragments**: translucent triangles out (the input's are under *tris*).\n"
+    "- **violations**: pairs drawn in the wrong order, counted exactly by `count_order_violations` over the "
+    "case's views (*views*: perspective eyes inside, around, exactly on input triangles' planes, 1e-12 "
+    "diagonals off them, 1e6 diagonals away, and orthographic directions, each checked from the nearest eye "
+    "back along it that gives the same order; 12 per case, 6 and none of the far ones for meshes of "
+    "thousands of triangles, which `eyes-far/bones` takes that far) against the model's vertices: exact "
+    "ones for `exact`, the doubles the other kernels computed for theirs.\n";
+const char* const kCoverageColumns =
+    "): cracks (fewer layers) and double coverage (more); *covered* is the pixels covered at all. Counted "
+    "by sampling pixel centres as a rasteriser does (top-left rule), in double, from the vertices as the "
+    "file stores them (`coverage_defects`, render/src/coverage.cpp).\n"
+    "- **GPU**: the same comparison drawn by OSMesa with additive blending of 1/255 per layer. The GPU "
+    "snaps vertices to its sub-pixel grid, which moves every edge through a new vertex a little, so it "
+    "shows a few pixels of difference even for fragments that tile their triangles exactly; *noise* is "
+    "how many pixels its count of the unsplit input itself differs from the exact sampling. A GPU count "
+    "at the level of the noise is no defect; one far above it is the same defect the first column "
+    "counts.\n"
+    "- **build**: `build_bsp` alone; **speed**: the exact kernel's build time over this kernel's, same run "
+    "(> 1: faster than exact). Tiny builds are noisy; the totals below are the steadier ratio.\n\n";
+
 std::string report(const std::vector<Row>& rows, const Options& opt, double wall_s) {
   std::ostringstream md;
   md << "# Robustness: what each arithmetic kernel buys\n\n"
@@ -290,47 +324,13 @@ std::string report(const std::vector<Row>& rows, const Options& opt, double wall
      << " min). Every case of `bench/robustness_cases.cpp` is built with "
      << "each kernel of `lucent build --kernel` in its own child process (limits: "
      << fixed(opt.max_seconds, 0) << " s for the build and its checks, " << fixed(opt.max_memory_mb, 0)
-     << " MB of address space), then "
-     << "checked. Raw numbers: the CSV next to it (`" << opt.csv << "`).\n\n"
-     << "The kernels:\n\n"
-     << "- `exact` (the default): fragment vertices defined by the input (an input vertex, an input edge cut "
-        "by "
-        "a plane, or three planes), exact predicates on them, shared split vertices and repaired "
-        "T-junctions. "
-        "It must show 0 violations, 0 coverage defects, no crash and no timeout everywhere.\n"
-     << "- `filtered`: exact predicates (CGAL Epick) on split points rounded to double: each decision is "
-        "exact for the rounded point it is asked about, but the points are off their planes by an ulp.\n"
-     << "- `double`: plain double with a tolerance (`--epsilon`, default 1e-5 of the scene's diagonal), the "
-        "way "
-        "common BSP libraries work.\n\n"
-     << "Columns:\n\n"
-     << "- **status**: `ok`; `error (kind)` when the builder refused with a BuildError (kinds: fragment "
-        "limit, "
-        "memory limit, coordinate range, ...); `crash (signal)`; `timeout` (past the time limit).\n"
-     << "- **fragments**: translucent triangles out (the input's are under *tris*).\n"
-     << "- **violations**: pairs drawn in the wrong order, counted exactly by `count_order_violations` over "
-        "the "
-        "case's views (*views*: perspective eyes inside, around, exactly on input triangles' planes, 1e-12 "
-        "diagonals off them, 1e6 diagonals away, and orthographic directions, each checked from the nearest "
-        "eye "
-        "back along it that gives the same order) against the model's exact vertices.\n"
-     << "- **coverage defects**: pixels whose translucent layer count differs from that of the unsplit "
+     << " MB of address space), then checked. Raw numbers: `" << opt.csv
+     << "` (one row per case and kernel).\n\n"
+     << kKernelsAndColumns;
+  md << "- **coverage defects**: pixels whose translucent layer count differs from that of the unsplit "
         "input, "
-        "summed over four cameras (three perspective ones around the bounds and one orthographic, "
-     << opt.size << "x" << opt.size
-     << "): cracks (fewer layers) and double coverage (more); *covered* is the pixels covered at all. "
-        "Counted "
-        "by sampling pixel centres exactly as a rasteriser does (top-left rule) in double, from the vertices "
-        "as the file stores them (`coverage_defects`, render/src/coverage.cpp).\n"
-     << "- **GPU**: the same comparison drawn by OSMesa with additive blending of 1/255 per layer. The GPU "
-        "snaps vertices to 1/256 pixel, which moves every edge through a new vertex by up to that much, so "
-        "it "
-        "shows a few pixels of difference even for fragments that tile their triangles exactly; *noise* is "
-        "how "
-        "many pixels its count of the unsplit input itself differs from the exact sampling. A GPU count at "
-        "the level of the noise is no defect; one far above it is the same defect the first column counts.\n"
-     << "- **build**: `build_bsp` alone; **speed**: the exact kernel's build time over this kernel's, same "
-        "run (> 1: faster than exact). Tiny builds are noisy; the totals below are the steadier ratio.\n\n";
+     << "summed over four cameras (three perspective ones around the bounds and one orthographic, "
+     << opt.size << "x" << opt.size << kCoverageColumns;
 
   md << "## Summary\n\n"
      << "| kernel | cases | ok | failures | cases with violations | violations | cases with coverage defects "
@@ -341,22 +341,47 @@ std::string report(const std::vector<Row>& rows, const Options& opt, double wall
   for (const Row& r : rows) all.push_back(&r);
   for (std::size_t k = 0; k < opt.kernels.size(); ++k) {
     const Totals t = totals(all, k, opt);
-    md << "| " << lucent::kernel_name(opt.kernels[k]) << " | " << t.cases << " | " << t.ok << " | "
-       << failures_text(t) << " | " << t.violating_cases << " | " << thousands(t.violations) << " | "
-       << t.defective_cases << " of " << t.coverage_cases << " | " << thousands(t.defects) << " / "
-       << thousands(t.covered) << " | " << thousands(t.gpu) << " (" << thousands(t.gpu_noise) << ") | "
-       << fixed(t.seconds, 2) << " | " << (t.seconds > 0 ? fixed(t.exact_seconds / t.seconds, 2) + "x" : "-")
-       << " |\n";
+    md << "| " << opt.kernels[k].name << " | " << t.cases << " | " << t.ok << " | " << failures_text(t)
+       << " | " << t.violating_cases << " | " << thousands(t.violations) << " | " << t.defective_cases
+       << " of " << t.coverage_cases << " | " << thousands(t.defects) << " / " << thousands(t.covered)
+       << " | " << thousands(t.gpu) << " (" << thousands(t.gpu_noise) << ") | " << fixed(t.seconds, 2)
+       << " | " << (t.seconds > 0 ? fixed(t.exact_seconds / t.seconds, 2) + "x" : "-") << " |\n";
   }
 
   // Family x kernel: where each kernel fails.
+  // The exact kernel's promise, checked: every case where it did not hold, or "nowhere".
+  for (std::size_t k = 0; k < opt.kernels.size(); ++k) {
+    if (opt.kernels[k].kernel != ArithmeticKernel::Exact) continue;
+    md << "\n## Where the exact kernel falls short\n\n";
+    int shown = 0;
+    for (const Row& row : rows) {
+      if (row.missing) continue;
+      const Measurement& m = row.by_kernel[k];
+      if (ok(m) && m.violations == 0 && m.coverage_differing == 0 && m.checks_complete && m.coverage_cameras)
+        continue;
+      ++shown;
+      md << "- `" << row.c->name << "` (" << md_escape(row.c->description)
+         << "): " << md_escape(status_text(m));
+      if (ok(m)) {
+        md << ", " << thousands(m.violations) << " violations in " << m.violating_views << " of " << m.views
+           << " views, " << thousands(m.coverage_differing) << " coverage defects";
+        if (!m.checks_complete) md << ", checks cut at the time limit";
+        if (m.coverage_cameras == 0) md << ", coverage not measured";
+      }
+      if (m.message[0]) md << " (" << md_escape(m.message) << ")";
+      md << "\n";
+    }
+    if (!shown)
+      md << "Nowhere: 0 violations, 0 coverage defects and no error, crash or timeout in every case.\n";
+  }
+
   std::vector<std::string> families;
   for (const Row& r : rows)
     if (std::find(families.begin(), families.end(), r.c->family) == families.end())
       families.push_back(r.c->family);
   md << "\n## By family\n\nEach cell: cases ok / cases, then violating cases, coverage-defective cases and "
         "failures where there are any.\n\n| family |";
-  for (ArithmeticKernel k : opt.kernels) md << " " << lucent::kernel_name(k) << " |";
+  for (const auto& k : opt.kernels) md << " " << k.name << " |";
   md << "\n|---|";
   for (std::size_t k = 0; k < opt.kernels.size(); ++k) md << "---|";
   md << "\n";
@@ -391,9 +416,8 @@ std::string report(const std::vector<Row>& rows, const Options& opt, double wall
       const Measurement& m = row.by_kernel[k];
       const bool built = m.fragments > 0 || ok(m);
       md << "| " << (k == 0 ? "`" + row.c->name + "`" : "") << " | "
-         << (k == 0 && m.input_triangles ? thousands(m.input_triangles) : "") << " | "
-         << lucent::kernel_name(opt.kernels[k]) << " | " << md_escape(status_text(m)) << " | "
-         << (built ? thousands(m.fragments) : "-") << " | "
+         << (k == 0 && m.input_triangles ? thousands(m.input_triangles) : "") << " | " << opt.kernels[k].name
+         << " | " << md_escape(status_text(m)) << " | " << (built ? thousands(m.fragments) : "-") << " | "
          << (ok(m) ? thousands(m.violations) + " / " + std::to_string(m.views) +
                          (m.checks_complete ? "" : " of " + std::to_string(m.views_planned) + " (cut)")
                    : "-")
@@ -407,7 +431,7 @@ std::string report(const std::vector<Row>& rows, const Options& opt, double wall
                  : "-")
          << " | " << (built ? duration(m.build_seconds) : "-") << " | ";
       const double s = speed_vs_exact(row, k, opt);
-      md << (opt.kernels[k] != ArithmeticKernel::Exact && s > 0 ? fixed(s, 2) + "x" : "") << " |\n";
+      md << (opt.kernels[k].kernel != ArithmeticKernel::Exact && s > 0 ? fixed(s, 2) + "x" : "") << " |\n";
     }
   }
   md << "\nCase descriptions:\n\n";
@@ -434,7 +458,7 @@ void write_text(const std::string& path, const std::string& text) {
       "                               [--size PX] [--data DIR]\n"
       "  --quick          only the small cases (about a minute)\n"
       "  --filter SUBSTR  only cases whose name contains SUBSTR\n"
-      "  --kernels LIST   comma list of exact, filtered, double (default all three)\n"
+      "  --kernels LIST   comma list of exact, filtered, double, double-abs (default all four)\n"
       "  --csv FILE       one row per case and kernel (default out/robustness/robustness[-quick].csv)\n"
       "  --report FILE    the Markdown report (default docs/robustness.md; with --quick\n"
       "                   out/robustness/robustness-quick.md); '-' for none\n"
@@ -480,7 +504,7 @@ Options parse(int argc, char** argv) {
       std::string name;
       while (std::getline(list, name, ',')) {
         try {
-          opt.kernels.push_back(lucent::parse_kernel(name));
+          opt.kernels.push_back(lucent::robustness::find_kernel_variant(name));
         } catch (const std::invalid_argument& e) {
           std::fprintf(stderr, "lucent_robustness_bench: --kernels: %s\n", e.what());
           usage(1);
@@ -537,11 +561,12 @@ int main(int argc, char** argv) {
     }
     for (std::size_t k = 0; k < opt.kernels.size(); ++k) {
       lucent::robustness::MeasureOptions mo;
-      mo.build.kernel = opt.kernels[k];
+      mo.build = opt.kernels[k].apply(mo.build);
       mo.view_count = opt.views;
       mo.coverage_size = opt.size;
       row.by_kernel[k] = lucent::robustness::measure_in_child(c, mo, {opt.max_seconds, opt.max_memory_mb});
-      if (opt.kernels[k] == ArithmeticKernel::Exact && row.by_kernel[k].status == Status::Crash) ++crashes;
+      if (opt.kernels[k].kernel == ArithmeticKernel::Exact && row.by_kernel[k].status == Status::Crash)
+        ++crashes;
     }
     std::printf("%s\n", one_line(row, opt).c_str());
     std::fflush(stdout);

@@ -327,17 +327,18 @@ std::vector<Case> all_cases(const std::string& mesh_dir) {
   const std::string pig = mesh_dir + "/pig.off";
   const std::string mix = " with repeated vertices, repeated triangles and zero-area triangles";
   add(
-      "degenerate", "pig", "pig.off" + mix + ", validated", true,
+      "degenerate", "pig", "pig.off" + mix + ", validated as load_scene does", true,
       [=] { return validated(degenerate_mix(mesh(pig))); }, kAllViews, pig);
   add(
-      "degenerate", "pig-unvalidated", "pig.off" + mix + ", not validated", true,
+      "degenerate", "pig-unvalidated", "pig.off" + mix + ", given to build_bsp without validate_scene", true,
       [=] { return degenerate_mix(mesh(pig)); }, kAllViews, pig);
   add(
-      "degenerate", "elephant", "elephant.off" + mix + ", validated", false,
+      "degenerate", "elephant", "elephant.off" + mix + ", validated as load_scene does", false,
       [=] { return validated(degenerate_mix(mesh(elephant))); }, kAllViews, elephant);
   large(6);
   add(
-      "degenerate", "elephant-unvalidated", "elephant.off" + mix + ", not validated", false,
+      "degenerate", "elephant-unvalidated",
+      "elephant.off" + mix + ", given to build_bsp without validate_scene", false,
       [=] { return degenerate_mix(mesh(elephant)); }, kAllViews, elephant);
   large(6);
 
@@ -574,6 +575,28 @@ std::size_t order_violations(const BspModel& model, const ExactPoints& points, c
   if (glm::length(eye - centre) > 4.0 * diag && tris.size() > 16)
     return violations_by_tiles(points, tris, eye, centre);
   return count_order_violations(points, tris, eye).violations;
+}
+
+// ---- kernels ------------------------------------------------------------------------------------
+
+BuildOptions KernelVariant::apply(BuildOptions options) const {
+  options.kernel = kernel;
+  options.epsilon = epsilon;
+  options.epsilon_absolute = epsilon_absolute;
+  return options;
+}
+
+std::vector<KernelVariant> kernel_variants() {
+  return {{"exact", ArithmeticKernel::Exact, 1e-5, false},
+          {"filtered", ArithmeticKernel::Filtered, 1e-5, false},
+          {"double", ArithmeticKernel::Double, 1e-5, false},
+          {"double-abs", ArithmeticKernel::Double, 1e-5, true}};
+}
+
+KernelVariant find_kernel_variant(const std::string& name) {
+  for (const KernelVariant& k : kernel_variants())
+    if (k.name == name) return k;
+  throw std::invalid_argument("unknown kernel '" + name + "' (exact, filtered, double or double-abs)");
 }
 
 // ---- measuring ----------------------------------------------------------------------------------

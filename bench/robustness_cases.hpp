@@ -72,6 +72,24 @@ Scene transformed(Scene scene, double scale, const glm::dvec3& offset);
 Object triangle_object(const std::string& name, const glm::dvec3& a, const glm::dvec3& b,
                        const glm::dvec3& c);
 
+// ---- kernels ------------------------------------------------------------------------------------
+
+/// A kernel of `lucent build --kernel` with its options: the three kernels at their defaults, and
+/// "double-abs", the double kernel with the fixed absolute tolerance common BSP libraries use
+/// (--epsilon 1e-5 absolute).
+struct KernelVariant {
+  std::string name;  ///< "exact", "filtered", "double", "double-abs"
+  ArithmeticKernel kernel = ArithmeticKernel::Exact;
+  double epsilon = 1e-5;
+  bool epsilon_absolute = false;
+  /// `options` with this kernel, epsilon and epsilon_absolute.
+  BuildOptions apply(BuildOptions options) const;
+};
+/// The four, exact first.
+std::vector<KernelVariant> kernel_variants();
+/// One of kernel_variants() by name. Throws std::invalid_argument naming the accepted ones.
+KernelVariant find_kernel_variant(const std::string& name);
+
 // ---- measuring one build ------------------------------------------------------------------------
 
 enum class Status : uint8_t { Ok = 0, Error = 1, Crash = 2, Timeout = 3 };

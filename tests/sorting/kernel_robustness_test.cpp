@@ -3,8 +3,9 @@
 // eyes on / next to / far from splitting planes and orthographic, real meshes) built with each kernel
 // in a child process (bench/robustness_cases.hpp; the long sweep is bench/robustness_bench.cpp).
 // - exact: builds, 0 exact order violations, 0 coverage defects.
-// - filtered, double: no crash, no hang: they build (and then every count is computed) or refuse with
-//   a BuildError. Their counts are not asserted: docs/robustness.md reports them.
+// - filtered, double (relative and absolute epsilon): no crash, no hang: they build (and then every
+//   count is computed) or refuse with a BuildError. Their counts are not asserted: docs/robustness.md reports
+//   them.
 // Plus the coverage measure itself: it sees a crack and double coverage, and nothing where there is none.
 #include <gtest/gtest.h>
 
@@ -67,19 +68,18 @@ const robustness::Case* find_case(const std::string& name) {
 
 struct Param {
   std::string name;
-  ArithmeticKernel kernel;
+  robustness::KernelVariant kernel;
 };
 
 std::vector<Param> params() {
   std::vector<Param> out;
   for (const char* name : kCases)
-    for (ArithmeticKernel k : {ArithmeticKernel::Exact, ArithmeticKernel::Filtered, ArithmeticKernel::Double})
-      out.push_back({name, k});
+    for (const robustness::KernelVariant& k : robustness::kernel_variants()) out.push_back({name, k});
   return out;
 }
 
 std::string param_name(const ::testing::TestParamInfo<Param>& info) {
-  std::string s = info.param.name + "_" + kernel_name(info.param.kernel);
+  std::string s = info.param.name + "_" + info.param.kernel.name;
   for (char& ch : s)
     if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
   return s;
@@ -99,15 +99,15 @@ TEST_P(KernelRobustness, BuildsAndIsCounted) {
   const robustness::Case* c = find_case(p.name);
   ASSERT_NE(c, nullptr) << p.name << " is not a case of bench/robustness_cases.cpp";
   robustness::MeasureOptions options;
-  options.build.kernel = p.kernel;
+  options.build = p.kernel.apply(options.build);
   options.view_count = 10;
   options.coverage_size = 192;
   // A hang is a failure of its own: the child is killed well before CTest's timeout.
   const Measurement m = robustness::measure_in_child(*c, options, {30.0, 4096.0});
-  SCOPED_TRACE(p.name + " [" + kernel_name(p.kernel) + "]: " + describe(m));
+  SCOPED_TRACE(p.name + " [" + p.kernel.name + "]: " + describe(m));
   ASSERT_NE(m.status, Status::Crash);
   ASSERT_NE(m.status, Status::Timeout);
-  if (p.kernel == ArithmeticKernel::Exact) {
+  if (p.kernel.kernel == ArithmeticKernel::Exact) {
     ASSERT_EQ(m.status, Status::Ok);
     EXPECT_GT(m.fragments, 0u);
     EXPECT_TRUE(m.checks_complete);
