@@ -12,7 +12,10 @@
 //             cutting plane by an ulp or so, and later decisions inherit that.
 //   double    n.p - w in double with n, w from the splitter triangle's cross product, and "on the
 //             plane" when |n.p - w| <= epsilon (relative to the input's bounds diagonal by default).
-// Neither repairs T-junctions (a vertex of one fragment inside an edge of its neighbour), which is where
+// The filtered kernel's exact signs of rounded points can disagree with convexity: a plane close to a
+// run of nearly collinear vertices (a split point between the ends of an edge) may give them
+// alternating signs, and clipping then makes overlapping pieces (double coverage). That is measured,
+// not repaired: it is what inexact constructions cost. Neither repairs T-junctions (a vertex of one fragment inside an edge of its neighbour), which is where
 // rasterisation cracks come from; the exact builder does. The file format is the same: each node keeps
 // its splitter's input corners as plane_points and the exactly rounded unit plane, so the runtime side
 // test stays exact; what can go wrong is only which fragments went where.
