@@ -58,7 +58,8 @@ uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed,
   std::vector<uint32_t> candidates;
   const std::size_t k = std::max<uint32_t>(1, options.candidates);
   auto add_candidate = [&](uint32_t plane) {
-    if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end()) candidates.push_back(plane);
+    if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end())
+      candidates.push_back(plane);
   };
   if (polys.size() <= k) {
     for (uint32_t p : polys) add_candidate(plane_of(p));
@@ -71,17 +72,25 @@ uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed,
   }
   if (candidates.size() == 1) return candidates[0];
 
-  const std::size_t stride = std::max<std::size_t>(1, polys.size() / std::max<uint32_t>(1, options.score_sample));
+  const std::size_t stride =
+      std::max<std::size_t>(1, polys.size() / std::max<uint32_t>(1, options.score_sample));
   double best_score = 0.0;
   uint32_t best = candidates[0];
   for (std::size_t c = 0; c < candidates.size(); ++c) {
     std::size_t front = 0, back = 0, spans = 0;
     for (std::size_t i = 0; i < polys.size(); i += stride) {
       switch (classify(polys[i], candidates[c])) {
-        case Placement::Front: ++front; break;
-        case Placement::Back: ++back; break;
-        case Placement::Spanning: ++spans; break;
-        case Placement::Coplanar: break;
+        case Placement::Front:
+          ++front;
+          break;
+        case Placement::Back:
+          ++back;
+          break;
+        case Placement::Spanning:
+          ++spans;
+          break;
+        case Placement::Coplanar:
+          break;
       }
     }
     const double score = options.split_weight * double(spans) + std::fabs(double(front) - double(back));

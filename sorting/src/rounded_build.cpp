@@ -15,10 +15,11 @@
 // The filtered kernel's exact signs of rounded points can disagree with convexity: a plane close to a
 // run of nearly collinear vertices (a split point between the ends of an edge) may give them
 // alternating signs, and clipping then makes overlapping pieces (double coverage). That is measured,
-// not repaired: it is what inexact constructions cost. Neither repairs T-junctions (a vertex of one fragment inside an edge of its neighbour), which is where
-// rasterisation cracks come from; the exact builder does. The file format is the same: each node keeps
-// its splitter's input corners as plane_points and the exactly rounded unit plane, so the runtime side
-// test stays exact; what can go wrong is only which fragments went where.
+// not repaired: it is what inexact constructions cost. Neither kernel repairs T-junctions (a vertex of
+// one fragment inside an edge of its neighbour), which is where rasterisation cracks come from; the
+// exact builder does. The file format is the same: each node keeps its splitter's input corners as
+// plane_points and the exactly rounded unit plane, so the runtime side test stays exact; what can go
+// wrong is only which fragments went where.
 #include "rounded_build.hpp"
 
 #include <algorithm>
@@ -48,12 +49,14 @@ uint64_t bits(double v) {
 }
 
 struct PointHash {
-  std::size_t operator()(const glm::dvec3& p) const { return mix(bits(p.x) ^ mix(bits(p.y) ^ mix(bits(p.z)))); }
+  std::size_t operator()(const glm::dvec3& p) const {
+    return mix(bits(p.x) ^ mix(bits(p.y) ^ mix(bits(p.z))));
+  }
 };
 
 struct InputTriangle {
   uint32_t object = 0;
-  uint32_t source = 0;    // submission order among translucent triangles
+  uint32_t source = 0;     // submission order among translucent triangles
   uint32_t point[3] = {};  // welded point ids: the plane's defining corners
   uint32_t attr[3] = {};   // vertex ids in the object's mesh
   glm::dvec3 normal{0.0};  // double kernel: unit normal and offset, n.p = w on the plane
@@ -256,15 +259,22 @@ void RoundedBuilder::build_tree() {
     stats_.depth = std::max(stats_.depth, w.depth);
 
     const uint32_t plane = choose_splitter(
-        w.polys, mix(options_.seed ^ mix(uint64_t(id))), options_, [&](uint32_t p) { return polygons_[p].tri; },
+        w.polys, mix(options_.seed ^ mix(uint64_t(id))), options_,
+        [&](uint32_t p) { return polygons_[p].tri; },
         [&](uint32_t p, uint32_t pl) { return classify(p, pl, sides); });
     nodes_[id].plane = plane;
     std::vector<uint32_t> front, back;
     for (uint32_t p : w.polys) {
       switch (classify(p, plane, sides)) {
-        case Placement::Front: front.push_back(p); break;
-        case Placement::Back: back.push_back(p); break;
-        case Placement::Coplanar: nodes_[id].polygons.push_back(p); break;
+        case Placement::Front:
+          front.push_back(p);
+          break;
+        case Placement::Back:
+          back.push_back(p);
+          break;
+        case Placement::Coplanar:
+          nodes_[id].polygons.push_back(p);
+          break;
         case Placement::Spanning: {
           uint32_t f, b;
           split(p, plane, sides, &f, &b);
@@ -277,13 +287,16 @@ void RoundedBuilder::build_tree() {
     }
     placed += nodes_[id].polygons.size();
     if (live > max_fragments_)
-      throw BuildError(scene_.source + ": more than " + std::to_string(max_fragments_) + " fragments (--max-fragments) with the " +
-                       kernel_name(options_.kernel) + " kernel; the input needs more splitting than allowed");
-    const std::size_t bytes = vertices_.capacity() * sizeof(glm::dvec3) + polygons_.capacity() * sizeof(Polygon) +
+      throw BuildError(scene_.source + ": more than " + std::to_string(max_fragments_) +
+                       " fragments (--max-fragments) with the " + kernel_name(options_.kernel) +
+                       " kernel; the input needs more splitting than allowed");
+    const std::size_t bytes = vertices_.capacity() * sizeof(glm::dvec3) +
+                              polygons_.capacity() * sizeof(Polygon) +
                               nodes_.capacity() * (sizeof(Node) + 16);
     if (bytes > max_memory_)
-      throw BuildError(scene_.source + ": the build would need more than " + std::to_string(max_memory_ >> 20) +
-                       " MB (--max-memory-mb) at " + std::to_string(live) + " fragments");
+      throw BuildError(scene_.source + ": the build would need more than " +
+                       std::to_string(max_memory_ >> 20) + " MB (--max-memory-mb) at " +
+                       std::to_string(live) + " fragments");
     if (placed >= next_report) {
       progress("tree", double(placed) / double(live));
       next_report = placed + std::max<std::size_t>(1, live / 100);
@@ -324,7 +337,8 @@ void RoundedBuilder::emit_model(BuildResult& result) {
     int corner = -1;
     for (int k = 0; k < 3; ++k)
       if (points_[t.point[k]] == pos) corner = k;
-    Key key{bits(pos.x), bits(pos.y), bits(pos.z), t.object, corner >= 0 ? t.attr[corner] : (kInterior | tri)};
+    Key key{bits(pos.x), bits(pos.y), bits(pos.z), t.object,
+            corner >= 0 ? t.attr[corner] : (kInterior | tri)};
     auto it = ids.find(key);
     if (it != ids.end()) return it->second;
     const auto& A = attrs[t.object];
@@ -355,7 +369,8 @@ void RoundedBuilder::emit_model(BuildResult& result) {
         kernel.plane_equation(kernel.add_plane(t.point[0], t.point[1], t.point[2]));
     for (int k = 0; k < 3; ++k)
       if (eq[k] != 0.0 && std::fabs(eq[k]) < std::ldexp(1.0, -300))
-        throw BuildError(scene_.source + ": a triangle's plane is tilted by less than 2^-300 from an axis plane");
+        throw BuildError(scene_.source +
+                         ": a triangle's plane is tilted by less than 2^-300 from an axis plane");
     std::copy(eq.begin(), eq.end(), node.plane);
     for (int k = 0; k < 3; ++k)
       for (int c = 0; c < 3; ++c) node.plane_points[3 * k + c] = points_[t.point[k]][c];
@@ -368,9 +383,11 @@ void RoundedBuilder::emit_model(BuildResult& result) {
       ++stats_.polygons;
       // Fan; a triangle whose rounded corners are exactly collinear is dropped (it covers nothing).
       for (uint32_t k = 1; k + 1 < P.count; ++k) {
-        const glm::dvec3 &a = vertices_[P.first], &b = vertices_[P.first + k], &c = vertices_[P.first + k + 1];
+        const glm::dvec3 &a = vertices_[P.first], &b = vertices_[P.first + k],
+                         &c = vertices_[P.first + k + 1];
         if (glm::cross(b - a, c - a) == glm::dvec3(0.0)) continue;
-        const uint32_t ia = output_vertex(P.tri, a), ib = output_vertex(P.tri, b), ic = output_vertex(P.tri, c);
+        const uint32_t ia = output_vertex(P.tri, a), ib = output_vertex(P.tri, b),
+                       ic = output_vertex(P.tri, c);
         assembler.add_triangle(ia, ib, ic, src.object, src.source);
       }
     }

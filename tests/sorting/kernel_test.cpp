@@ -13,9 +13,11 @@
 namespace lucent {
 namespace {
 
-constexpr ArithmeticKernel kAll[] = {ArithmeticKernel::Exact, ArithmeticKernel::Filtered, ArithmeticKernel::Double};
+constexpr ArithmeticKernel kAll[] = {ArithmeticKernel::Exact, ArithmeticKernel::Filtered,
+                                     ArithmeticKernel::Double};
 
-BuildResult build_with(const Scene& scene, ArithmeticKernel kernel, double epsilon = 1e-5, bool absolute = false) {
+BuildResult build_with(const Scene& scene, ArithmeticKernel kernel, double epsilon = 1e-5,
+                       bool absolute = false) {
   BuildOptions o;
   o.kernel = kernel;
   o.epsilon = epsilon;
