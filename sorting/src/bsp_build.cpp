@@ -1654,21 +1654,9 @@ void Builder::emit_model(BuildResult& result) {
   for (std::size_t i = 0; i < preorder.size(); ++i) {
     const BuildNode& bn = nodes_[preorder[i]];
     BspNode& node = model.nodes[i];
-    std::array<double, 4> eq = kernel_->plane_equation(bn.plane);
-    // A unit normal component below 2^-300 (a plane within 1e-90 of an axis plane, but not on it) is
-    // outside the runtime's exact range: refuse it clearly rather than write a file it rejects.
-    for (int k = 0; k < 3; ++k)
-      if (eq[k] != 0.0 && std::fabs(eq[k]) < std::ldexp(1.0, -300))
-        throw BuildError(scene_.source + ": a triangle's plane is tilted by less than 2^-300 from an axis "
-                         "plane (normal component " + std::to_string(eq[k]) +
-                         "); the runtime cannot decide sides exactly for it");
-    std::copy(eq.begin(), eq.end(), node.plane);
-    // The input points that define the plane, so the runtime can decide sides exactly.
     const auto& pp = kernel_->plane_points(bn.plane);
-    for (int k = 0; k < 3; ++k)
-      for (int c = 0; c < 3; ++c) node.plane_points[3 * k + c] = points_[pp[k]][c];
-    node.front = bn.front == kNoChild ? kNoChild : order_of[bn.front];
-    node.back = bn.back == kNoChild ? kNoChild : order_of[bn.back];
+    const glm::dvec3 defining[3] = {points_[pp[0]], points_[pp[1]], points_[pp[2]]};
+    detail::set_node_plane(scene_, kernel_->plane_equation(bn.plane), defining, bn, order_of, node);
     node.first_triangle = static_cast<uint32_t>(model.indices.size() / 3);
     for (uint32_t k = final_node_first_[preorder[i]]; k < final_node_first_[preorder[i] + 1]; ++k) {
       const uint32_t tri = final_tri_[k];

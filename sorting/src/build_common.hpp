@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -120,6 +121,27 @@ std::vector<int32_t> preorder(const std::vector<Node>& nodes, int32_t root, std:
     if (nodes[n].front != kNoChild) stack.push_back(nodes[n].front);
   }
   return out;
+}
+
+/// Fills the tree part of an output node: the exactly rounded unit plane `eq`, the three input points
+/// that define it (so the runtime decides sides exactly) and the children of `built` renumbered by
+/// `order_of`. A unit normal component below 2^-300 (a plane within 1e-90 of an axis plane, but not on
+/// it) is outside the runtime's exact range: refused with a BuildError rather than written to a file
+/// the runtime rejects.
+template <class Node>
+void set_node_plane(const Scene& scene, const std::array<double, 4>& eq, const glm::dvec3 (&points)[3],
+                    const Node& built, const std::vector<int32_t>& order_of, BspNode& node) {
+  for (int k = 0; k < 3; ++k)
+    if (eq[k] != 0.0 && std::fabs(eq[k]) < std::ldexp(1.0, -300))
+      throw BuildError(
+          scene.source +
+          ": a triangle's plane is tilted by less than 2^-300 from an axis plane (normal component " +
+          std::to_string(eq[k]) + "); the runtime cannot decide sides exactly for it");
+  std::copy(eq.begin(), eq.end(), node.plane);
+  for (int k = 0; k < 3; ++k)
+    for (int c = 0; c < 3; ++c) node.plane_points[3 * k + c] = points[k][c];
+  node.front = built.front == kNoChild ? kNoChild : order_of[built.front];
+  node.back = built.back == kNoChild ? kNoChild : order_of[built.back];
 }
 
 }  // namespace lucent::detail

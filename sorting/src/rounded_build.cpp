@@ -365,17 +365,9 @@ void RoundedBuilder::emit_model(BuildResult& result) {
     const Node& bn = nodes_[preorder[i]];
     BspNode& node = model.nodes[i];
     const InputTriangle& t = tris_[bn.plane];
-    const std::array<double, 4> eq =
-        kernel.plane_equation(kernel.add_plane(t.point[0], t.point[1], t.point[2]));
-    for (int k = 0; k < 3; ++k)
-      if (eq[k] != 0.0 && std::fabs(eq[k]) < std::ldexp(1.0, -300))
-        throw BuildError(scene_.source +
-                         ": a triangle's plane is tilted by less than 2^-300 from an axis plane");
-    std::copy(eq.begin(), eq.end(), node.plane);
-    for (int k = 0; k < 3; ++k)
-      for (int c = 0; c < 3; ++c) node.plane_points[3 * k + c] = points_[t.point[k]][c];
-    node.front = bn.front == kNoChild ? kNoChild : order_of[bn.front];
-    node.back = bn.back == kNoChild ? kNoChild : order_of[bn.back];
+    const glm::dvec3 defining[3] = {points_[t.point[0]], points_[t.point[1]], points_[t.point[2]]};
+    set_node_plane(scene_, kernel.plane_equation(kernel.add_plane(t.point[0], t.point[1], t.point[2])),
+                   defining, bn, order_of, node);
     node.first_triangle = static_cast<uint32_t>(model.indices.size() / 3);
     for (uint32_t p : bn.polygons) {
       const Polygon& P = polygons_[p];
