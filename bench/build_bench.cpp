@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "bench_args.hpp"
 #include "lucent/build.hpp"
 #include "lucent/geometry.hpp"
 #include "lucent/runtime.hpp"
@@ -298,26 +299,11 @@ class CsvLog {
 
 Options parse(int argc, char** argv) {
   Options opt;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "lucent_build_bench: %s needs a value\n", a.c_str());
-        usage(1);
-      }
-      return argv[++i];
-    };
-    auto number = [&](double min) {
-      const std::string v = value();
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (end == v.c_str() || *end != '\0' || !(x >= min)) {
-        std::fprintf(stderr, "lucent_build_bench: %s: expected a number >= %g, got '%s'\n", a.c_str(), min,
-                     v.c_str());
-        usage(1);
-      }
-      return x;
-    };
+  lucent::bench::ArgReader args("lucent_build_bench", argc, argv, usage);
+  auto value = [&] { return args.value(); };
+  auto number = [&](double min) { return args.number(min); };
+  while (args.next()) {
+    const std::string& a = args.flag();
     if (a == "--quick")
       opt.quick = true;
     else if (a == "--filter")

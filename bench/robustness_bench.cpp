@@ -28,6 +28,7 @@
 
 #include <unistd.h>
 
+#include "bench_args.hpp"
 #include "lucent/build.hpp"
 #include "robustness_cases.hpp"
 
@@ -477,26 +478,11 @@ Options parse(int argc, char** argv) {
   Options opt;
   opt.command = "lucent_robustness_bench";
   for (int i = 1; i < argc; ++i) opt.command += std::string(" ") + argv[i];
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "lucent_robustness_bench: %s needs a value\n", a.c_str());
-        usage(1);
-      }
-      return argv[++i];
-    };
-    auto number = [&](double min) {
-      const std::string v = value();
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (end == v.c_str() || *end != '\0' || !(x >= min)) {
-        std::fprintf(stderr, "lucent_robustness_bench: %s: expected a number >= %g, got '%s'\n", a.c_str(),
-                     min, v.c_str());
-        usage(1);
-      }
-      return x;
-    };
+  lucent::bench::ArgReader args("lucent_robustness_bench", argc, argv, usage);
+  auto value = [&] { return args.value(); };
+  auto number = [&](double min) { return args.number(min); };
+  while (args.next()) {
+    const std::string& a = args.flag();
     if (a == "--quick") {
       opt.quick = true;
     } else if (a == "--filter") {
