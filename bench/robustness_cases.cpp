@@ -220,16 +220,6 @@ std::string scale_label(double scale) {
 
 }  // namespace
 
-Scene transformed(Scene scene, double scale, const glm::dvec3& offset) {
-  for (Object& o : scene.objects)
-    for (glm::dvec3& p : o.mesh.positions) p = p * scale + offset;
-  for (Camera& c : scene.cameras) {
-    c.eye = c.eye * scale + offset;
-    c.target = c.target * scale + offset;
-  }
-  return scene;
-}
-
 Object triangle_object(const std::string& name, const glm::dvec3& a, const glm::dvec3& b,
                        const glm::dvec3& c) {
   Object o;
@@ -276,15 +266,15 @@ std::vector<Case> all_cases(const std::string& mesh_dir) {
     const double scale = sc.scale;
     const glm::dvec3 offset = sc.offset;
     add(sc.label, "pinwheel", "pinwheel (cyclic overlap, 6 triangles) " + how, true,
-        [=] { return transformed(generated("pinwheel", "{}"), scale, offset); });
+        [=] { return scaled_and_moved(generated("pinwheel", "{}"), scale, offset); });
     add(sc.label, "crossing", "two crossing quads " + how, true,
-        [=] { return transformed(generated("crossing", "{}"), scale, offset); });
+        [=] { return scaled_and_moved(generated("crossing", "{}"), scale, offset); });
     add(sc.label, "shells", "two nested closed spheres (240 triangles) " + how, true, [=] {
-      return transformed(generated("nested-shells", R"({"shells": 2, "segments": 12})"), scale, offset);
+      return scaled_and_moved(generated("nested-shells", R"({"shells": 2, "segments": 12})"), scale, offset);
     });
     add(
         sc.label, "elephant", "elephant.off (closed, 5,558 triangles) " + how, false,
-        [=] { return transformed(mesh(elephant), scale, offset); }, kAllViews, elephant);
+        [=] { return scaled_and_moved(mesh(elephant), scale, offset); }, kAllViews, elephant);
     large(6);
   }
 
@@ -385,17 +375,17 @@ std::vector<Case> all_cases(const std::string& mesh_dir) {
   const std::string pig_file = mesh_dir + "/pig.off";
   add(
       "mesh", "pig-scale-1e-6", "pig.off scaled by 1e-6", true,
-      [=] { return transformed(mesh(pig_file), 1e-6, glm::dvec3(0.0)); }, kAllViews, pig_file);
+      [=] { return scaled_and_moved(mesh(pig_file), 1e-6, glm::dvec3(0.0)); }, kAllViews, pig_file);
   add(
       "mesh", "pig-offset-1e7", "pig.off moved to (1e7, -1e7, 1e7)", false,
-      [=] { return transformed(mesh(pig_file), 1.0, glm::dvec3(1e7, -1e7, 1e7)); }, kAllViews, pig_file);
+      [=] { return scaled_and_moved(mesh(pig_file), 1.0, glm::dvec3(1e7, -1e7, 1e7)); }, kAllViews, pig_file);
   add(
       "mesh", "bones-offset-1e7", "bones.off moved to (1e7, -1e7, 1e7)", false,
-      [=] { return transformed(mesh(bones), 1.0, glm::dvec3(1e7, -1e7, 1e7)); }, kAllViews, bones);
+      [=] { return scaled_and_moved(mesh(bones), 1.0, glm::dvec3(1e7, -1e7, 1e7)); }, kAllViews, bones);
   large(6);
   add(
       "mesh", "bones-scale-1e-6", "bones.off scaled by 1e-6", false,
-      [=] { return transformed(mesh(bones), 1e-6, glm::dvec3(0.0)); }, kAllViews, bones);
+      [=] { return scaled_and_moved(mesh(bones), 1e-6, glm::dvec3(0.0)); }, kAllViews, bones);
   large(6);
   return cases;
 }

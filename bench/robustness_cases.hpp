@@ -66,8 +66,6 @@ std::size_t order_violations(const BspModel& model, const ExactPoints& points, c
 
 // ---- scene helpers ------------------------------------------------------------------------------
 
-/// Every position (and camera) mapped p -> p * scale + offset.
-Scene transformed(Scene scene, double scale, const glm::dvec3& offset);
 /// A one-triangle translucent object.
 Object triangle_object(const std::string& name, const glm::dvec3& a, const glm::dvec3& b,
                        const glm::dvec3& c);

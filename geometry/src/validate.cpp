@@ -171,6 +171,16 @@ Bounds Scene::bounds() const {
 
 // Directions chosen off every axis and coordinate plane (and not symmetric to each other), so that no
 // default eye lies exactly in the plane of an axis-aligned triangle, where its order would be ambiguous.
+Scene scaled_and_moved(Scene scene, double scale, const glm::dvec3& offset) {
+  for (Object& o : scene.objects)
+    for (glm::dvec3& p : o.mesh.positions) p = p * scale + offset;
+  for (Camera& c : scene.cameras) {
+    c.eye = c.eye * scale + offset;
+    c.target = c.target * scale + offset;
+  }
+  return scene;
+}
+
 std::vector<Camera> default_cameras(const Bounds& bounds) {
   const glm::dvec3 center = bounds.empty() ? glm::dvec3(0.0) : bounds.center();
   double radius = bounds.empty() ? 1.0 : 0.5 * bounds.diagonal();

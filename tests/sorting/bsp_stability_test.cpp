@@ -21,16 +21,6 @@ Object triangle_object(const std::string& name, glm::dvec3 a, glm::dvec3 b, glm:
   return o;
 }
 
-Scene transformed(Scene s, double scale, glm::dvec3 offset) {
-  for (Object& o : s.objects)
-    for (glm::dvec3& p : o.mesh.positions) p = p * scale + offset;
-  for (Camera& c : s.cameras) {
-    c.eye = c.eye * scale + offset;
-    c.target = c.target * scale + offset;
-  }
-  return s;
-}
-
 // Builds, checks the fragments, and checks the order exactly for the standard eyes plus `extra`.
 void expect_sound(const Scene& scene, const std::vector<glm::dvec3>& extra = {}) {
   BuildResult r = build_bsp(scene);
@@ -50,7 +40,7 @@ class Scales : public ::testing::TestWithParam<double> {};
 TEST_P(Scales, GeneratedScenesStayExact) {
   const double scale = GetParam();
   for (const char* name : {"pinwheel", "crossing", "soup"}) {
-    Scene s = transformed(generate_scene(name), scale, glm::dvec3(0.0));
+    Scene s = scaled_and_moved(generate_scene(name), scale, glm::dvec3(0.0));
     s.source = std::string(name) + " x" + std::to_string(scale);
     expect_sound(s);
   }
@@ -60,7 +50,7 @@ INSTANTIATE_TEST_SUITE_P(Extremes, Scales, ::testing::Values(1e-6, 1e-3, 1.0, 1e
 
 TEST(Stability, FarFromTheOrigin) {
   for (const char* name : {"pinwheel", "crossing", "soup"}) {
-    Scene s = transformed(generate_scene(name), 1.0, glm::dvec3(1e7, -1e7, 1e7));
+    Scene s = scaled_and_moved(generate_scene(name), 1.0, glm::dvec3(1e7, -1e7, 1e7));
     s.source = std::string(name) + " at 1e7";
     expect_sound(s);
   }

@@ -25,12 +25,6 @@ BuildResult build_with(const Scene& scene, ArithmeticKernel kernel, double epsil
   return build_bsp(scene, o);
 }
 
-Scene scaled(Scene s, double scale) {
-  for (Object& o : s.objects)
-    for (glm::dvec3& p : o.mesh.positions) p *= scale;
-  return s;
-}
-
 std::size_t total_violations(const Scene& scene, const BuildResult& r) {
   std::size_t v = 0;
   for (const glm::dvec3& eye : test::test_eyes(scene, r, 8))
@@ -76,7 +70,7 @@ TEST(Kernels, AllBreakTheCycleAtUnitScale) {
 
 // The double kernel's tolerance is relative to the bounds diagonal by default, absolute on request.
 TEST(Kernels, EpsilonIsRelativeUnlessAbsolute) {
-  const Scene scene = scaled(generate_scene("crossing"), 1e3);
+  const Scene scene = scaled_and_moved(generate_scene("crossing"), 1e3, glm::dvec3(0.0));
   const double diagonal = scene.bounds().diagonal();
   EXPECT_DOUBLE_EQ(build_with(scene, ArithmeticKernel::Double, 1e-5).model.info.epsilon, 1e-5 * diagonal);
   EXPECT_DOUBLE_EQ(build_with(scene, ArithmeticKernel::Double, 1e-5, true).model.info.epsilon, 1e-5);
@@ -87,7 +81,7 @@ TEST(Kernels, EpsilonIsRelativeUnlessAbsolute) {
 // within the tolerance of every plane, so nothing is split and the crossing quads, which have no
 // correct order as whole quads, are drawn whole. The exact kernel splits them at any scale.
 TEST(Kernels, AbsoluteEpsilonStopsSplittingSmallModels) {
-  const Scene scene = scaled(generate_scene("crossing"), 1e-6);
+  const Scene scene = scaled_and_moved(generate_scene("crossing"), 1e-6, glm::dvec3(0.0));
   BuildResult dbl = build_with(scene, ArithmeticKernel::Double, 1e-5, true);
   EXPECT_EQ(dbl.stats.splits, 0u);
   EXPECT_EQ(dbl.stats.nodes, 1u);  // all "coplanar" with the first splitter

@@ -126,6 +126,10 @@ Scene generate_scene(const std::string& generator, const std::string& params_jso
 /// triangles, counting them in scene.stats. Throws InputError naming scene.source and the element.
 void validate_scene(Scene& scene);
 
+/// The scene with every position and camera point p replaced by p * scale + offset (rounded as doubles;
+/// not validated again). For tests and benchmarks of scale and distance from the origin.
+Scene scaled_and_moved(Scene scene, double scale, const glm::dvec3& offset);
+
 /// Three cameras on the bounding sphere of `bounds`, looking at its centre, for scenes without cameras.
 std::vector<Camera> default_cameras(const Bounds& bounds);
 
