@@ -47,6 +47,7 @@ struct Options {
   double max_seconds = 120.0;
   double max_memory_mb = 8192.0;
   std::string data = "../shared/data/meshes";
+  uint32_t threads = 0;  // BuildOptions::threads
 };
 
 struct Case {
@@ -95,7 +96,7 @@ void set_error(CaseResult& r, const std::string& message) {
 }
 
 // Runs in the child: load, build with the default (exact) options, encode.
-CaseResult run_case(const Case& c) {
+CaseResult run_case(const Case& c, uint32_t threads) {
   CaseResult r;
   try {
     auto t0 = std::chrono::steady_clock::now();
@@ -104,6 +105,7 @@ CaseResult run_case(const Case& c) {
     r.load_hwm_kb = vm_hwm_kb();
     lucent::BuildOptions options;
     options.exact_vertices = false;  // only the order checker needs them
+    options.threads = threads;
     t0 = std::chrono::steady_clock::now();
     lucent::BuildResult built = lucent::build_bsp(scene, options);
     r.build_ms = ms_since(t0);
@@ -142,8 +144,8 @@ struct Measured {
 Measured measure_in_child(const Case& c, const Options& opt) {
   Measured m;
   const lucent::bench::ChildRun run = lucent::bench::run_in_child(
-      [&c] {
-        const CaseResult r = run_case(c);
+      [&c, &opt] {
+        const CaseResult r = run_case(c, opt.threads);
         return std::string(reinterpret_cast<const char*>(&r), sizeof r);
       },
       {opt.max_seconds, opt.max_memory_mb});
@@ -248,7 +250,7 @@ class CsvLog {
           "run,name,family,params,status,input_triangles,fragments,growth,depth,nodes,splits,"
           "load_ms,build_ms,input_triangles_per_s,peak_rss_bytes,peak_rss_bytes_per_input_triangle,"
           "load_peak_rss_bytes,lbsp_bytes,lbsp_bytes_per_fragment,input_ms,planes_ms,tree_ms,tjunctions_ms,"
-          "output_ms,convex_shells,message\n");
+          "output_ms,convex_shells,threads,message\n");
   }
   ~CsvLog() {
     if (file_) std::fclose(file_);
@@ -256,7 +258,8 @@ class CsvLog {
   CsvLog(const CsvLog&) = delete;
   CsvLog& operator=(const CsvLog&) = delete;
 
-  void row(const Case& c, const std::string& status, const Measured* m, const std::string& message) {
+  void row(const Case& c, const std::string& status, const Measured* m, const std::string& message,
+           uint32_t threads) {
     std::fprintf(file_, "%s,%s,%s,%s,%s", run_.c_str(), csv_quote(c.name).c_str(),
                  csv_quote(c.family).c_str(), csv_quote(c.params).c_str(), status.c_str());
     if (m && m->outcome == Outcome::Ok) {
@@ -274,7 +277,7 @@ class CsvLog {
     } else {
       std::fprintf(file_, ",,,,,,,,,,,,,,,,,,,,");
     }
-    std::fprintf(file_, ",%s\n", csv_quote(message).c_str());
+    std::fprintf(file_, ",%u,%s\n", threads, csv_quote(message).c_str());
     std::fflush(file_);  // a row per finished case, even if the run is interrupted
   }
 
@@ -287,13 +290,14 @@ class CsvLog {
   std::fprintf(
       code ? stderr : stdout,
       "usage: lucent_build_bench [--quick] [--filter SUBSTR] [--csv FILE] [--max-seconds S]\n"
-      "                          [--max-memory-mb M] [--data DIR]\n"
+      "                          [--max-memory-mb M] [--data DIR] [--threads N]\n"
       "  --quick          only the small cases (a CI smoke test, well under 2 s)\n"
       "  --filter SUBSTR  only cases whose name contains SUBSTR\n"
       "  --csv FILE       append one row per case (default out/bench/build.csv)\n"
       "  --max-seconds S  stop a case after S s and skip the larger ones of its family (default 120)\n"
       "  --max-memory-mb M  address-space limit of each case, 0 = none (default 8192)\n"
-      "  --data DIR       folder of the shared meshes (default ../shared/data/meshes)\n");
+      "  --data DIR       folder of the shared meshes (default ../shared/data/meshes)\n"
+      "  --threads N      worker threads of each build, 0 = one per core (default 0)\n");
   std::exit(code);
 }
 
@@ -316,6 +320,8 @@ Options parse(int argc, char** argv) {
       opt.max_memory_mb = number(0.0);
     else if (a == "--data")
       opt.data = value();
+    else if (a == "--threads")
+      opt.threads = static_cast<uint32_t>(number(0.0));
     else if (a == "--help" || a == "-h")
       usage(0);
     else {
@@ -347,12 +353,12 @@ int main(int argc, char** argv) {
     if (!opt.filter.empty() && c.name.find(opt.filter) == std::string::npos) continue;
     if (auto s = stopped.find(c.family); s != stopped.end()) {
       std::printf("%s: skipped (%s)\n", c.name.c_str(), s->second.c_str());
-      csv->row(c, "skipped", nullptr, s->second);
+      csv->row(c, "skipped", nullptr, s->second, opt.threads);
       continue;
     }
     if (!c.required_file.empty() && !std::filesystem::exists(c.required_file)) {
       std::printf("%s: skipped (%s not found)\n", c.name.c_str(), c.required_file.c_str());
-      csv->row(c, "missing", nullptr, c.required_file + " not found");
+      csv->row(c, "missing", nullptr, c.required_file + " not found", opt.threads);
       continue;
     }
     ++ran;
@@ -367,13 +373,14 @@ int main(int argc, char** argv) {
                               kPhases[k], r.phase_ms[k]);
       std::printf(
           "%s: %llu tris -> %llu fragments (growth %.3f, depth %llu) in %.1f ms (%.0f tris/s; %s ms; "
-          "%llu convex shells), peak RSS %.1f MB (%.0f bytes/input tri), lbsp %.1f bytes/fragment\n",
+          "%llu convex shells; %s threads), peak RSS %.1f MB (%.0f bytes/input tri), lbsp %.1f "
+          "bytes/fragment\n",
           c.name.c_str(), (unsigned long long)r.input_triangles, (unsigned long long)r.fragments,
           n ? f / n : 0.0, (unsigned long long)r.depth, r.build_ms,
           r.build_ms > 0 ? n / (r.build_ms / 1000.0) : 0.0, phases, (unsigned long long)r.convex_shells,
-          double(m.peak_rss_bytes) / 1048576.0, n ? double(m.peak_rss_bytes) / n : 0.0,
-          f ? double(r.lbsp_bytes) / f : 0.0);
-      csv->row(c, "ok", &m, "");
+          opt.threads ? std::to_string(opt.threads).c_str() : "all", double(m.peak_rss_bytes) / 1048576.0,
+          n ? double(m.peak_rss_bytes) / n : 0.0, f ? double(r.lbsp_bytes) / f : 0.0);
+      csv->row(c, "ok", &m, "", opt.threads);
       continue;
     }
     // A larger case of the same family would take longer and need more: skip it.
@@ -382,7 +389,7 @@ int main(int argc, char** argv) {
       std::printf("%s: timed out after %g s (--max-seconds); larger %s cases skipped\n", c.name.c_str(),
                   opt.max_seconds, c.family.c_str());
       std::snprintf(why, sizeof why, "%s timed out after --max-seconds %g", c.name.c_str(), opt.max_seconds);
-      csv->row(c, "timeout", &m, why);
+      csv->row(c, "timeout", &m, why, opt.threads);
     } else {
       // BuildError (e.g. the fragment limit) is a result of the case; anything else is a harness failure.
       if (!m.result.build_error) ++failures;
@@ -390,7 +397,7 @@ int main(int argc, char** argv) {
                   m.result.build_error ? "build error" : "failed", m.wall_s, m.result.error,
                   c.family.c_str());
       std::snprintf(why, sizeof why, "%s failed: %s", c.name.c_str(), m.result.error);
-      csv->row(c, m.result.build_error ? "build-error" : "failed", &m, m.result.error);
+      csv->row(c, m.result.build_error ? "build-error" : "failed", &m, m.result.error, opt.threads);
     }
     stopped[c.family] = why;
   }

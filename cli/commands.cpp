@@ -145,6 +145,7 @@ int run_build(const BuildCommand& c) {
   BuildOptions options;
   options.candidates = c.candidates;
   options.seed = c.seed;
+  options.threads = c.threads;
   options.max_fragments = std::size_t(c.max_fragments);
   options.max_memory_bytes = std::size_t(c.max_memory_mb) << 20;
   apply_kernel(c.arithmetic, options);

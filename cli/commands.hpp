@@ -49,6 +49,7 @@ struct BuildCommand {
   std::string output;
   uint32_t candidates = 16;
   uint64_t seed = 1;
+  uint32_t threads = 0;
   uint64_t max_fragments = 0;
   uint64_t max_memory_mb = 0;
   KernelArgs arithmetic;

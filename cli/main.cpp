@@ -86,6 +86,10 @@ int main(int argc, char** argv) {
   build_cmd->add_option("-o,--output", build.output, "output .lbsp")->required();
   build_cmd->add_option("--candidates", build.candidates, "splitter planes sampled per node")->capture_default_str();
   build_cmd->add_option("--seed", build.seed, "seed of the deterministic sampling")->capture_default_str();
+  build_cmd
+      ->add_option("--threads", build.threads,
+                   "worker threads of the exact build (0: one per core); the output is the same for any")
+      ->capture_default_str();
   build_cmd->add_option("--max-fragments", build.max_fragments,
                         "fail past this many fragments (0: 16 x input + 10^6)")
       ->capture_default_str();

@@ -33,6 +33,11 @@
 #include <string>
 #include <unordered_map>
 
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "exact_kernel.hpp"
 #include "lucent/build.hpp"
@@ -227,10 +232,13 @@ class Builder {
   void group_node(const std::vector<uint32_t>& polys);
   bool try_convex_chain(Work& w);
   void check_limits() const;
-  uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed);
   uint32_t separating_plane();
   const uint32_t* points_at(int axis, double c);
-  Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
+  Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides) {
+    return classify(poly, plane, sides, sequential_stats_);
+  }
+  // Reads the polygon store, the vertices and the kernel only: safe from several threads at once.
+  Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides, exact::KernelStats& stats) const;
   void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
   uint32_t vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane);
   uint32_t intern(const VertexDef& def);
@@ -281,6 +289,7 @@ class Builder {
   std::size_t max_memory_ = 0;
   std::size_t memory_estimate() const;
   BuildStats stats_;
+  exact::KernelStats sequential_stats_;  // side tests of classify() in the builder's own thread
   // Final polygons after T-junction repair: polygon k has input triangle final_tri_[k] and vertices
   // (with the line of the edge from each) final_vertex_/final_line_[final_first_[k], final_first_[k+1]);
   // node n owns polygons [final_node_first_[n], final_node_first_[n + 1]).
@@ -465,13 +474,14 @@ uint32_t Builder::vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane) {
   return intern(d);
 }
 
-Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sides) {
+Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sides,
+                            exact::KernelStats& stats) const {
   const auto& P = store_.polygons[poly];
   if (tris_[P.tri].plane == plane) return Placement::Coplanar;
   sides.resize(P.count);
   bool pos = false, neg = false;
   for (uint32_t i = 0; i < P.count; ++i) {
-    int s = kernel_->side(plane, defs_[store_.vertex[P.first + i]]);
+    int s = kernel_->side(plane, defs_[store_.vertex[P.first + i]], stats);
     sides[i] = s;
     pos |= s > 0;
     neg |= s < 0;
@@ -597,17 +607,6 @@ uint32_t Builder::separating_plane() {
   return kernel_->add_plane(best_plane[0], best_plane[1], best_plane[2]);
 }
 
-uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed) {
-  if (touched_.size() > 1) {
-    const uint32_t plane = separating_plane();
-    if (plane != kNone) return plane;
-  }
-  std::vector<int> sides;
-  return detail::choose_splitter(
-      polys, node_seed, options_, [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; },
-      [&](uint32_t p, uint32_t plane) { return classify(p, plane, sides); });
-}
-
 int32_t Builder::add_node(int32_t parent, bool front_side, std::size_t depth, uint32_t plane) {
   auto id = static_cast<int32_t>(nodes_.size());
   nodes_.emplace_back();
@@ -654,65 +653,122 @@ void Builder::build_tree() {
   std::vector<int> sides;
   live_ = tris_.size();
   std::size_t next_report = 0;
+  // Level by level: the nodes of one level are independent, so their splitters (the scoring is nine
+  // tenths of the side tests) are chosen in parallel, read-only; everything that creates vertices,
+  // polygons, nodes or planes runs in one thread, in the level's order. The tree is therefore the same
+  // for any thread count.
+  struct Item {
+    Work work;
+    uint32_t plane;
+  };
+  std::vector<Item> items;
+  std::vector<uint32_t> to_score;
+  // More threads than cores would only wait (and make TBB warn): the count is capped, which changes
+  // nothing in the result.
+  const int cores = tbb::info::default_concurrency();
+  tbb::task_arena arena(options_.threads ? std::min(int(options_.threads), cores) : cores);
+  struct Scratch {
+    std::vector<int> sides;
+    exact::KernelStats stats;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
   while (!stack_.empty()) {
-    Work w = std::move(stack_.back());
-    stack_.pop_back();
-    group_node(w.polys);
-    if (eligible_components_ > 0 && try_convex_chain(w)) {
+    std::vector<Work> level = std::move(stack_);
+    stack_.clear();
+    // 1. Convex chains (they push what is left below them to the next level) and separating planes.
+    items.clear();
+    for (Work& w : level) {
+      group_node(w.polys);
+      if (eligible_components_ > 0 && try_convex_chain(w)) {
+        check_limits();
+        continue;
+      }
+      items.push_back({std::move(w), touched_.size() > 1 ? separating_plane() : kNone});
+    }
+    level.clear();
+    level.shrink_to_fit();
+    // 2. The scored splitters. The seed is the node's place in the tree (its parent and side).
+    to_score.clear();
+    for (uint32_t i = 0; i < items.size(); ++i)
+      if (items[i].plane == kNone) to_score.push_back(i);
+    auto score = [&](uint32_t i, Scratch& local) {
+      const Work& w = items[i].work;
+      const uint64_t place = uint64_t(int64_t(w.parent) + 1) * 2 + (w.front_side ? 1 : 0);
+      items[i].plane = detail::choose_splitter(
+          w.polys, mix(options_.seed ^ mix(place)), options_,
+          [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; },
+          [&](uint32_t p, uint32_t plane) { return classify(p, plane, local.sides, local.stats); });
+    };
+    if (options_.threads == 1 || to_score.size() < 2) {
+      for (uint32_t i : to_score) score(i, scratch.local());
+    } else {
+      arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, to_score.size(), 8),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                            Scratch& local = scratch.local();
+                            for (std::size_t k = r.begin(); k != r.end(); ++k) score(to_score[k], local);
+                          });
+      });
+    }
+    // 3. Nodes, classification and splits, in order.
+    for (Item& item : items) {
+      Work& w = item.work;
+      group_node(w.polys);
+      const int32_t id = add_node(w.parent, w.front_side, w.depth, item.plane);
+      const uint32_t plane = item.plane;
+      // A component whose ball is proven strictly on one side moves there whole, unclassified.
+      bool moves = false;
+      for (uint32_t c : touched_) {
+        component_side_[c] = 0;
+        if (touched_.size() < 2 || component_count_[c] < 4) continue;
+        const Component& k = components_[c];
+        if (kernel_->ball_on_side(plane, k.center, k.radius, 1))
+          component_side_[c] = 1;
+        else if (kernel_->ball_on_side(plane, k.center, k.radius, -1))
+          component_side_[c] = -1;
+        moves |= component_side_[c] != 0;
+      }
+      std::vector<uint32_t> front, back;
+      for (uint32_t p : w.polys) {
+        if (moves) {
+          const int8_t whole = component_side_[component_of_[store_.polygons[p].tri]];
+          if (whole != 0) {
+            (whole > 0 ? front : back).push_back(p);
+            continue;
+          }
+        }
+        switch (classify(p, plane, sides)) {
+          case Placement::Front:
+            front.push_back(p);
+            break;
+          case Placement::Back:
+            back.push_back(p);
+            break;
+          case Placement::Coplanar:
+            add_to_node(id, p);
+            break;
+          case Placement::Spanning: {
+            uint32_t f, b;
+            split(p, plane, sides, &f, &b);
+            front.push_back(f);
+            back.push_back(b);
+            break;
+          }
+        }
+      }
+      placed_ += nodes_[id].count;
       check_limits();
-      continue;
-    }
-    const int32_t id = add_node(w.parent, w.front_side, w.depth, 0);
-    uint32_t plane = choose_splitter(w.polys, mix(options_.seed ^ mix(uint64_t(id))));
-    nodes_[id].plane = plane;
-    // A component whose ball is proven strictly on one side moves there whole, unclassified.
-    bool moves = false;
-    for (uint32_t c : touched_) {
-      component_side_[c] = 0;
-      if (touched_.size() < 2 || component_count_[c] < 4) continue;
-      const Component& k = components_[c];
-      if (kernel_->ball_on_side(plane, k.center, k.radius, 1))
-        component_side_[c] = 1;
-      else if (kernel_->ball_on_side(plane, k.center, k.radius, -1))
-        component_side_[c] = -1;
-      moves |= component_side_[c] != 0;
-    }
-    std::vector<uint32_t> front, back;
-    for (uint32_t p : w.polys) {
-      if (moves) {
-        const int8_t whole = component_side_[component_of_[store_.polygons[p].tri]];
-        if (whole != 0) {
-          (whole > 0 ? front : back).push_back(p);
-          continue;
-        }
+      if (placed_ >= next_report) {
+        progress("tree", double(placed_) / double(live_));
+        next_report = placed_ + std::max<std::size_t>(1, live_ / 100);
       }
-      switch (classify(p, plane, sides)) {
-        case Placement::Front: front.push_back(p); break;
-        case Placement::Back: back.push_back(p); break;
-        case Placement::Coplanar:
-          add_to_node(id, p);
-          break;
-        case Placement::Spanning: {
-          uint32_t f, b;
-          split(p, plane, sides, &f, &b);
-          front.push_back(f);
-          back.push_back(b);
-          break;
-        }
-      }
+      w.polys.clear();
+      w.polys.shrink_to_fit();
+      if (!front.empty()) stack_.push_back({id, true, std::move(front), w.depth + 1});
+      if (!back.empty()) stack_.push_back({id, false, std::move(back), w.depth + 1});
     }
-    placed_ += nodes_[id].count;
-    check_limits();
-    if (placed_ >= next_report) {
-      progress("tree", double(placed_) / double(live_));
-      next_report = placed_ + std::max<std::size_t>(1, live_ / 100);
-    }
-    w.polys.clear();
-    w.polys.shrink_to_fit();
-    // Back first on the stack so the front subtree is built (and numbered) first: deterministic.
-    if (!back.empty()) stack_.push_back({id, false, std::move(back), w.depth + 1});
-    if (!front.empty()) stack_.push_back({id, true, std::move(front), w.depth + 1});
   }
+  for (const Scratch& local : scratch) kernel_->add_stats(local.stats);
   stats_.nodes = nodes_.size();
   shell_cache_.clear();
   shell_cache_.shrink_to_fit();
@@ -1772,6 +1828,7 @@ BuildResult Builder::run() {
   info.dropped_degenerate = stats_.dropped_degenerate;
   info.depth = static_cast<uint32_t>(stats_.depth);
   info.build_seconds = 0.0;  // kept out of the file so that builds are byte-identical
+  kernel_->add_stats(sequential_stats_);
   stats_.side_tests = kernel_->stats().side_tests;
   stats_.exact_fallbacks = kernel_->stats().exact_fallbacks;
   result.stats = stats_;

@@ -205,12 +205,12 @@ const std::array<uint32_t, 3>& Kernel::plane_points(uint32_t plane) const {
   return impl_->plane_points[plane];
 }
 
-int Kernel::side_of_point(uint32_t plane, uint32_t point) {
+int Kernel::side_of_point(uint32_t plane, uint32_t point, KernelStats& stats) const {
   const auto& t = impl_->plane_points[plane];
   if (point == t[0] || point == t[1] || point == t[2]) return 0;
   const auto& extra = impl_->extra_points[plane];
   if (!extra.empty() && std::binary_search(extra.begin(), extra.end(), point)) return 0;
-  ++stats_.side_tests;
+  ++stats.side_tests;
   // value_at is orient3d of the plane's three points and the point, all four input doubles: Shewchuk's
   // filter (plain double arithmetic with a proven error bound, no change of rounding mode) decides it
   // almost always, and his expansions exactly otherwise.
@@ -218,16 +218,16 @@ int Kernel::side_of_point(uint32_t plane, uint32_t point) {
   return detail::orient3d_sign(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[point][0]);
 }
 
-int Kernel::side(uint32_t plane, const VertexDef& v) {
+int Kernel::side(uint32_t plane, const VertexDef& v, KernelStats& stats) const {
   switch (v.kind) {
     case VertexKind::Input:
-      return side_of_point(plane, v.a);
+      return side_of_point(plane, v.a, stats);
     case VertexKind::EdgePlane: {
       if (v.c == plane) return 0;
       // The point is strictly between a and b, so P there is a positive mix of P(a) and P(b): their
       // signs decide unless they are strictly opposite. This also settles the common degenerate case
       // of a neighbour's plane through the whole edge without any rational arithmetic.
-      int sa = side_of_point(plane, v.a), sb = side_of_point(plane, v.b);
+      int sa = side_of_point(plane, v.a, stats), sb = side_of_point(plane, v.b, stats);
       if (sa == 0) return sb;
       if (sb == 0 || sa == sb) return sa;
       break;
@@ -236,7 +236,7 @@ int Kernel::side(uint32_t plane, const VertexDef& v) {
       if (v.a == plane || v.b == plane || v.c == plane) return 0;
       break;
   }
-  ++stats_.side_tests;
+  ++stats.side_tests;
   int s;
   {
     CGAL::Protect_FPU_rounding<true> rounding;
@@ -247,7 +247,7 @@ int Kernel::side(uint32_t plane, const VertexDef& v) {
     s = (sn == 2 || sd == 2) ? 2 : sn * sd;
   }
   if (s != 2) return s;
-  ++stats_.exact_fallbacks;
+  ++stats.exact_fallbacks;
   Rational den;
   Rational num = signed_value(impl_->rational_plane(plane), v, impl_->rational_plane_of(),
                               impl_->rational_point_of(), &den);

@@ -53,9 +53,18 @@ class Kernel {
   const std::array<uint32_t, 3>& plane_points(uint32_t plane) const;
 
   /// Exact sign of the plane's value at the vertex: +1 in front, -1 behind, 0 on it.
-  int side(uint32_t plane, const VertexDef& v);
+  int side(uint32_t plane, const VertexDef& v) { return side(plane, v, stats_); }
   /// Exact sign at an input point (fast path of side()).
-  int side_of_point(uint32_t plane, uint32_t point);
+  int side_of_point(uint32_t plane, uint32_t point) { return side_of_point(plane, point, stats_); }
+  /// The same, counting into `stats` (the caller's, one per thread): safe to call from several threads
+  /// at once while no plane is added.
+  int side(uint32_t plane, const VertexDef& v, KernelStats& stats) const;
+  int side_of_point(uint32_t plane, uint32_t point, KernelStats& stats) const;
+  /// Adds counts gathered by the const overloads.
+  void add_stats(const KernelStats& s) {
+    stats_.side_tests += s.side_tests;
+    stats_.exact_fallbacks += s.exact_fallbacks;
+  }
   /// True when planes p and q are the same geometric plane (either orientation).
   bool same_plane(uint32_t p, uint32_t q);
   /// Records that an input point lies exactly on the plane (known by construction, e.g. the corners of

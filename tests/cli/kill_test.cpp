@@ -68,9 +68,9 @@ class KillBuild : public lucent::test::LucentExeTest {
 
 };
 
-// Takes a few hundred ms in Release (about 1.5 s under ASan): long enough for kills before, during and
+// Takes about half a second in Release (a few seconds under ASan): long enough for kills before, during and
 // after the build, short enough for CI's sanitizer suite.
-const char* const kInput = R"(gen:soup:{"n":1500})";
+const char* const kInput = R"(gen:soup:{"n":2500})";
 
 // Moments across the whole run: start-up, loading, building, and (fractions of a whole build's time,
 // near 1) the write and rename.

@@ -109,6 +109,32 @@ TEST(BspBuild, Deterministic) {
   expect_zero_violations(scene, c, 6);
 }
 
+// The splitters of a tree level are scored in parallel; the result must not depend on how many threads
+// did it. Scenes that take every path: interpenetrating closed objects (separating planes, components
+// moved whole), an intersecting soup (many small nodes), nested shells (convex chains).
+TEST(BspBuild, SameOutputForAnyThreadCount) {
+  std::vector<Scene> scenes;
+  scenes.push_back(load_scene(mesh_path("bones.off"), LoadOptions{ColorBy::Face}));
+  scenes.push_back(generate_scene("soup", R"({"n": 1500, "seed": 7})"));
+  scenes.push_back(generate_scene("nested-shells", R"({"shells": 3, "segments": 24})"));
+  for (const Scene& scene : scenes) {
+    BuildOptions one;
+    one.threads = 1;
+    const BuildResult reference = build_bsp(scene, one);
+    const std::vector<uint8_t> bytes = encode_lbsp(reference.model);
+    for (uint32_t threads : {2u, 3u, 8u, 0u}) {
+      BuildOptions many;
+      many.threads = threads;
+      const BuildResult r = build_bsp(scene, many);
+      EXPECT_EQ(encode_lbsp(r.model), bytes) << scene.source << " with " << threads << " threads";
+      EXPECT_EQ(r.stats.side_tests, reference.stats.side_tests) << scene.source << ", " << threads;
+      EXPECT_EQ(r.stats.exact_fallbacks, reference.stats.exact_fallbacks) << scene.source << ", " << threads;
+    }
+    EXPECT_GT(reference.stats.splits + reference.stats.convex_shells, 0u)
+        << scene.source << ": the case should split or lay out a shell";
+  }
+}
+
 TEST(BspBuild, OpaqueObjectsStayOutOfTheTree) {
   Scene scene = generate_scene("crossing");
   ASSERT_GE(scene.objects.size(), 2u);

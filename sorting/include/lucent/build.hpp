@@ -50,6 +50,8 @@ struct BuildOptions {
   uint32_t candidates = 16;      ///< splitter planes sampled per node (deterministic sample)
   uint32_t score_sample = 64;    ///< fragments each candidate is scored against
   uint64_t seed = 1;             ///< seed of the deterministic sampling
+  /// Worker threads for the exact build (0 = one per core). The output is the same for every count.
+  uint32_t threads = 0;
   double split_weight = 8.0;     ///< score = split_weight * splits + |front - back|
   std::size_t max_fragments = 0; ///< stop with BuildError past this many; 0 = 16 * input + 10^6
   std::size_t max_memory_bytes = 0;  ///< stop with BuildError when the build's arrays would pass this;
