@@ -144,6 +144,8 @@ int run_build(const BuildCommand& c) {
 
   BuildOptions options;
   options.candidates = c.candidates;
+  options.point_candidates = c.point_candidates;
+  options.score_sample = c.score_sample;
   options.seed = c.seed;
   options.threads = c.threads;
   options.max_fragments = std::size_t(c.max_fragments);
@@ -178,6 +180,7 @@ int run_build(const BuildCommand& c) {
             {"fragments", s.fragments},
             {"splits", s.splits},
             {"tjunction_vertices", s.tjunction_vertices},
+            {"point_planes", s.point_planes},
             {"growth", s.growth()},
             {"depth", s.depth},
             {"nodes", s.nodes},
@@ -195,6 +198,7 @@ int run_build(const BuildCommand& c) {
   std::printf("fragments: %zu\n", s.fragments);
   std::printf("splits: %zu\n", s.splits);
   std::printf("tjunction_vertices: %zu\n", s.tjunction_vertices);
+  std::printf("point_planes: %zu\n", s.point_planes);
   std::printf("growth: %.4f\n", s.growth());
   std::printf("depth: %zu\n", s.depth);
   std::printf("nodes: %zu\n", s.nodes);

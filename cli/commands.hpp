@@ -12,6 +12,8 @@
 
 #include <glm/glm.hpp>
 
+#include "lucent/build.hpp"
+
 namespace lucent::cli {
 
 /// Exit codes of `lucent`, documented in README "CLI".
@@ -47,7 +49,9 @@ struct KernelArgs {
 struct BuildCommand {
   std::string input;
   std::string output;
-  uint32_t candidates = 16;
+  uint32_t candidates = lucent::BuildOptions{}.candidates;
+  uint32_t point_candidates = lucent::BuildOptions{}.point_candidates;
+  uint32_t score_sample = lucent::BuildOptions{}.score_sample;
   uint64_t seed = 1;
   uint32_t threads = 0;
   uint64_t max_fragments = 0;
@@ -74,7 +78,7 @@ struct CheckCommand {
   std::string input;
   std::vector<std::string> eyes;  ///< empty: the scene's cameras, or default_cameras(bounds)
   std::string method = "bsp";
-  uint32_t candidates = 16;
+  uint32_t candidates = lucent::BuildOptions{}.candidates;
   uint64_t seed = 1;
   KernelArgs arithmetic;
   bool expect_zero = false;
@@ -98,7 +102,7 @@ struct ViewOptions {
   std::string blend;   ///< empty = each object's own mode
   std::string background = "0,0,0,1";
   std::string color_by = "part";
-  uint32_t candidates = 16;
+  uint32_t candidates = lucent::BuildOptions{}.candidates;
   int max_layers = 64;  ///< cap of "peel"
 };
 

@@ -85,6 +85,12 @@ int main(int argc, char** argv) {
   build_cmd->add_option("INPUT", build.input, kInputHelp)->required();
   build_cmd->add_option("-o,--output", build.output, "output .lbsp")->required();
   build_cmd->add_option("--candidates", build.candidates, "splitter planes sampled per node")->capture_default_str();
+  build_cmd
+      ->add_option("--point-candidates", build.point_candidates,
+                   "exact kernel: planes through a fragment's edge or diagonal and another point, sampled per node")
+      ->capture_default_str();
+  build_cmd->add_option("--score-sample", build.score_sample, "fragments each candidate plane is scored against")
+      ->capture_default_str();
   build_cmd->add_option("--seed", build.seed, "seed of the deterministic sampling")->capture_default_str();
   build_cmd
       ->add_option("--threads", build.threads,

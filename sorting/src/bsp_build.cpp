@@ -231,8 +231,18 @@ class Builder {
   void retire(uint32_t component);
   void group_node(const std::vector<uint32_t>& polys);
   bool try_convex_chain(Work& w);
-  void check_limits() const;
+  void check_limits();
   uint32_t separating_plane();
+  // Per thread: what scoring needs to write.
+  struct Scratch {
+    std::vector<int> sides;
+    exact::KernelStats stats;
+    std::vector<std::array<uint32_t, 3>> tried;
+  };
+  uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
+                           std::array<uint32_t, 3>& points) const;
+  template <class Side>
+  Placement classify_by(uint32_t poly, Side&& side, std::vector<int>& sides) const;
   const uint32_t* points_at(int axis, double c);
   Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides) {
     return classify(poly, plane, sides, sequential_stats_);
@@ -287,6 +297,7 @@ class Builder {
   std::vector<Level> levels_;
   std::size_t max_fragments_ = 0;
   std::size_t max_memory_ = 0;
+  std::size_t checked_capacity_ = 0;  // the polygon store's capacity at the last check_limits
   std::size_t memory_estimate() const;
   BuildStats stats_;
   exact::KernelStats sequential_stats_;  // side tests of classify() in the builder's own thread
@@ -474,14 +485,13 @@ uint32_t Builder::vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane) {
   return intern(d);
 }
 
-Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sides,
-                            exact::KernelStats& stats) const {
+template <class Side>
+Placement Builder::classify_by(uint32_t poly, Side&& side, std::vector<int>& sides) const {
   const auto& P = store_.polygons[poly];
-  if (tris_[P.tri].plane == plane) return Placement::Coplanar;
   sides.resize(P.count);
   bool pos = false, neg = false;
   for (uint32_t i = 0; i < P.count; ++i) {
-    int s = kernel_->side(plane, defs_[store_.vertex[P.first + i]], stats);
+    int s = side(defs_[store_.vertex[P.first + i]]);
     sides[i] = s;
     pos |= s > 0;
     neg |= s < 0;
@@ -490,6 +500,115 @@ Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sid
   if (pos) return Placement::Front;
   if (neg) return Placement::Back;
   return Placement::Coplanar;  // all on the plane: a coplanar triangle whose plane merge was missed
+}
+
+Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sides,
+                            exact::KernelStats& stats) const {
+  if (tris_[store_.polygons[poly].tri].plane == plane) return Placement::Coplanar;
+  return classify_by(poly, [&](const VertexDef& v) { return kernel_->side(plane, v, stats); }, sides);
+}
+
+// The splitter of a node, from two families of candidates scored alike on an evenly strided sample
+// of options.score_sample polygons, split_weight * spanning + |front - back| - kOnWeight * on:
+//  - support planes of the node's polygons (all distinct ones up to options.candidates, else a seeded
+//    sample), which consume the polygons on them;
+//  - options.point_candidates planes through an edge or diagonal of a sampled polygon (two of its
+//    input points) and an input point of another. Such a plane cuts the first polygon through its own
+//    vertices, adding no vertex and no T-junction, where a support plane cuts across; on the shared
+//    meshes it takes growth from about 2.8 to about 2.1. It must have sampled polygons on both sides
+//    (front or spanning, and back or spanning), so every such node makes progress.
+// Returns the support plane, or kNone with `points` set to the three input points of the winner.
+uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
+                                  std::array<uint32_t, 3>& points) const {
+  constexpr double kOnWeight = 4.0;
+  struct Counts {
+    std::size_t front = 0, back = 0, spans = 0, on = 0;
+    void add(Placement p) {
+      front += p == Placement::Front;
+      back += p == Placement::Back;
+      spans += p == Placement::Spanning;
+      on += p == Placement::Coplanar;
+    }
+    double score(const BuildOptions& o) const {
+      return o.split_weight * double(spans) + std::fabs(double(front) - double(back)) - kOnWeight * double(on);
+    }
+  };
+  const std::size_t n = polys.size();
+  const std::size_t stride = std::max<std::size_t>(1, n / std::max<uint32_t>(1, options_.score_sample));
+  auto plane_of = [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; };
+
+  std::vector<uint32_t> candidates;
+  const std::size_t k = std::max<uint32_t>(1, options_.candidates);
+  auto add_candidate = [&](uint32_t plane) {
+    if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end()) candidates.push_back(plane);
+  };
+  uint64_t s = seed;
+  if (n <= k) {
+    for (uint32_t p : polys) add_candidate(plane_of(p));
+  } else {
+    for (std::size_t i = 0; i < k; ++i) {
+      s = mix(s);
+      add_candidate(plane_of(polys[s % n]));
+    }
+  }
+  uint32_t best = candidates[0];
+  double best_score = 0.0;
+  const bool score_faces = candidates.size() > 1 || (options_.point_candidates > 0 && n > 1);
+  if (score_faces)
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      Counts counts;
+      for (std::size_t i = 0; i < n; i += stride) counts.add(classify(polys[i], candidates[c], local.sides, local.stats));
+      const double score = counts.score(options_);
+      if (c == 0 || score < best_score) best = candidates[c], best_score = score;
+    }
+  if (n < 2 || options_.point_candidates == 0) return best;
+
+  // An input point among a polygon's vertices, drawn at random (a few tries: cut vertices are not).
+  auto input_point = [&](const PolygonStore::Polygon& P, uint32_t other) {
+    for (int tries = 0; tries < 8; ++tries) {
+      s = mix(s);
+      const VertexDef& d = defs_[store_.vertex[P.first + (s >> 20) % P.count]];
+      if (d.kind == VertexKind::Input && d.a != other) return d.a;
+    }
+    return kNone;
+  };
+  local.tried.clear();
+  bool point_plane = false;
+  // A small node has few distinct such planes: a few draws per polygon find most of them.
+  const std::size_t attempts = std::min<std::size_t>(options_.point_candidates, 8 * n);
+  for (std::size_t attempt = 0; attempt < attempts; ++attempt) {
+    s = mix(s);
+    const PolygonStore::Polygon& A = store_.polygons[polys[s % n]];
+    const uint32_t a = input_point(A, kNone);
+    if (a == kNone) continue;
+    const uint32_t b = input_point(A, a);
+    if (b == kNone) continue;
+    s = mix(s);
+    const uint32_t c = input_point(store_.polygons[polys[s % n]], kNone);
+    if (c == kNone || c == a || c == b) continue;
+    // On A's support plane: that is a support plane (a candidate of the other family), with its id.
+    if (kernel_->side_of_point(tris_[A.tri].plane, c, local.stats) == 0) continue;
+    std::array<uint32_t, 3> key{a, b, c};
+    std::sort(key.begin(), key.end());
+    if (std::find(local.tried.begin(), local.tried.end(), key) != local.tried.end()) continue;
+    local.tried.push_back(key);
+    int cross[3];
+    detail::cross_signs(&points_[a][0], &points_[b][0], &points_[c][0], cross);
+    if (cross[0] == 0 && cross[1] == 0 && cross[2] == 0) continue;  // collinear
+    const Kernel::Probe probe = kernel_->probe(a, b, c);
+    Counts counts;
+    for (std::size_t i = 0; i < n; i += stride)
+      counts.add(classify_by(
+          polys[i], [&](const VertexDef& v) { return kernel_->side(probe, v, local.stats); }, local.sides));
+    if (counts.front + counts.spans == 0 || counts.back + counts.spans == 0) continue;  // no progress
+    const double score = counts.score(options_);
+    if (score < best_score) {
+      best_score = score;
+      points = {a, b, c};
+      point_plane = true;
+    }
+  }
+  return point_plane ? kNone : best;
 }
 
 // Sutherland-Hodgman on a convex polygon with exact vertex sides. A new vertex is made only where an
@@ -623,13 +742,17 @@ int32_t Builder::add_node(int32_t parent, bool front_side, std::size_t depth, ui
   return id;
 }
 
-void Builder::check_limits() const {
+void Builder::check_limits() {
   if (live_ > max_fragments_)
     throw BuildError(scene_.source + ": more than " + std::to_string(max_fragments_) +
                      " fragments (--max-fragments); the input needs more splitting than allowed");
   // The polygon store only grows; check it before it can outgrow the machine (an out-of-memory kill
-  // would give the user nothing to go on). Doubling growth: check when a vector is about to grow.
-  if (store_.vertex.size() + 64 >= store_.vertex.capacity() && memory_estimate() > max_memory_)
+  // would give the user nothing to go on). Doubling growth: check when a vector is about to grow, and
+  // whenever it grew since the last check (one node's splits can pass a whole doubling).
+  const std::size_t capacity = store_.vertex.capacity();
+  const bool grew = capacity != checked_capacity_;
+  checked_capacity_ = capacity;
+  if ((grew || store_.vertex.size() + 64 >= capacity) && memory_estimate() > max_memory_)
     throw BuildError(scene_.source + ": the build would need more than " + std::to_string(max_memory_ >> 20) +
                      " MB (--max-memory-mb) at " + std::to_string(live_) +
                      " fragments; the input needs more splitting than fits");
@@ -659,7 +782,8 @@ void Builder::build_tree() {
   // for any thread count.
   struct Item {
     Work work;
-    uint32_t plane;
+    uint32_t plane;              // kNone: the plane through `points`, registered when the node is made
+    std::array<uint32_t, 3> points;
   };
   std::vector<Item> items;
   std::vector<uint32_t> to_score;
@@ -667,10 +791,6 @@ void Builder::build_tree() {
   // nothing in the result.
   const int cores = tbb::info::default_concurrency();
   tbb::task_arena arena(options_.threads ? std::min(int(options_.threads), cores) : cores);
-  struct Scratch {
-    std::vector<int> sides;
-    exact::KernelStats stats;
-  };
   tbb::enumerable_thread_specific<Scratch> scratch;
   while (!stack_.empty()) {
     std::vector<Work> level = std::move(stack_);
@@ -683,7 +803,8 @@ void Builder::build_tree() {
         check_limits();
         continue;
       }
-      items.push_back({std::move(w), touched_.size() > 1 ? separating_plane() : kNone});
+      const uint32_t separating = touched_.size() > 1 ? separating_plane() : kNone;
+      items.push_back({std::move(w), separating, {kNone, kNone, kNone}});
     }
     level.clear();
     level.shrink_to_fit();
@@ -694,10 +815,7 @@ void Builder::build_tree() {
     auto score = [&](uint32_t i, Scratch& local) {
       const Work& w = items[i].work;
       const uint64_t place = uint64_t(int64_t(w.parent) + 1) * 2 + (w.front_side ? 1 : 0);
-      items[i].plane = detail::choose_splitter(
-          w.polys, mix(options_.seed ^ mix(place)), options_,
-          [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; },
-          [&](uint32_t p, uint32_t plane) { return classify(p, plane, local.sides, local.stats); });
+      items[i].plane = choose_splitter(w.polys, mix(options_.seed ^ mix(place)), local, items[i].points);
     };
     if (options_.threads == 1 || to_score.size() < 2) {
       for (uint32_t i : to_score) score(i, scratch.local());
@@ -714,6 +832,10 @@ void Builder::build_tree() {
     for (Item& item : items) {
       Work& w = item.work;
       group_node(w.polys);
+      if (item.plane == kNone) {
+        item.plane = kernel_->add_plane(item.points[0], item.points[1], item.points[2]);
+        ++stats_.point_planes;
+      }
       const int32_t id = add_node(w.parent, w.front_side, w.depth, item.plane);
       const uint32_t plane = item.plane;
       // A component whose ball is proven strictly on one side moves there whole, unclassified.

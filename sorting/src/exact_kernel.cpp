@@ -218,6 +218,29 @@ int Kernel::side_of_point(uint32_t plane, uint32_t point, KernelStats& stats) co
   return detail::orient3d_sign(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[point][0]);
 }
 
+// The side of a constructed vertex (no input point): interval arithmetic, then rationals. P is the
+// plane in intervals, rational() makes it in rationals.
+namespace {
+template <class KernelImpl, class RationalPlane>
+int constructed_side(const KernelImpl& impl, const Plane<Interval>& P, RationalPlane rational,
+                     const VertexDef& v, KernelStats& stats) {
+  ++stats.side_tests;
+  int s;
+  {
+    CGAL::Protect_FPU_rounding<true> rounding;
+    Interval den;
+    Interval num = signed_value(P, v, impl.interval_plane_of(), impl.interval_point_of(), &den);
+    int sn = certain_sign(num), sd = certain_sign(den);
+    s = (sn == 2 || sd == 2) ? 2 : sn * sd;
+  }
+  if (s != 2) return s;
+  ++stats.exact_fallbacks;
+  Rational den;
+  Rational num = signed_value(rational(), v, impl.rational_plane_of(), impl.rational_point_of(), &den);
+  return rational_sign(num) * rational_sign(den);
+}
+}  // namespace
+
 int Kernel::side(uint32_t plane, const VertexDef& v, KernelStats& stats) const {
   switch (v.kind) {
     case VertexKind::Input:
@@ -236,22 +259,44 @@ int Kernel::side(uint32_t plane, const VertexDef& v, KernelStats& stats) const {
       if (v.a == plane || v.b == plane || v.c == plane) return 0;
       break;
   }
-  ++stats.side_tests;
-  int s;
-  {
-    CGAL::Protect_FPU_rounding<true> rounding;
-    Interval den;
-    Interval num = signed_value(impl_->interval_planes[plane], v, impl_->interval_plane_of(),
-                                impl_->interval_point_of(), &den);
-    int sn = certain_sign(num), sd = certain_sign(den);
-    s = (sn == 2 || sd == 2) ? 2 : sn * sd;
+  return constructed_side(*impl_, impl_->interval_planes[plane], [&] { return impl_->rational_plane(plane); }, v,
+                          stats);
+}
+
+Kernel::Probe Kernel::probe(uint32_t a, uint32_t b, uint32_t c) const {
+  Probe p;
+  p.points = {a, b, c};
+  CGAL::Protect_FPU_rounding<true> rounding;
+  const Plane<Interval> P = make_plane<Interval>(impl_->points[a], impl_->points[b], impl_->points[c]);
+  const Interval* parts[7] = {&P.n.x, &P.n.y, &P.n.z, &P.a.x, &P.a.y, &P.a.z, &P.d};
+  for (int k = 0; k < 7; ++k) p.interval[2 * k] = parts[k]->inf(), p.interval[2 * k + 1] = parts[k]->sup();
+  return p;
+}
+
+int Kernel::side(const Probe& plane, const VertexDef& v, KernelStats& stats) const {
+  const auto& pts = impl_->points;
+  const auto& t = plane.points;
+  auto point_side = [&](uint32_t q) {
+    if (q == t[0] || q == t[1] || q == t[2]) return 0;
+    ++stats.side_tests;
+    return detail::orient3d_sign(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[q][0]);
+  };
+  switch (v.kind) {
+    case VertexKind::Input:
+      return point_side(v.a);
+    case VertexKind::EdgePlane: {
+      const int sa = point_side(v.a), sb = point_side(v.b);  // as in side() above
+      if (sa == 0) return sb;
+      if (sb == 0 || sa == sb) return sa;
+      break;
+    }
+    case VertexKind::ThreePlane:
+      break;
   }
-  if (s != 2) return s;
-  ++stats.exact_fallbacks;
-  Rational den;
-  Rational num = signed_value(impl_->rational_plane(plane), v, impl_->rational_plane_of(),
-                              impl_->rational_point_of(), &den);
-  return rational_sign(num) * rational_sign(den);
+  auto in = [&](int k) { return Interval(plane.interval[2 * k], plane.interval[2 * k + 1]); };
+  const Plane<Interval> P{{in(0), in(1), in(2)}, {in(3), in(4), in(5)}, in(6)};
+  return constructed_side(*impl_, P, [&] { return make_plane<Rational>(pts[t[0]], pts[t[1]], pts[t[2]]); }, v,
+                          stats);
 }
 
 void Kernel::add_point_on_plane(uint32_t plane, uint32_t point) {

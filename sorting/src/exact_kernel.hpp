@@ -60,6 +60,15 @@ class Kernel {
   /// at once while no plane is added.
   int side(uint32_t plane, const VertexDef& v, KernelStats& stats) const;
   int side_of_point(uint32_t plane, uint32_t point, KernelStats& stats) const;
+  /// A plane through three input points that is not registered (a candidate being scored): its side
+  /// tests are exact like those of registered planes, without adding the plane to the kernel.
+  struct Probe {
+    std::array<uint32_t, 3> points;
+    double interval[14];  // the interval plane (normal, point, offset), as the kernel keeps it
+  };
+  Probe probe(uint32_t a, uint32_t b, uint32_t c) const;
+  int side(const Probe& plane, const VertexDef& v, KernelStats& stats) const;
+
   /// Adds counts gathered by the const overloads.
   void add_stats(const KernelStats& s) {
     stats_.side_tests += s.side_tests;

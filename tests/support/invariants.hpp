@@ -97,6 +97,10 @@ inline std::size_t open_edges(const BspModel& m) {
   auto id = [&](uint32_t v) { return weld.emplace(position_key(m, v), uint32_t(weld.size())).first->second; };
   std::map<std::pair<uint32_t, uint32_t>, int> uses;
   for (uint32_t t = 0; t < m.translucent_triangles; ++t) {
+    // A sliver whose float corners coincide covers no pixel and cannot open a crack; it would count
+    // its collapsed edge twice more.
+    const uint32_t c0 = id(m.indices[3 * t]), c1 = id(m.indices[3 * t + 1]), c2 = id(m.indices[3 * t + 2]);
+    if (c0 == c1 || c1 == c2 || c2 == c0) continue;
     for (int k = 0; k < 3; ++k) {
       uint32_t a = id(m.indices[3 * t + k]), b = id(m.indices[3 * t + (k + 1) % 3]);
       ++uses[{std::min(a, b), std::max(a, b)}];

@@ -47,8 +47,11 @@ struct BuildOptions {
   /// diagonal of the translucent input's bounds unless epsilon_absolute.
   double epsilon = 1e-5;
   bool epsilon_absolute = false;
-  uint32_t candidates = 16;      ///< splitter planes sampled per node (deterministic sample)
-  uint32_t score_sample = 64;    ///< fragments each candidate is scored against
+  uint32_t candidates = 32;      ///< support planes sampled per node (deterministic sample)
+  uint32_t score_sample = 256;   ///< fragments each candidate is scored against
+  /// Exact kernel: planes through an edge or diagonal of a sampled fragment and an input point of
+  /// another, scored with the support planes (they split through vertices: lower growth, slower build).
+  uint32_t point_candidates = 256;
   uint64_t seed = 1;             ///< seed of the deterministic sampling
   /// Worker threads for the exact build (0 = one per core). The output is the same for every count.
   uint32_t threads = 0;
@@ -85,6 +88,7 @@ struct BuildStats {
   std::size_t convex_shells = 0;    ///< closed components laid out whole as a chain (convex shells)
   std::size_t convex_shell_triangles = 0;  ///< input triangles (or pieces of them) laid out by those chains
   std::size_t separating_planes = 0;       ///< splitting planes through three input points between objects
+  std::size_t point_planes = 0;  ///< splitting planes through a fragment's edge or diagonal and a point
   double seconds = 0.0;
   /// The same time by phase: input (gather, weld), planes (coplanar merge), tree, tjunctions (unique
   /// vertices along lines, T-junction repair), output (triangulation, attributes, layout).
