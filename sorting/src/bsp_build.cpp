@@ -238,6 +238,11 @@ class Builder {
     std::vector<int> sides;
     exact::KernelStats stats;
     std::vector<std::array<uint32_t, 3>> tried;
+    struct Shortlisted {
+      double score;
+      std::array<uint32_t, 3> key, points;
+    };
+    std::vector<Shortlisted> shortlist;
   };
   uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                            std::array<uint32_t, 3>& points) const;
@@ -573,6 +578,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     return kNone;
   };
   local.tried.clear();
+  local.shortlist.clear();
   bool point_plane = false;
   // A small node has few distinct such planes: a few draws per polygon find most of them.
   const std::size_t attempts = std::min<std::size_t>(options_.point_candidates, 8 * n);
@@ -595,7 +601,24 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     int cross[3];
     detail::cross_signs(&points_[a][0], &points_[b][0], &points_[c][0], cross);
     if (cross[0] == 0 && cross[1] == 0 && cross[2] == 0) continue;  // collinear
+    // First on a coarse sample (every eighth of the scoring sample); the best few get the full one.
     const Kernel::Probe probe = kernel_->probe(a, b, c);
+    Counts coarse;
+    for (std::size_t i = 0; i < n; i += 8 * stride)
+      coarse.add(classify_by(
+          polys[i], [&](const VertexDef& v) { return kernel_->side(probe, v, local.stats); }, local.sides));
+    local.shortlist.push_back({coarse.score(options_) * 8.0, key, {a, b, c}});
+  }
+  constexpr std::size_t kShortlist = 16;
+  if (local.shortlist.size() > kShortlist) {
+    std::partial_sort(local.shortlist.begin(), local.shortlist.begin() + kShortlist, local.shortlist.end(),
+                      [](const auto& x, const auto& y) {
+                        return x.score < y.score || (x.score == y.score && x.key < y.key);
+                      });
+    local.shortlist.resize(kShortlist);
+  }
+  for (const auto& entry : local.shortlist) {
+    const Kernel::Probe probe = kernel_->probe(entry.points[0], entry.points[1], entry.points[2]);
     Counts counts;
     for (std::size_t i = 0; i < n; i += stride)
       counts.add(classify_by(
@@ -604,7 +627,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     const double score = counts.score(options_);
     if (score < best_score) {
       best_score = score;
-      points = {a, b, c};
+      points = entry.points;
       point_plane = true;
     }
   }
@@ -652,7 +675,16 @@ std::size_t Builder::memory_estimate() const {
                             2 * store_.polygons.capacity() * sizeof(PolygonStore::Polygon);
   const std::size_t vertices = defs_.capacity() * sizeof(VertexDef) + def_ids_.bytes();
   const std::size_t nodes = nodes_.capacity() * sizeof(BuildNode) + node_polys_.capacity() * sizeof(uint32_t);
-  return store + vertices + nodes + points_.capacity() * 64 + tris_.capacity() * 128;
+  // The kernel's planes (interval plane, points, on-plane list: about 160 bytes each), the position
+  // cache, the polygon ids of the levels still to build (each live fragment once, its node's front and
+  // back lists once more), the components and their per-triangle tables.
+  const std::size_t planes = kernel_ ? kernel_->plane_count() * 160 : 0;
+  const std::size_t pending = 2 * live_ * sizeof(uint32_t) + positions_.capacity() * sizeof(glm::dvec3);
+  const std::size_t components =
+      components_.capacity() * sizeof(Component) +
+      (component_of_.capacity() + component_tris_.capacity() + tri_poly_.capacity()) * sizeof(uint32_t);
+  return store + vertices + nodes + planes + pending + components + points_.capacity() * 64 +
+         tris_.capacity() * 128;
 }
 
 // Three input points, not on one line, whose coordinate `axis` is exactly c (any in the scene), for

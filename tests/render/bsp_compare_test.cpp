@@ -341,9 +341,12 @@ TEST(Compare, WritesPicturesMetricsAndTable) {
     EXPECT_TRUE(std::filesystem::exists(dir / ("diff-" + row.name + ".png"))) << row.name;
   }
   EXPECT_EQ(rows[1].name, "bsp");
-  EXPECT_LE(rows[1].metrics.max_abs, 2);
+  // Within 2 of peeling but for rasterisation at split edges (see BspAgainstPeel): a pixel centre
+  // within llvmpipe's 1/256-pixel snapping of an edge that a split fragment's float vertex moves.
+  EXPECT_LE(rows[1].metrics.frac_gt2, 0.001);
   EXPECT_EQ(rows[1].passes, 1);
   EXPECT_GT(rows[4].metrics.max_abs, 32);  // triangle order on the pinwheel's top view
+  EXPECT_GT(rows[4].metrics.frac_gt2, 0.001);  // ... and on more pixels than the BSP's tolerance
   const Image sheet = read_png((dir / "sheet.png").string());
   EXPECT_GE(sheet.width, 6 * 128);
   EXPECT_GE(sheet.height, 2 * 128);

@@ -68,6 +68,11 @@ TEST(BspBuild, ClosedInputsStayClosed) {
     BuildResult r = build_bsp(scene);
     EXPECT_GT(r.stats.splits, 0u) << name << " needs splits for the test to mean something";
     EXPECT_EQ(test::open_edges(r.model), 0u) << name;
+    // The count sees a hole: without one fragment, its three edges lose their partner.
+    BspModel holed = r.model;
+    holed.indices.erase(holed.indices.begin(), holed.indices.begin() + 3);
+    --holed.translucent_triangles;
+    EXPECT_GE(test::open_edges(holed), 1u) << name;
   }
 }
 

@@ -91,7 +91,9 @@ inline std::array<float, 3> position_key(const BspModel& m, uint32_t v) {
   return {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
 }
 
-/// Undirected edges of the translucent triangles (welded by position) used other than exactly twice.
+/// Undirected edges of the translucent triangles (welded by position) used an odd number of times: a
+/// triangle with no partner across the edge. (Where two closed surfaces cross, the intersection segment
+/// can become an edge of both, used four times.)
 inline std::size_t open_edges(const BspModel& m) {
   std::map<std::array<float, 3>, uint32_t> weld;
   auto id = [&](uint32_t v) { return weld.emplace(position_key(m, v), uint32_t(weld.size())).first->second; };
@@ -107,7 +109,7 @@ inline std::size_t open_edges(const BspModel& m) {
     }
   }
   std::size_t bad = 0;
-  for (const auto& [edge, n] : uses) bad += n != 2;
+  for (const auto& [edge, n] : uses) bad += n % 2 != 0;
   return bad;
 }
 
