@@ -29,6 +29,7 @@
 #include <cstring>
 #include <iterator>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <string>
 #include <unordered_map>
@@ -819,11 +820,11 @@ void Builder::build_tree() {
   };
   std::vector<Item> items;
   std::vector<uint32_t> to_score;
-  // More threads than cores would only wait (and make TBB warn): the count is capped, which changes
-  // nothing in the result.
-  const int cores = tbb::info::default_concurrency();
-  tbb::task_arena arena(options_.threads ? std::min(int(options_.threads), cores) : cores);
-  tbb::enumerable_thread_specific<Scratch> scratch;
+  // Made at the first level worth threads (starting TBB costs about a millisecond). More threads than
+  // cores would only wait (and make TBB warn): the count is capped, which changes nothing in the result.
+  std::optional<tbb::task_arena> arena;
+  std::optional<tbb::enumerable_thread_specific<Scratch>> scratch;  // parallel levels only
+  Scratch own;
   while (!stack_.empty()) {
     std::vector<Work> level = std::move(stack_);
     stack_.clear();
@@ -849,13 +850,22 @@ void Builder::build_tree() {
       const uint64_t place = uint64_t(int64_t(w.parent) + 1) * 2 + (w.front_side ? 1 : 0);
       items[i].plane = choose_splitter(w.polys, mix(options_.seed ^ mix(place)), local, items[i].points);
     };
-    if (options_.threads == 1 || to_score.size() < 2) {
-      for (uint32_t i : to_score) score(i, scratch.local());
+    // Worth threads (and starting TBB's) only when the level has some scoring to share out.
+    std::size_t level_work = 0;
+    for (uint32_t i : to_score)
+      level_work += std::min<std::size_t>(items[i].work.polys.size(), options_.score_sample);
+    if (options_.threads == 1 || to_score.size() < 2 || level_work < 1024) {
+      for (uint32_t i : to_score) score(i, own);
     } else {
-      arena.execute([&] {
+      if (!arena) {
+        const int cores = tbb::info::default_concurrency();
+        arena.emplace(options_.threads ? std::min(int(options_.threads), cores) : cores);
+        scratch.emplace();
+      }
+      arena->execute([&] {
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, to_score.size(), 8),
                           [&](const tbb::blocked_range<std::size_t>& r) {
-                            Scratch& local = scratch.local();
+                            Scratch& local = scratch->local();
                             for (std::size_t k = r.begin(); k != r.end(); ++k) score(to_score[k], local);
                           });
       });
@@ -922,7 +932,9 @@ void Builder::build_tree() {
       if (!back.empty()) stack_.push_back({id, false, std::move(back), w.depth + 1});
     }
   }
-  for (const Scratch& local : scratch) kernel_->add_stats(local.stats);
+  kernel_->add_stats(own.stats);
+  if (scratch)
+    for (const Scratch& local : *scratch) kernel_->add_stats(local.stats);
   stats_.nodes = nodes_.size();
   shell_cache_.clear();
   shell_cache_.shrink_to_fit();
