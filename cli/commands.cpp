@@ -137,16 +137,20 @@ OutputMesh model_triangles(const BspModel& model, const std::vector<uint32_t>& i
 
 // ---------------------------------------------------------------------------------------------- build
 
+void apply_splitter(const SplitterArgs& args, BuildOptions& options) {
+  options.candidates = args.candidates;
+  options.point_candidates = args.point_candidates;
+  options.score_sample = args.score_sample;
+  options.seed = args.seed;
+}
+
 int run_build(const BuildCommand& c) {
   reject_lbsp_input(c.input, "build");
   check_output_path(c.output);
   Scene scene = load_input_scene(c.input, LoadOptions{});
 
   BuildOptions options;
-  options.candidates = c.candidates;
-  options.point_candidates = c.point_candidates;
-  options.score_sample = c.score_sample;
-  options.seed = c.seed;
+  apply_splitter(c.splitter, options);
   options.threads = c.threads;
   options.max_fragments = std::size_t(c.max_fragments);
   options.max_memory_bytes = std::size_t(c.max_memory_mb) << 20;
@@ -408,8 +412,7 @@ int run_check(const CheckCommand& c) {
   BuildResult built;
   if (need_bsp) {
     BuildOptions options;
-    options.candidates = c.candidates;
-    options.seed = c.seed;
+    apply_splitter(c.splitter, options);
     options.exact_vertices = true;
     apply_kernel(c.arithmetic, options);
     built = build_bsp(scene, options);

@@ -46,13 +46,19 @@ struct KernelArgs {
   bool epsilon_absolute = false;
 };
 
-struct BuildCommand {
-  std::string input;
-  std::string output;
+/// The splitter's sampling (`--candidates`, `--point-candidates`, `--score-sample`, `--seed`), shared by
+/// every command that builds.
+struct SplitterArgs {
   uint32_t candidates = lucent::BuildOptions{}.candidates;
   uint32_t point_candidates = lucent::BuildOptions{}.point_candidates;
   uint32_t score_sample = lucent::BuildOptions{}.score_sample;
-  uint64_t seed = 1;
+  uint64_t seed = lucent::BuildOptions{}.seed;
+};
+
+struct BuildCommand {
+  std::string input;
+  std::string output;
+  SplitterArgs splitter;
   uint32_t threads = 0;
   uint64_t max_fragments = 0;
   uint64_t max_memory_mb = 0;
@@ -78,8 +84,7 @@ struct CheckCommand {
   std::string input;
   std::vector<std::string> eyes;  ///< empty: the scene's cameras, or default_cameras(bounds)
   std::string method = "bsp";
-  uint32_t candidates = lucent::BuildOptions{}.candidates;
-  uint64_t seed = 1;
+  SplitterArgs splitter;
   KernelArgs arithmetic;
   bool expect_zero = false;
 };
@@ -102,7 +107,7 @@ struct ViewOptions {
   std::string blend;   ///< empty = each object's own mode
   std::string background = "0,0,0,1";
   std::string color_by = "part";
-  uint32_t candidates = lucent::BuildOptions{}.candidates;
+  SplitterArgs splitter;
   int max_layers = 64;  ///< cap of "peel"
 };
 
@@ -121,6 +126,9 @@ struct CompareCommand {
   int runs = 3;  ///< timed draws per method; the fastest is reported
   ViewOptions view;
 };
+
+/// Copies the splitter's sampling into the build options.
+void apply_splitter(const SplitterArgs& args, lucent::BuildOptions& options);
 
 int run_build(const BuildCommand& command);
 int run_info(const InfoCommand& command);

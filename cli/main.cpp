@@ -36,6 +36,19 @@ const char* kInputHelp =
     "scene (.json), mesh (.obj .ply .off .stl; all translucent) or gen:NAME[:JSON] "
     "(pinwheel, crossing, nested-shells, soup, stack)";
 
+void add_splitter_options(CLI::App* sub, SplitterArgs& s) {
+  sub->add_option("--candidates", s.candidates, "BSP splitter: support planes sampled per node")
+      ->capture_default_str();
+  sub->add_option("--point-candidates", s.point_candidates,
+                  "BSP splitter (exact kernel): planes through a fragment's edge or diagonal and another "
+                  "input point, drawn per node")
+      ->capture_default_str();
+  sub->add_option("--score-sample", s.score_sample, "BSP splitter: fragments each candidate is scored on")
+      ->capture_default_str();
+  sub->add_option("--seed", s.seed, "BSP splitter: seed of the deterministic sampling")
+      ->capture_default_str();
+}
+
 void add_kernel_options(CLI::App* sub, KernelArgs& k) {
   sub->add_option("--kernel", k.kernel,
                   "arithmetic: exact (plane-defined vertices, always correct), filtered (exact predicates on "
@@ -67,8 +80,7 @@ void add_view_options(CLI::App* sub, ViewOptions& v) {
   sub->add_option("--color-by", v.color_by, "colours of a bare mesh without its own: part, face or none")
       ->check(CLI::IsMember({"part", "face", "none"}))
       ->capture_default_str();
-  sub->add_option("--candidates", v.candidates, "splitter planes sampled per node (BSP build)")
-      ->capture_default_str();
+  add_splitter_options(sub, v.splitter);
   sub->add_option("--max-layers", v.max_layers, "layer cap of peel")->capture_default_str();
 }
 
@@ -84,14 +96,7 @@ int main(int argc, char** argv) {
   auto* build_cmd = app.add_subcommand("build", "build the exact BSP of a scene and write a .lbsp");
   build_cmd->add_option("INPUT", build.input, kInputHelp)->required();
   build_cmd->add_option("-o,--output", build.output, "output .lbsp")->required();
-  build_cmd->add_option("--candidates", build.candidates, "splitter planes sampled per node")->capture_default_str();
-  build_cmd
-      ->add_option("--point-candidates", build.point_candidates,
-                   "exact kernel: planes through a fragment's edge or diagonal and another point, sampled per node")
-      ->capture_default_str();
-  build_cmd->add_option("--score-sample", build.score_sample, "fragments each candidate plane is scored against")
-      ->capture_default_str();
-  build_cmd->add_option("--seed", build.seed, "seed of the deterministic sampling")->capture_default_str();
+  add_splitter_options(build_cmd, build.splitter);
   build_cmd
       ->add_option("--threads", build.threads,
                    "worker threads of the exact build (0: one per core); the output is the same for any")
@@ -129,8 +134,7 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   check_cmd->add_option("--method", check.method, "bsp, unsorted, object, triangle, or a comma list")
       ->capture_default_str();
-  check_cmd->add_option("--candidates", check.candidates, "splitter planes sampled per node")->capture_default_str();
-  check_cmd->add_option("--seed", check.seed, "seed of the deterministic sampling")->capture_default_str();
+  add_splitter_options(check_cmd, check.splitter);
   add_kernel_options(check_cmd, check.arithmetic);
   check_cmd->add_flag("--expect-zero", check.expect_zero, "exit 5 when any violation is found");
 

@@ -96,7 +96,7 @@ Models load_models(const std::string& input, const ViewOptions& v, bool need_bsp
     m.original = flat_model(scene);
     if (need_bsp) {
       BuildOptions bo;
-      bo.candidates = v.candidates;
+      apply_splitter(v.splitter, bo);
       bo.exact_vertices = false;
       BuildResult built = build_bsp(scene, bo);
       m.bsp = std::move(built.model);

@@ -24,6 +24,9 @@ lucent_test(bsp_stability_test SOURCES sorting/bsp_stability_test.cpp LIBS lucen
 lucent_test(convex_shell_test SOURCES sorting/convex_shell_test.cpp LIBS lucent_build)
 lucent_test(kernel_test SOURCES sorting/kernel_test.cpp LIBS lucent_build)
 lucent_test(deep_tree_test SOURCES sorting/deep_tree_test.cpp LIBS lucent_build)
+# The exact kernel itself (an internal header of sorting/src).
+lucent_test(exact_kernel_test SOURCES sorting/exact_kernel_test.cpp LIBS lucent_build)
+target_include_directories(exact_kernel_test PRIVATE ${PROJECT_SOURCE_DIR}/sorting/src)
 
 # Issue 5: fuzz corpus regressions and input size limits.
 add_subdirectory(reliability)
