@@ -238,6 +238,7 @@ class Builder {
   struct Scratch {
     std::vector<int> sides;
     exact::KernelStats stats;
+    std::vector<uint32_t> candidates;  // support planes
     std::vector<std::array<uint32_t, 3>> tried;
     struct Shortlisted {
       double score;
@@ -520,8 +521,8 @@ Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sid
 //    sample), which consume the polygons on them;
 //  - options.point_candidates planes through an edge or diagonal of a sampled polygon (two of its
 //    input points) and an input point of another. Such a plane cuts the first polygon through its own
-//    vertices, adding no vertex and no T-junction, where a support plane cuts across; on the shared
-//    meshes it takes growth from about 2.8 to about 2.1. It must have sampled polygons on both sides
+//    vertices, adding no vertex and no T-junction, where a support plane cuts across (README,
+//    "How the splitter chooses", has what it does to growth). It must have sampled polygons on both sides
 //    (front or spanning, and back or spanning), so every such node makes progress.
 // Returns the support plane, or kNone with `points` set to the three input points of the winner.
 uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
@@ -543,20 +544,8 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
   const std::size_t stride = std::max<std::size_t>(1, n / std::max<uint32_t>(1, options_.score_sample));
   auto plane_of = [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; };
 
-  std::vector<uint32_t> candidates;
-  const std::size_t k = std::max<uint32_t>(1, options_.candidates);
-  auto add_candidate = [&](uint32_t plane) {
-    if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end()) candidates.push_back(plane);
-  };
-  uint64_t s = seed;
-  if (n <= k) {
-    for (uint32_t p : polys) add_candidate(plane_of(p));
-  } else {
-    for (std::size_t i = 0; i < k; ++i) {
-      s = mix(s);
-      add_candidate(plane_of(polys[s % n]));
-    }
-  }
+  std::vector<uint32_t>& candidates = local.candidates;
+  uint64_t s = detail::sample_support_planes(polys, seed, options_, plane_of, candidates);
   uint32_t best = candidates[0];
   double best_score = 0.0;
   const bool score_faces = candidates.size() > 1 || (options_.point_candidates > 0 && n > 1);

@@ -49,14 +49,14 @@ inline std::size_t memory_limit(const BuildOptions& options) {
   return pages > 0 && page > 0 ? std::size_t(pages) / 4 * 3 * std::size_t(page) : std::size_t(1) << 34;
 }
 
-/// The splitter of a node: among the candidate planes of `polys` (all distinct ones when there are at
-/// most options.candidates, else a seeded sample), the one with the lowest
-/// split_weight * spanning + |front - back| over an evenly strided sample of score_sample polygons.
-/// plane_of(poly) is a polygon's support plane; classify(poly, plane) its Placement.
-template <class PlaneOf, class Classify>
-uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed, const BuildOptions& options,
-                         PlaneOf&& plane_of, Classify&& classify) {
-  std::vector<uint32_t> candidates;
+/// The support planes a node scores: all distinct ones of `polys` when there are at most
+/// options.candidates polygons, else those of a seeded sample of that many, in order of first draw.
+/// plane_of(poly) is a polygon's support plane. Returns the seed as the sampling left it, for draws
+/// that follow.
+template <class PlaneOf>
+uint64_t sample_support_planes(const std::vector<uint32_t>& polys, uint64_t seed, const BuildOptions& options,
+                               PlaneOf&& plane_of, std::vector<uint32_t>& candidates) {
+  candidates.clear();
   const std::size_t k = std::max<uint32_t>(1, options.candidates);
   auto add_candidate = [&](uint32_t plane) {
     if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end())
@@ -65,12 +65,22 @@ uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed,
   if (polys.size() <= k) {
     for (uint32_t p : polys) add_candidate(plane_of(p));
   } else {
-    uint64_t s = node_seed;
     for (std::size_t i = 0; i < k; ++i) {
-      s = mix(s);
-      add_candidate(plane_of(polys[s % polys.size()]));
+      seed = mix(seed);
+      add_candidate(plane_of(polys[seed % polys.size()]));
     }
   }
+  return seed;
+}
+
+/// The splitter of a node: among its sampled support planes (sample_support_planes), the one with the
+/// lowest split_weight * spanning + |front - back| over an evenly strided sample of score_sample
+/// polygons. classify(poly, plane) is a polygon's Placement.
+template <class PlaneOf, class Classify>
+uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed, const BuildOptions& options,
+                         PlaneOf&& plane_of, Classify&& classify) {
+  std::vector<uint32_t> candidates;
+  sample_support_planes(polys, node_seed, options, plane_of, candidates);
   if (candidates.size() == 1) return candidates[0];
 
   const std::size_t stride =
