@@ -21,9 +21,12 @@
 
 #include "lucent/render.hpp"
 #include "support/invariants.hpp"
+#include "support/scenes.hpp"
 
 namespace lucent::robustness {
 namespace {
+
+using test::triangle_object;
 
 // Deterministic pseudo-random numbers (splitmix64), the same on every machine.
 struct Random {
@@ -219,16 +222,6 @@ std::string scale_label(double scale) {
 }
 
 }  // namespace
-
-Object triangle_object(const std::string& name, const glm::dvec3& a, const glm::dvec3& b,
-                       const glm::dvec3& c) {
-  Object o;
-  o.name = name;
-  o.mesh.positions = {a, b, c};
-  o.mesh.triangles = {{0, 1, 2}};
-  o.material.base_rgba = {1.0f, 0.5f, 0.25f, 0.5f};
-  return o;
-}
 
 std::vector<Case> all_cases(const std::string& mesh_dir) {
   std::vector<Case> cases;

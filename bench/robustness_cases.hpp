@@ -64,12 +64,6 @@ std::vector<Camera> coverage_cameras(const Scene& scene);
 /// bounding-box broad phase, since the checker's own broad phase loses its power from far away.
 std::size_t order_violations(const BspModel& model, const ExactPoints& points, const View& view);
 
-// ---- scene helpers ------------------------------------------------------------------------------
-
-/// A one-triangle translucent object.
-Object triangle_object(const std::string& name, const glm::dvec3& a, const glm::dvec3& b,
-                       const glm::dvec3& c);
-
 // ---- kernels ------------------------------------------------------------------------------------
 
 /// A kernel of `lucent build --kernel` with its options: the three kernels at their defaults, and

@@ -90,5 +90,6 @@ lucent_test(order_check_test SOURCES order_check_test.cpp LIBS lucent_build)
 # The cases live in bench/ (lucent_robustness_cases, shared with lucent_robustness_bench).
 if(LUCENT_BUILD_BENCH)
   lucent_test(kernel_robustness_test SOURCES kernel_robustness_test.cpp LIBS lucent_robustness_cases)
+  target_include_directories(kernel_robustness_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/
 endif()
 # ---- end of robustness suite tests ----------------------------------------------------------------------

@@ -8,18 +8,12 @@
 #include "lucent/build.hpp"
 #include "lucent/geometry.hpp"
 #include "support/invariants.hpp"
+#include "support/scenes.hpp"
 
 namespace lucent {
 namespace {
 
-Object triangle_object(const std::string& name, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
-  Object o;
-  o.name = name;
-  o.mesh.positions = {a, b, c};
-  o.mesh.triangles = {{0, 1, 2}};
-  o.material.base_rgba = {1.0f, 0.5f, 0.25f, 0.5f};
-  return o;
-}
+using test::triangle_object;
 
 // Builds, checks the fragments, and checks the order exactly for the standard eyes plus `extra`.
 void expect_sound(const Scene& scene, const std::vector<glm::dvec3>& extra = {}) {

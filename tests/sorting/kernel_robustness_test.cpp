@@ -20,6 +20,7 @@
 #include "lucent/build.hpp"
 #include "lucent/render.hpp"
 #include "robustness_cases.hpp"
+#include "support/scenes.hpp"
 
 namespace lucent {
 namespace {
@@ -194,7 +195,7 @@ Scene quad_scene(const std::vector<std::array<glm::dvec3, 3>>& triangles) {
   s.source = "quad";
   int i = 0;
   for (const auto& t : triangles)
-    s.objects.push_back(robustness::triangle_object("t" + std::to_string(i++), t[0], t[1], t[2]));
+    s.objects.push_back(test::triangle_object("t" + std::to_string(i++), t[0], t[1], t[2]));
   return s;
 }
 
