@@ -238,7 +238,7 @@ std::string utc_now() {
 
 class CsvLog {
  public:
-  explicit CsvLog(const std::string& path) : run_(utc_now()) {
+  CsvLog(const std::string& path, uint32_t threads) : run_(utc_now()), threads_(threads) {
     const std::filesystem::path p(path);
     if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
     const bool fresh = !std::filesystem::exists(p) || std::filesystem::file_size(p) == 0;
@@ -258,8 +258,7 @@ class CsvLog {
   CsvLog(const CsvLog&) = delete;
   CsvLog& operator=(const CsvLog&) = delete;
 
-  void row(const Case& c, const std::string& status, const Measured* m, const std::string& message,
-           uint32_t threads) {
+  void row(const Case& c, const std::string& status, const Measured* m, const std::string& message) {
     std::fprintf(file_, "%s,%s,%s,%s,%s", run_.c_str(), csv_quote(c.name).c_str(),
                  csv_quote(c.family).c_str(), csv_quote(c.params).c_str(), status.c_str());
     if (m && m->outcome == Outcome::Ok) {
@@ -277,12 +276,13 @@ class CsvLog {
     } else {
       std::fprintf(file_, ",,,,,,,,,,,,,,,,,,,,");
     }
-    std::fprintf(file_, ",%u,%s\n", threads, csv_quote(message).c_str());
+    std::fprintf(file_, ",%u,%s\n", threads_, csv_quote(message).c_str());
     std::fflush(file_);  // a row per finished case, even if the run is interrupted
   }
 
  private:
   std::string run_;
+  uint32_t threads_;  // every row's builds (BuildOptions::threads)
   std::FILE* file_ = nullptr;
 };
 
@@ -339,7 +339,7 @@ int main(int argc, char** argv) {
   std::vector<Case> cases = all_cases(opt);
   std::unique_ptr<CsvLog> csv;
   try {
-    csv = std::make_unique<CsvLog>(opt.csv);
+    csv = std::make_unique<CsvLog>(opt.csv, opt.threads);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lucent_build_bench: %s\n", e.what());
     return 4;
@@ -353,12 +353,12 @@ int main(int argc, char** argv) {
     if (!opt.filter.empty() && c.name.find(opt.filter) == std::string::npos) continue;
     if (auto s = stopped.find(c.family); s != stopped.end()) {
       std::printf("%s: skipped (%s)\n", c.name.c_str(), s->second.c_str());
-      csv->row(c, "skipped", nullptr, s->second, opt.threads);
+      csv->row(c, "skipped", nullptr, s->second);
       continue;
     }
     if (!c.required_file.empty() && !std::filesystem::exists(c.required_file)) {
       std::printf("%s: skipped (%s not found)\n", c.name.c_str(), c.required_file.c_str());
-      csv->row(c, "missing", nullptr, c.required_file + " not found", opt.threads);
+      csv->row(c, "missing", nullptr, c.required_file + " not found");
       continue;
     }
     ++ran;
@@ -380,7 +380,7 @@ int main(int argc, char** argv) {
           r.build_ms > 0 ? n / (r.build_ms / 1000.0) : 0.0, phases, (unsigned long long)r.convex_shells,
           opt.threads ? std::to_string(opt.threads).c_str() : "all", double(m.peak_rss_bytes) / 1048576.0,
           n ? double(m.peak_rss_bytes) / n : 0.0, f ? double(r.lbsp_bytes) / f : 0.0);
-      csv->row(c, "ok", &m, "", opt.threads);
+      csv->row(c, "ok", &m, "");
       continue;
     }
     // A larger case of the same family would take longer and need more: skip it.
@@ -389,7 +389,7 @@ int main(int argc, char** argv) {
       std::printf("%s: timed out after %g s (--max-seconds); larger %s cases skipped\n", c.name.c_str(),
                   opt.max_seconds, c.family.c_str());
       std::snprintf(why, sizeof why, "%s timed out after --max-seconds %g", c.name.c_str(), opt.max_seconds);
-      csv->row(c, "timeout", &m, why, opt.threads);
+      csv->row(c, "timeout", &m, why);
     } else {
       // BuildError (e.g. the fragment limit) is a result of the case; anything else is a harness failure.
       if (!m.result.build_error) ++failures;
@@ -397,7 +397,7 @@ int main(int argc, char** argv) {
                   m.result.build_error ? "build error" : "failed", m.wall_s, m.result.error,
                   c.family.c_str());
       std::snprintf(why, sizeof why, "%s failed: %s", c.name.c_str(), m.result.error);
-      csv->row(c, m.result.build_error ? "build-error" : "failed", &m, m.result.error, opt.threads);
+      csv->row(c, m.result.build_error ? "build-error" : "failed", &m, m.result.error);
     }
     stopped[c.family] = why;
   }
