@@ -141,6 +141,7 @@ void apply_splitter(const SplitterArgs& args, BuildOptions& options) {
   options.candidates = args.candidates;
   options.point_candidates = args.point_candidates;
   options.score_sample = args.score_sample;
+  options.split_weight = args.split_weight;
   options.seed = args.seed;
 }
 
@@ -185,6 +186,8 @@ int run_build(const BuildCommand& c) {
             {"splits", s.splits},
             {"tjunction_vertices", s.tjunction_vertices},
             {"point_planes", s.point_planes},
+            {"side_tests", s.side_tests},
+            {"scoring_side_tests", s.scoring_side_tests},
             {"growth", s.growth()},
             {"depth", s.depth},
             {"nodes", s.nodes},
@@ -203,6 +206,7 @@ int run_build(const BuildCommand& c) {
   std::printf("splits: %zu\n", s.splits);
   std::printf("tjunction_vertices: %zu\n", s.tjunction_vertices);
   std::printf("point_planes: %zu\n", s.point_planes);
+  std::printf("side_tests: %zu (scoring splitters: %zu)\n", s.side_tests, s.scoring_side_tests);
   std::printf("growth: %.4f\n", s.growth());
   std::printf("depth: %zu\n", s.depth);
   std::printf("nodes: %zu\n", s.nodes);

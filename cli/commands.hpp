@@ -46,12 +46,13 @@ struct KernelArgs {
   bool epsilon_absolute = false;
 };
 
-/// The splitter's sampling (`--candidates`, `--point-candidates`, `--score-sample`, `--seed`), shared by
-/// every command that builds.
+/// The splitter's sampling and score (`--candidates`, `--point-candidates`, `--score-sample`,
+/// `--split-weight`, `--seed`), shared by every command that builds.
 struct SplitterArgs {
   uint32_t candidates = lucent::BuildOptions{}.candidates;
   uint32_t point_candidates = lucent::BuildOptions{}.point_candidates;
   uint32_t score_sample = lucent::BuildOptions{}.score_sample;
+  double split_weight = lucent::BuildOptions{}.split_weight;
   uint64_t seed = lucent::BuildOptions{}.seed;
 };
 

@@ -45,6 +45,11 @@ void add_splitter_options(CLI::App* sub, SplitterArgs& s) {
       ->capture_default_str();
   sub->add_option("--score-sample", s.score_sample, "BSP splitter: fragments each candidate is scored on")
       ->capture_default_str();
+  sub->add_option(
+         "--split-weight", s.split_weight,
+         "BSP splitter: score = weight x spanning + |front - back| (- 4 x on the plane, exact kernel)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->add_option("--seed", s.seed, "BSP splitter: seed of the deterministic sampling")
       ->capture_default_str();
 }

@@ -798,10 +798,10 @@ void Builder::build_tree() {
   std::vector<int> sides;
   live_ = tris_.size();
   std::size_t next_report = 0;
-  // Level by level: the nodes of one level are independent, so their splitters (the scoring is nine
-  // tenths of the side tests) are chosen in parallel, read-only; everything that creates vertices,
-  // polygons, nodes or planes runs in one thread, in the level's order. The tree is therefore the same
-  // for any thread count.
+  // Level by level: the nodes of one level are independent, so their splitters (the scoring is most
+  // of the side tests: BuildStats::scoring_side_tests) are chosen in parallel, read-only; everything that
+  // creates vertices, polygons, nodes or planes runs in one thread, in the level's order. The tree is
+  // therefore the same for any thread count.
   struct Item {
     Work work;
     uint32_t plane;              // kNone: the plane through `points`, registered when the node is made
@@ -922,8 +922,12 @@ void Builder::build_tree() {
     }
   }
   kernel_->add_stats(own.stats);
+  stats_.scoring_side_tests = own.stats.side_tests;
   if (scratch)
-    for (const Scratch& local : *scratch) kernel_->add_stats(local.stats);
+    for (const Scratch& local : *scratch) {
+      kernel_->add_stats(local.stats);
+      stats_.scoring_side_tests += local.stats.side_tests;
+    }
   stats_.nodes = nodes_.size();
   shell_cache_.clear();
   shell_cache_.shrink_to_fit();

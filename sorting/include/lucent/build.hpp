@@ -82,6 +82,7 @@ struct BuildStats {
   std::size_t nodes = 0;
   std::size_t depth = 0;
   std::size_t side_tests = 0;       ///< exact side-of-plane predicates evaluated
+  std::size_t scoring_side_tests = 0;  ///< of those, scoring candidate splitters (the parallel part)
   /// Predicates on constructed vertices (and comparisons) that the interval filter could not decide, so
   /// rationals decided them. Sides of input points go to an adaptive exact orient3d (Shewchuk) whose
   /// own fallbacks are not counted here.
