@@ -273,7 +273,7 @@ int cross_dot_sign(const double a[3], const double b[3], const double c[3], cons
   return s != 2 ? s : cross_dot_sign_exact(a, b, c, v);
 }
 
-void cross_signs(const double a[3], const double b[3], const double c[3], int out[3]) {
+void cross_signs_exact(const double a[3], const double b[3], const double c[3], int out[3]) {
   const Row r1 = difference_row(b, a), r2 = difference_row(c, a);
   for (int k = 0; k < 3; ++k) {
     double cross[16];
@@ -281,7 +281,77 @@ void cross_signs(const double a[3], const double b[3], const double c[3], int ou
   }
 }
 
+namespace {
+
+// Stage 1 for the components of N = (b - a) x (c - a): N_k = u_i v_j - u_j v_i with u = b - a and
+// v = c - a is an orient2d of the points projected on axes i, j, whose rounded value is within
+// (3 + 16 eps) eps (|u_i v_j| + |u_j v_i|) of the exact one (Shewchuk's ccwerrboundA, products as
+// rounded); err[k] is 4 eps times that sum. In range, both products rounding to 0 means both are 0
+// exactly (a difference rounds to 0 only when it is 0, and non-zero differences are at least 2^-352),
+// so err[k] == 0 means N_k == 0 exactly.
+struct FilteredCross {
+  double n[3], err[3];
+};
+constexpr double kCrossBound = 4.0 * 0x1p-53;
+
+FilteredCross filtered_cross(const double a[3], const double b[3], const double c[3]) {
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  FilteredCross f;
+  for (int k = 0; k < 3; ++k) {
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    const double p = u[i] * v[j], q = u[j] * v[i];
+    f.n[k] = p - q;
+    f.err[k] = kCrossBound * (std::fabs(p) + std::fabs(q));
+  }
+  return f;
+}
+
+int sign(double x) {
+  return x > 0 ? 1 : (x < 0 ? -1 : 0);
+}
+
+}  // namespace
+
+void cross_signs(const double a[3], const double b[3], const double c[3], int out[3]) {
+  const FilteredCross f = filtered_cross(a, b, c);
+  bool certain = true;
+  for (int k = 0; k < 3; ++k) {
+    certain = certain && (f.err[k] == 0 || std::fabs(f.n[k]) > f.err[k]);
+    out[k] = sign(f.n[k]);
+  }
+  if (!certain) cross_signs_exact(a, b, c, out);
+}
+
+// The filter: with e = 2 err (twice the bound, which covers the roundings below), |N_k| is in
+// [|n~_k| - e, |n~_k| + e] as computed, and (2^45 + 1) |n_j| |N_i| >= 2^45 |n_i| |N_j| follows from
+// |n_j| lo_i (1 + 2^-45) >= |n_i| hi_j (1 + 2^-48) in double (four roundings, under 2^-50 together).
+// A stored normal is within about 2^-50 of the exact one (Kernel::plane_equation), so this decides
+// all but the adversarial cases, which go to the exact test.
 bool normal_fits_points(const double n[3], const double a[3], const double b[3], const double c[3]) {
+  const FilteredCross f = filtered_cross(a, b, c);
+  double lo[3], hi[3];
+  int s[3];
+  bool any = false;
+  for (int k = 0; k < 3; ++k) {
+    const double e = 2.0 * f.err[k], m = std::fabs(f.n[k]);
+    if (f.err[k] != 0 && m <= e) return normal_fits_points_exact(n, a, b, c);
+    s[k] = sign(f.n[k]);
+    lo[k] = m - e, hi[k] = m + e;
+    if (sign(n[k]) != s[k]) return false;
+    any = any || s[k] != 0;
+  }
+  if (!any) return false;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      if (i == j || s[i] == 0 || s[j] == 0) continue;
+      if (std::fabs(n[j]) * lo[i] * (1.0 + 0x1p-45) < std::fabs(n[i]) * hi[j] * (1.0 + 0x1p-48))
+        return normal_fits_points_exact(n, a, b, c);
+    }
+  return true;
+}
+
+bool normal_fits_points_exact(const double n[3], const double a[3], const double b[3], const double c[3]) {
   const Row r1 = difference_row(b, a), r2 = difference_row(c, a);
   double N[3][16];
   int len[3], sign[3];

@@ -48,4 +48,9 @@ constexpr double kNormalRelativeError = 0x1p-46;
 /// the ratios gives |n_k - lambda N_k| <= 2^-46 lambda |N_k|. False when N = 0. n must be in range.
 bool normal_fits_points(const double n[3], const double a[3], const double b[3], const double c[3]);
 
+/// cross_signs and normal_fits_points without their filters: always the expansion arithmetic (for
+/// tests; the filtered ones fall back to these when the filter cannot decide).
+void cross_signs_exact(const double a[3], const double b[3], const double c[3], int out[3]);
+bool normal_fits_points_exact(const double n[3], const double a[3], const double b[3], const double c[3]);
+
 }  // namespace lucent::detail

@@ -311,5 +311,57 @@ TEST(Orient3d, NormalFitsPoints) {
   EXPECT_FALSE(detail::normal_fits_points(z, p0, p0, p2));  // collinear
 }
 
+// The filtered cross_signs and normal_fits_points decide as the exact ones, on random triangles at
+// many scales, triangles nearly on a line far from the origin, and normals scaled per component by
+// factors on both sides of the 1 + 2^-45 the test allows (where the filter must hand over).
+TEST(Orient3d, FilteredCrossSignsAndNormalFitAgreeWithExact) {
+  const double axes[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  std::uniform_int_distribution<int> exponent(-60, 60);
+  const double factors[] = {1.0,         1 + 0x1p-52, 1 - 0x1p-52,   1 + 0x1p-47, 1 - 0x1p-47, 1 + 0x1p-46,
+                            1 + 0x1p-45, 1 - 0x1p-45, 1 + 0x1.8p-45, 1 + 0x1p-44, 1 - 0x1p-44, 1 + 0x1p-30};
+  int fits = 0, misfits = 0;
+  for (int i = 0; i < 2000; ++i) {
+    double p[3][3];
+    const double scale = std::ldexp(1.0, exponent(rng));
+    for (auto& q : p)
+      for (double& x : q) x = unit(rng) * scale;
+    if (i % 4 == 1)  // nearly collinear, far from the origin
+      for (int k = 0; k < 3; ++k) {
+        p[0][k] = 1e7 + unit(rng), p[1][k] = 1e7 + 2 * (p[0][k] - 1e7);
+        p[2][k] = 1e7 + 3 * (p[0][k] - 1e7) + (k == 2 ? unit(rng) * 1e-9 : 0.0);
+      }
+    if (i % 4 == 2) p[2][i % 3] = p[0][i % 3];  // one component of N from two terms only
+    int s[3], e[3];
+    detail::cross_signs(p[0], p[1], p[2], s);
+    detail::cross_signs_exact(p[0], p[1], p[2], e);
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(s[k], e[k]) << i << " " << k;
+      ASSERT_EQ(s[k], reference_cross_dot(p[0], p[1], p[2], axes[k])) << i << " " << k;
+    }
+    const double u[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
+    const double v[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
+    long double n[3] = {(long double)u[1] * v[2] - (long double)u[2] * v[1],
+                        (long double)u[2] * v[0] - (long double)u[0] * v[2],
+                        (long double)u[0] * v[1] - (long double)u[1] * v[0]};
+    const long double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0)) continue;
+    for (double f : factors)
+      for (int k = 0; k < 3; ++k) {
+        double m[3] = {double(n[0] / len), double(n[1] / len), double(n[2] / len)};
+        m[k] *= f;
+        if (!detail::in_exact_range(m[0]) || !detail::in_exact_range(m[1]) || !detail::in_exact_range(m[2]))
+          continue;
+        const bool filtered = detail::normal_fits_points(m, p[0], p[1], p[2]);
+        ASSERT_EQ(filtered, detail::normal_fits_points_exact(m, p[0], p[1], p[2]))
+            << i << " " << f << " " << k;
+        (filtered ? fits : misfits) += 1;
+      }
+  }
+  EXPECT_GT(fits, 1000);  // both answers occur
+  EXPECT_GT(misfits, 1000);
+}
+
 }  // namespace
 }  // namespace lucent::test
