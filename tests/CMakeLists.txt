@@ -27,6 +27,8 @@ lucent_test(deep_tree_test SOURCES sorting/deep_tree_test.cpp LIBS lucent_build)
 # The exact kernel itself (an internal header of sorting/src).
 lucent_test(exact_kernel_test SOURCES sorting/exact_kernel_test.cpp LIBS lucent_build)
 target_include_directories(exact_kernel_test PRIVATE ${PROJECT_SOURCE_DIR}/sorting/src)
+lucent_test(huge_pages_test SOURCES sorting/huge_pages_test.cpp)
+target_include_directories(huge_pages_test PRIVATE ${PROJECT_SOURCE_DIR}/sorting/src)
 
 # Issue 5: fuzz corpus regressions and input size limits.
 add_subdirectory(reliability)

@@ -40,9 +40,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "exact_kernel.hpp"
-#include "lucent/build.hpp"
 #include "build_common.hpp"
+#include "exact_kernel.hpp"
+#include "huge_pages.hpp"
+#include "lucent/build.hpp"
 #include "model_assembly.hpp"
 #include "robust_orient3d.hpp"
 #include "rounded_build.hpp"
@@ -121,8 +122,8 @@ class FlatMap {
 
  private:
   void rehash(std::size_t capacity) {
-    std::vector<Key> keys(capacity);
-    std::vector<uint32_t> values(capacity, kNone);
+    detail::BigVector<Key> keys(capacity);
+    detail::BigVector<uint32_t> values(capacity, kNone);
     mask_ = capacity - 1;
     for (std::size_t j = 0; j < values_.size(); ++j) {
       if (values_[j] == kNone) continue;
@@ -134,8 +135,8 @@ class FlatMap {
     keys_.swap(keys);
     values_.swap(values);
   }
-  std::vector<Key> keys_;
-  std::vector<uint32_t> values_;
+  detail::BigVector<Key> keys_;
+  detail::BigVector<uint32_t> values_;
   std::size_t mask_ = 0, size_ = 0;
 };
 
@@ -162,9 +163,9 @@ struct PolygonStore {
     uint32_t first;
     uint32_t count;
   };
-  std::vector<Polygon> polygons;
-  std::vector<uint32_t> vertex;  // geometric vertex ids
-  std::vector<uint32_t> label;   // label of the edge from vertex i to vertex i+1
+  detail::BigVector<Polygon> polygons;
+  detail::BigVector<uint32_t> vertex;  // geometric vertex ids
+  detail::BigVector<uint32_t> label;   // label of the edge from vertex i to vertex i+1
 
   uint32_t add(uint32_t tri, const uint32_t* v, const uint32_t* l, uint32_t count) {
     polygons.push_back({tri, static_cast<uint32_t>(vertex.size()), count});
@@ -271,30 +272,31 @@ class Builder {
   const Scene& scene_;
   const BuildOptions& options_;
   std::vector<glm::dvec3> points_;
-  std::vector<InputTriangle> tris_;
+  detail::BigVector<InputTriangle> tris_;
   std::unique_ptr<Kernel> kernel_;
-  std::vector<VertexDef> defs_;
-  std::vector<glm::dvec3> positions_;  // cache of kernel_->position, NaN until computed
+  detail::BigVector<VertexDef> defs_;
+  detail::BigVector<glm::dvec3> positions_;  // cache of kernel_->position, NaN until computed
   FlatMap<Key128, Key128Hash> def_ids_;  // vertices on edges and of three planes
-  std::vector<uint32_t> input_vertex_;   // input point -> its vertex, kNone until used
+  detail::BigVector<uint32_t> input_vertex_;  // input point -> its vertex, kNone until used
   std::vector<uint32_t> split_scratch_[4];
   PolygonStore store_;
-  std::vector<BuildNode> nodes_;
-  std::vector<uint32_t> node_polys_;
+  detail::BigVector<BuildNode> nodes_;
+  detail::BigVector<uint32_t> node_polys_;
   int32_t root_ = kNoChild;
   std::vector<Work> stack_;
   std::size_t live_ = 0;                  // fragments in the tree
   std::size_t placed_ = 0;                // of those, stored at a node
-  std::vector<uint32_t> component_of_;    // per input triangle
-  std::vector<uint32_t> component_tris_;  // input triangles grouped by component
+  detail::BigVector<uint32_t> component_of_;    // per input triangle
+  detail::BigVector<uint32_t> component_tris_;  // input triangles grouped by component
   std::vector<Component> components_;
   std::size_t eligible_components_ = 0;
   std::vector<uint32_t> component_count_;  // scratch of try_convex_chain, zero between calls
   std::vector<int8_t> component_side_;     // scratch of the general path: a whole component's side, or 0
   std::vector<uint32_t> touched_;          // components with polygons at the node being built
   std::vector<std::unique_ptr<ConvexShell>> shell_cache_;  // certified shells not yet laid out
-  std::vector<uint32_t> point_local_;  // scratch: point -> local vertex of the shell being laid out, or kNone
-  std::vector<uint32_t> tri_poly_;     // scratch: input triangle -> its polygon at the node, or kNone
+  detail::BigVector<uint32_t>
+      point_local_;  // scratch: point -> local vertex of the shell being laid out, or kNone
+  detail::BigVector<uint32_t> tri_poly_;  // scratch: input triangle -> its polygon at the node, or kNone
   double position_error_ = -1.0;       // bound on |position_of - exact| (distance), once needed
   struct Level {
     uint32_t point[3] = {};
@@ -311,8 +313,9 @@ class Builder {
   // Final polygons after T-junction repair: polygon k has input triangle final_tri_[k] and vertices
   // (with the line of the edge from each) final_vertex_/final_line_[final_first_[k], final_first_[k+1]);
   // node n owns polygons [final_node_first_[n], final_node_first_[n + 1]).
-  std::vector<uint32_t> final_node_first_, final_tri_, final_first_, final_vertex_, final_line_;
-  std::vector<uint32_t> merged_into_;  // union-find result of repair_tjunctions: vertex -> canonical vertex
+  detail::BigVector<uint32_t> final_node_first_, final_tri_, final_first_, final_vertex_, final_line_;
+  detail::BigVector<uint32_t>
+      merged_into_;  // union-find result of repair_tjunctions: vertex -> canonical vertex
 };
 
 // ---------------------------------------------------------------------------------------------------
@@ -407,7 +410,7 @@ void Builder::merge_coplanar_planes() {
     cells[i] = {h, static_cast<uint32_t>(i)};
   }
   std::sort(cells.begin(), cells.end());
-  std::vector<uint32_t> defining(tris_.size());  // triangle -> the triangle whose plane it gets
+  detail::BigVector<uint32_t> defining(tris_.size());  // triangle -> the triangle whose plane it gets
   std::vector<uint32_t> reps;
   for (std::size_t i = 0; i < cells.size();) {
     std::size_t j = i;
@@ -979,14 +982,14 @@ void Builder::build_tree() {
 
 void Builder::find_components() {
   const auto n = static_cast<uint32_t>(tris_.size());
-  std::vector<uint32_t> parent(n);
+  detail::BigVector<uint32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0u);
   auto find = [&](uint32_t x) {
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
   {
-    std::vector<uint32_t> at_point(points_.size(), kNone);
+    detail::BigVector<uint32_t> at_point(points_.size(), kNone);
     for (uint32_t t = 0; t < n; ++t)
       for (uint32_t p : tris_[t].point) {
         if (at_point[p] == kNone) {
@@ -1301,7 +1304,7 @@ bool Builder::try_convex_chain(Work& w) {
   if (!certified) return false;
   const ConvexShell& shell = *certified;
   struct ResetLocal {  // point_local_ back to kNone on every way out
-    std::vector<uint32_t>& local;
+    detail::BigVector<uint32_t>& local;
     const std::vector<uint32_t>& points;
     ~ResetLocal() {
       for (uint32_t p : points) local[p] = kNone;
@@ -1317,7 +1320,7 @@ bool Builder::try_convex_chain(Work& w) {
     here.push_back(t), tri_poly_[t] = p;
   }
   struct ResetHere {
-    std::vector<uint32_t>& poly;
+    detail::BigVector<uint32_t>& poly;
     const std::vector<uint32_t>& tris;
     ~ResetHere() {
       for (uint32_t t : tris) poly[t] = kNone;
@@ -1661,7 +1664,7 @@ void Builder::repair_tjunctions() {
   // one point) are merged with a union-find whose root is the smallest id, so the result is
   // independent of processing order. A line with two vertices (an edge nobody split) has nothing to
   // sort, and its two end points differ: a split makes a vertex only strictly inside an edge.
-  std::vector<uint32_t> parent(defs_.size());
+  detail::BigVector<uint32_t> parent(defs_.size());
   std::iota(parent.begin(), parent.end(), 0u);
   auto find = [&](uint32_t v) {
     while (parent[v] != v) v = parent[v] = parent[parent[v]];
@@ -1789,6 +1792,8 @@ void triangulate(std::vector<uint32_t>& v, std::vector<uint64_t>& line, uint64_t
 void Builder::emit_model(BuildResult& result) {
   BspModel& model = result.model;
   detail::ModelAssembler assembler(scene_, model);
+  // Upper bounds: every output vertex is some polygon's corner, and k corners make k - 2 triangles.
+  assembler.reserve(final_vertex_.size(), final_vertex_.size() - 2 * final_tri_.size());
 
   // Attributes of each input object, defaults filled in.
   std::vector<std::vector<detail::VertexAttributes>> attrs(scene_.objects.size());
@@ -1808,6 +1813,8 @@ void Builder::emit_model(BuildResult& result) {
   FlatMap<Key128, Key128Hash> out_ids(final_vertex_.size());
   std::vector<VertexDef> out_defs;
   std::vector<uint32_t> out_geom;
+  detail::reserve_huge(out_defs, final_vertex_.size());
+  detail::reserve_huge(out_geom, final_vertex_.size());
   auto output_vertex = [&](uint32_t tri, uint32_t g) -> uint32_t {
     const InputTriangle& t = tris_[tri];
     const VertexDef& d = defs_[g];
@@ -1861,6 +1868,7 @@ void Builder::emit_model(BuildResult& result) {
 
   std::vector<int32_t> order_of;
   const std::vector<int32_t> preorder = detail::preorder(nodes_, root_, order_of);
+  detail::reserve_huge(model.nodes, preorder.size());
   model.nodes.resize(preorder.size());
   uint64_t next_line = uint64_t(1) << 40;  // diagonal labels, distinct from all line ids
   std::vector<std::array<uint32_t, 3>> tris;

@@ -115,8 +115,8 @@ uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t node_seed,
 
 /// Depth-first preorder of the tree at `root` (parents before children, front subtree before back), as
 /// the .lbsp lays nodes out. `order_of` receives each node's position (kNoChild when unreachable).
-template <class Node>
-std::vector<int32_t> preorder(const std::vector<Node>& nodes, int32_t root, std::vector<int32_t>& order_of) {
+template <class Nodes>
+std::vector<int32_t> preorder(const Nodes& nodes, int32_t root, std::vector<int32_t>& order_of) {
   order_of.assign(nodes.size(), kNoChild);
   std::vector<int32_t> out;
   out.reserve(nodes.size());

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "huge_pages.hpp"
 #include "lucent/exact_points_impl.hpp"
 #include "robust_orient3d.hpp"
 
@@ -153,9 +154,9 @@ int rational_sign(const Rational& x) { return CGAL::sign(x); }
 
 struct Kernel::Impl {
   const std::vector<glm::dvec3>& points;
-  std::vector<std::array<uint32_t, 3>> plane_points;
-  std::vector<Plane<Interval>> interval_planes;
-  std::vector<std::vector<uint32_t>> extra_points;  // sorted; input points known to lie on the plane
+  detail::BigVector<std::array<uint32_t, 3>> plane_points;
+  detail::BigVector<Plane<Interval>> interval_planes;
+  detail::BigVector<std::vector<uint32_t>> extra_points;  // sorted; input points known to lie on the plane
 
   double extent = 0.0;  // largest side of the input's bounding box: positions are judged against it
 

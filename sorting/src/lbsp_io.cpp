@@ -26,6 +26,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "huge_pages.hpp"
 #include "lucent/runtime.hpp"
 #include "robust_orient3d.hpp"
 
@@ -480,7 +481,7 @@ std::vector<uint8_t> encode_lbsp(const BspModel& m) {
   uint64_t total = kHeaderSize;
   for (int s = 0; s < kSectionCount; ++s)
     total += kSectionHeaderSize + expected_section_bytes(static_cast<Section>(s), c);
-  bytes.reserve(total);
+  detail::reserve_huge(bytes, total);
   Writer w(bytes);
 
   w.bytes(kMagic, 4);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 
+#include "huge_pages.hpp"
 #include "lucent/build.hpp"
 
 namespace lucent::detail {
@@ -78,6 +79,17 @@ VertexAttributes interpolate_attributes(const glm::dvec3& pos, const glm::dvec3&
   va.color = glm::clamp(blend(a0.color, a1.color, a2.color), 0.0f, 1.0f);
   va.uv = blend(a0.uv, a1.uv, a2.uv);
   return va;
+}
+
+void ModelAssembler::reserve(std::size_t vertices, std::size_t triangles) {
+  const std::size_t v = model_.vertex_count() + vertices, t = model_.indices.size() / 3 + triangles;
+  reserve_huge(model_.positions, 3 * v);
+  reserve_huge(model_.normals, 3 * v);
+  reserve_huge(model_.colors, 4 * v);
+  reserve_huge(model_.uvs, 2 * v);
+  reserve_huge(model_.indices, 3 * t);
+  reserve_huge(model_.triangle_object, t);
+  reserve_huge(model_.triangle_source, t);
 }
 
 uint32_t ModelAssembler::add_vertex(const glm::dvec3& world, const VertexAttributes& a) {

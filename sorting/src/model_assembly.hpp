@@ -34,6 +34,9 @@ VertexAttributes interpolate_attributes(const glm::dvec3& pos, const glm::dvec3&
 class ModelAssembler {
  public:
   ModelAssembler(const Scene& scene, BspModel& model);
+  /// Room for this many more vertices and triangles (estimates: the arrays still grow past them), in
+  /// storage advised for huge pages (huge_pages.hpp).
+  void reserve(std::size_t vertices, std::size_t triangles);
   uint32_t add_vertex(const glm::dvec3& world, const VertexAttributes& attributes);
   void add_triangle(uint32_t a, uint32_t b, uint32_t c, uint32_t object, uint32_t source);
   /// Copies every opaque object's triangles, unchanged, after whatever was added so far.
