@@ -37,7 +37,7 @@ TEST(HugePages, SmallBlocksAndCopies) {
   BigVector<double> small(100, 1.5);
   BigVector<double> copy = small;
   EXPECT_EQ(copy, small);
-  BigVector<double> big(kHugePageMinBytes / sizeof(double) + 1);
+  BigVector<double> big((std::size_t(4) << 20) / sizeof(double) + 1);  // mapped, except under ASan
   std::iota(big.begin(), big.end(), 0.0);
   BigVector<double> moved = std::move(big);
   EXPECT_EQ(moved[12345], 12345.0);
