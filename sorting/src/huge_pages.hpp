@@ -78,9 +78,7 @@ struct HugePageAllocator {
     if (aligned > start) munmap(raw, aligned - start);
     const std::uintptr_t tail = aligned + bytes, end = start + bytes + kHugePage;
     if (end > tail) munmap(reinterpret_cast<void*>(tail), end - tail);
-#ifdef MADV_HUGEPAGE
-    madvise(reinterpret_cast<void*>(aligned), bytes, MADV_HUGEPAGE);
-#endif
+    advise_huge_pages(reinterpret_cast<void*>(aligned), bytes);
     return reinterpret_cast<T*>(aligned);
   }
   void deallocate(T* p, std::size_t n) noexcept {
