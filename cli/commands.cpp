@@ -185,6 +185,7 @@ int run_build(const BuildCommand& c) {
             {"fragments", s.fragments},
             {"splits", s.splits},
             {"tjunction_vertices", s.tjunction_vertices},
+            {"splits_by_node_size", s.splits_by_node_size},
             {"point_planes", s.point_planes},
             {"side_tests", s.side_tests},
             {"scoring_side_tests", s.scoring_side_tests},
@@ -205,6 +206,9 @@ int run_build(const BuildCommand& c) {
   std::printf("fragments: %zu\n", s.fragments);
   std::printf("splits: %zu\n", s.splits);
   std::printf("tjunction_vertices: %zu\n", s.tjunction_vertices);
+  std::printf("splits_by_node_size:");  // [b]: at nodes of 2^b to 2^(b+1) - 1 fragments
+  for (std::size_t n : s.splits_by_node_size) std::printf(" %zu", n);
+  std::printf("\n");
   std::printf("point_planes: %zu\n", s.point_planes);
   std::printf("side_tests: %zu (scoring splitters: %zu)\n", s.side_tests, s.scoring_side_tests);
   std::printf("growth: %.4f\n", s.growth());

@@ -885,6 +885,7 @@ void Builder::build_tree() {
         moves |= component_side_[c] != 0;
       }
       std::vector<uint32_t> front, back;
+      const std::size_t splits_before = stats_.splits;
       for (uint32_t p : w.polys) {
         if (moves) {
           const int8_t whole = component_side_[component_of_[store_.polygons[p].tri]];
@@ -912,6 +913,7 @@ void Builder::build_tree() {
           }
         }
       }
+      stats_.add_node_splits(w.polys.size(), stats_.splits - splits_before);
       placed_ += nodes_[id].count;
       check_limits();
       if (placed_ >= next_report) {

@@ -264,6 +264,7 @@ void RoundedBuilder::build_tree() {
         [&](uint32_t p, uint32_t pl) { return classify(p, pl, sides); });
     nodes_[id].plane = plane;
     std::vector<uint32_t> front, back;
+    const std::size_t splits_before = stats_.splits;
     for (uint32_t p : w.polys) {
       switch (classify(p, plane, sides)) {
         case Placement::Front:
@@ -285,6 +286,7 @@ void RoundedBuilder::build_tree() {
         }
       }
     }
+    stats_.add_node_splits(w.polys.size(), stats_.splits - splits_before);
     placed += nodes_[id].polygons.size();
     if (live > max_fragments_)
       throw BuildError(scene_.source + ": more than " + std::to_string(max_fragments_) +

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <numeric>
 
 #include "lucent/build.hpp"
 #include "lucent/geometry.hpp"
@@ -149,6 +150,21 @@ TEST(BspBuild, OpaqueObjectsStayOutOfTheTree) {
   EXPECT_EQ(r.model.opaque_triangles(), scene.objects[1].mesh.triangles.size());
   EXPECT_EQ(r.stats.splits, 0u) << "one translucent quad alone needs no split";
   for (uint32_t t = 0; t < r.model.translucent_triangles; ++t) EXPECT_EQ(r.model.triangle_object[t], 0u);
+}
+
+// BuildStats::splits_by_node_size accounts for every split, at the size of the node that made it: the
+// root gets all of elephant's 5,558 triangles (bucket 12: 4096..8191), and it has to cut some.
+TEST(BspBuild, SplitsByNodeSizeAccountForEverySplit) {
+  for (ArithmeticKernel kernel : {ArithmeticKernel::Exact, ArithmeticKernel::Double}) {
+    Scene scene = load_scene(mesh_path("elephant.off"));
+    BuildOptions options;
+    options.kernel = kernel;
+    const BuildResult r = build_bsp(scene, options);
+    const std::vector<std::size_t>& h = r.stats.splits_by_node_size;
+    EXPECT_EQ(std::accumulate(h.begin(), h.end(), std::size_t(0)), r.stats.splits) << kernel_name(kernel);
+    ASSERT_EQ(h.size(), 13u) << kernel_name(kernel);
+    EXPECT_GT(h[12], 0u) << kernel_name(kernel);
+  }
 }
 
 TEST(BspBuild, FragmentLimitIsAClearError) {

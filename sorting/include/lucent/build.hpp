@@ -91,6 +91,16 @@ struct BuildStats {
   std::size_t convex_shell_triangles = 0;  ///< input triangles (or pieces of them) laid out by those chains
   std::size_t separating_planes = 0;       ///< splitting planes through three input points between objects
   std::size_t point_planes = 0;  ///< splitting planes through a fragment's edge or diagonal and a point
+  /// splits_by_node_size[b]: the splits made at nodes that received [2^b, 2^(b+1)) fragments (where in
+  /// the tree the growth comes from: near the root, cuts across everything; near the leaves, local).
+  std::vector<std::size_t> splits_by_node_size;
+  void add_node_splits(std::size_t node_fragments, std::size_t count) {
+    if (count == 0) return;
+    std::size_t b = 0;
+    while (b < 63 && (std::size_t(2) << b) <= node_fragments) ++b;
+    if (splits_by_node_size.size() <= b) splits_by_node_size.resize(b + 1, 0);
+    splits_by_node_size[b] += count;
+  }
   double seconds = 0.0;
   /// The same time by phase: input (gather, weld), planes (coplanar merge), tree, tjunctions (unique
   /// vertices along lines, T-junction repair), output (triangulation, attributes, layout).
