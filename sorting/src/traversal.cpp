@@ -27,11 +27,12 @@
 #include <stdexcept>
 #include <vector>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
 #endif
 
 #include "lucent/runtime.hpp"
+#include "order_kernels.hpp"
 #include "robust_orient3d.hpp"
 
 namespace lucent {
@@ -204,60 +205,96 @@ void back_to_front_indices(const BspModel& model, const View& view, OrderMethod 
 //
 // The walk above reads whole 120-byte BspNodes, of which it needs 48 bytes (plane_points only when the
 // filter cannot decide): at 10^6 fragments about 100 MB per frame for 12 MB of output, and where it
-// reads next depends on every side test. Prepared, each node keeps 32 bytes in preorder
-// (front child first; the builder writes its nodes and triangles in that order too): a float plane, the
-// triangle count of its front subtree, its triangle range, and the model node it came from, whose own
-// test is the fallback. Since every subtree's size is known, the far-to-near order needs no jumps: the
-// walk reads the array once from start to end, and each node writes its triangles at the place the
-// order gives them. A subtree owns the output range [base, base + size); with the viewer in front it is
-// back subtree, own triangles, front subtree, behind the reverse, so the own triangles go to base plus
-// the size of the far subtree, and the children's bases follow. The side changes offsets only, never
-// which node comes next; a stack holds the ranges of back subtrees not reached yet.
+// reads next depends on every side test. Prepared, each node keeps 32 bytes in preorder (front child
+// first; the builder writes its nodes and triangles in that order too), eight nodes per block, field by
+// field (for SIMD): its plane as four floats, the triangle counts of its front subtree, its back subtree
+// and itself, and how it moves the walk's stack.
+//
+// Since every subtree's size is known, the far-to-near order needs no jumps. A subtree owns the output
+// range [base, base + size); with the viewer in front it is back subtree, own triangles, front subtree,
+// behind the reverse, so with m = all ones in front and 0 behind, F and K the front and back subtree
+// sizes and c the node's own count:
+//   own triangles at  base + F + (m & (K - F)),
+//   front subtree at  base + (m & (K + c)),   back subtree at  base + (~m & (F + c)).
+// The side changes offsets only, never which node comes next: the walk reads the blocks once from start
+// to end and writes each node's triangles at their place. The next node in preorder is the front child,
+// else the back child, else (a leaf) the back subtree of the nearest ancestor not reached yet, whose base
+// waits on a small stack (its top kept in a register, so that a leaf's next base does not wait for a
+// store just made).
+//
+// A call works in chunks of kChunk nodes, in two passes. The first decides each node's side from its
+// float plane and turns it into three offsets (own triangles, back subtree, next node); it runs eight
+// nodes per step with AVX2 where the processor has it, else one at a time, with the same float
+// operations in the same order, so the same results. The few nodes the filter cannot decide get the
+// exact test and their offsets mended. The second pass adds the running base, copies the triangles and
+// keeps the stack; it branches only on a node's triangle count and on whether it pushes or pops, which
+// follow the tree, not the view, so they are the same every frame (a select there would make every
+// next base wait for a stack load, measured slower). Blocks of eight one-child nodes skip the stack.
+// The triangles are read in preorder from the model's index buffer, or from a copy made at
+// preparation when the model's ranges are not in preorder.
 //
 // The float filter. Each plane is scaled by a power of two sigma (exact) so that m = sigma n has
 // max |m_k| in [1/2, 1), and stored as a_k = float(m_k) and b = float(b_d), with b_d = -m.(p0 - o) in
 // double (exact models, o the centre of the plane points' box) or b_d = m.o + sigma d (models without
-// plane points, o the model origin). A call computes x = e - o (orthographic: x = -dir and b is not
-// used) and s = a.x + b in double, and decides "front" if s > B, "behind" if s < -B, else asks the
-// model's node. With u = 2^-53 and mu = sigma lambda (validate_lbsp_model: n_k = lambda N_k (1 + eps_k),
-// |eps_k| <= 2^-46, N = (p1 - p0) x (p2 - p0)):
+// plane points, o the model origin). A call computes x = e - o in double (orthographic: x = -dir, and
+// b is not used), X_k = float(x_k), and s = (a0 X0 + a2 X2) + (a1 X1 + b w) in float (w = 1,
+// orthographic 0), and decides "front" if s > B, "behind" if s < -B, else asks the model's node. With
+// mu = sigma lambda (validate_lbsp_model: n_k = lambda N_k (1 + eps_k), |eps_k| <= 2^-46,
+// N = (p1 - p0) x (p2 - p0)):
 //   |a_k - mu N_k| <= 2^-24 |m_k| + 2^-150 + 2^-45.9 <= 2^-23.9,
-// and writing s - mu N.(e - p0) as sum (a_k - mu N_k) x*_k + (b + m.q) + sum (mu N_k - m_k) q_k
-// (x* = e - o and q = p0 - o exactly), plus the roundings of x (u |x*|), of s (gamma_4 (|x|_1 + |b|))
-// and of b_d (gamma_4 |q|_1):
-//   |s - mu N.(e - p0)| <= 2^-23.8 |x|_1 + |b - b_d| + 2^-44 |q|_1 + 2^-50 |b| + 2^-1000 (underflow),
-// so B = (2^-22 |x|_1 + E) (1 + 2^-40), E the largest per-node remainder, is sharp and safe: |s| > B
-// has the exact sign of N.(e - p0), which is what ExactSide returns (0 goes to the fallback). Without
-// plane points the reference is the rounded evaluation D = fl(n.e + d) itself: |D - R| <= gamma_4 T + eta
-// for R = n.e + d real, T = sum |n_k e_k| + |d|, eta = 2^-1072 (underflow of products), so E also holds
-// sigma (gamma_4 T + eta) (bounded by 2^-48 (|o|_1 + |sigma d|) + sigma 2^-1072 and the 2^-22 |x|_1 slack)
-// and |s| > B gives sign(D) = sign(R) = sign(s). Orthographic the same without b: E = 2^-1000 (plus
+// and writing S - mu N.(e - p0), for S = a.x* + b w in real arithmetic, as
+// sum (a_k - mu N_k) x*_k + (b + m.q) + sum (mu N_k - m_k) q_k (x* = e - o and q = p0 - o exactly),
+// with the roundings of b_d (gamma_4 |q|_1, u = 2^-53):
+//   |S - mu N.(e - p0)| <= 2^-23.85 |x|_1 + |b - b_d| + 2^-44 |q|_1 + 2^-1000 (underflow).
+// The float evaluation adds the roundings of x and X (|X_k - x*_k| <= (2^-24 + 2^-52) |x_k| + 2^-149)
+// and, each term rounded at most three times (b w is exact), gamma_3 (sum |a_k X_k| + |b|) with
+// gamma_3 = 3 2^-24 / (1 - 3 2^-24), plus 2^-148 for products that underflow. Since |a_k| < 1 that is
+//   |s - mu N.(e - p0)| <= 5.2 2^-24 |x|_1 + 3.01 2^-24 |b| + |b - b_d| + 2^-44 |q|_1 + 2^-145,
+// so B = (2^-21 (|x|_1 + w b_max) + E + 2^-140) (1 + 2^-20), b_max the largest |b| and E the largest
+// per-node remainder, rounded up to a float, is safe: |s| > B has the exact sign of N.(e - p0), which is
+// what ExactSide returns (0 goes to the fallback). It leaves 2.8 2^-24 |x|_1 of slack. Without plane
+// points the reference is the rounded evaluation D = fl(n.e + d) itself: |D - R| <= gamma_4 T + eta for
+// R = n.e + d real, T = sum |n_k e_k| + |d|, eta = 2^-1072 (underflow of products), so E also holds
+// sigma (gamma_4 T + eta) (bounded by 2^-48 (|o|_1 + |sigma d|) + sigma 2^-1072 and the slack) and
+// |s| > B gives sign(D) = sign(R) = sign(s). Orthographic the same without b: E = 2^-1000 (plus
 // sigma 2^-1072 without plane points). Whatever the filter cannot prove, the fallback decides, so the
 // sign decisions are exactly those of walk(): a node whose plane does not scale exactly or whose b
 // would not fit a float has b = NaN (always the fallback), and a view outside the range where the
-// exact tests are exact (or beyond 2^500 without plane points) sets B = infinity (every node falls back).
+// exact tests are exact (or beyond 2^500 without plane points), or with |x|_1 above 2^100 (where
+// float products could overflow), sets B = infinity (every node falls back).
 
 namespace detail {
 
-// In FlatNode::node, above the model node index (< 2^30).
-constexpr uint32_t kHasFront = 0x80000000u;  // the front child is at this index + 1
-constexpr uint32_t kHasBack = 0x40000000u;   // the back child follows the front subtree
-constexpr uint32_t kNodeMask = kHasBack - 1;
+// In NodeBlock::front, above F (< 2^31): the front child comes next (else the back child, or a pop).
+constexpr uint32_t kFrontNext = 0x80000000u;
+// NodeBlock::step: how the walk's stack of pending back subtrees changes at the node.
+constexpr uint32_t kPush = 1;            // both children: the back subtree's base waits on the stack
+constexpr uint32_t kPop = 0xffffffffu;   // a leaf (-1): the next node is the latest pending back subtree
 
-struct FlatNode {
-  float plane[4];            // a0, a1, a2, b (see above); b NaN: always the model node's test
-  uint32_t front_triangles;  // triangles in the front subtree
-  uint32_t first_triangle;   // the model node's range,
-  uint32_t triangle_count;   // its own triangles
-  uint32_t node;             // model node index | kHasFront | kHasBack
+// Eight consecutive flat nodes, component by component (for SIMD): 32 bytes per node. Padding lanes
+// (after the last node) have NaN planes and zero links, and are never walked.
+constexpr std::size_t kLanes = 8;
+struct NodeBlock {
+  float a0[kLanes], a1[kLanes], a2[kLanes], b[kLanes];  // the float planes (see above)
+  uint32_t front[kLanes];  // F: triangles in the front subtree, | kFrontNext
+  uint32_t back[kLanes];   // K: triangles in the back subtree
+  uint32_t own[kLanes];    // c: the node's own triangles
+  uint32_t step[kLanes];   // kPush, kPop, or 0 (one child)
 };
-static_assert(sizeof(FlatNode) == 32, "two nodes per 64-byte cache line");
+static_assert(sizeof(NodeBlock) == 32 * kLanes, "32 bytes per node");
 
 struct FlatTree {
-  std::vector<FlatNode> nodes;  // preorder from the root, front child first
+  std::vector<NodeBlock> blocks;     // preorder from the root, front child first
+  std::vector<uint8_t> chain;        // per block: 1 if none of its nodes pushes or pops (step 0)
+  std::size_t nodes = 0;             // flat nodes (the last block may be partly padding)
+  std::vector<uint32_t> model_node;  // the model node of each flat node, for the fallback test
+  // Empty when the model's triangle ranges are in preorder (the builder's output): then the walk reads
+  // the model's own index buffer. Otherwise the translucent triangles' ids and indices in preorder.
+  std::vector<uint32_t> preorder_ids, preorder_indices;
   double origin[3] = {0, 0, 0};
   double perspective_error = 0;   // E for eye points
   double orthographic_error = 0;  // E for view directions
+  double largest_b = 0;           // the largest |b| of a float plane
   bool exact = true;              // the model has plane points (ExactSide), else RoundedSide
   uint32_t max_pending = 0;       // back subtrees pending at once in the walk (at most depth - 1)
   std::size_t model_nodes = 0, model_indices = 0;  // to notice a model changed after preparation
@@ -269,11 +306,13 @@ struct BackToFrontOrder::Tables : detail::FlatTree {};
 
 namespace {
 
-using detail::FlatNode;
 using detail::FlatTree;
-using detail::kHasBack;
-using detail::kHasFront;
-using detail::kNodeMask;
+using detail::kFrontNext;
+using detail::kLanes;
+using detail::kPop;
+using detail::kPush;
+using detail::NodeBlock;
+using detail::OrderKernel;
 
 constexpr double kRoundedLimit = 0x1p500;  // no overflow in the rounded reference below this
 
@@ -281,11 +320,10 @@ struct PlaneErrors {
   double perspective = 0, orthographic = 0;
 };
 
-// Fills f.plane from the model node (see above) and returns its share of E (0 when b is NaN).
-PlaneErrors flatten_plane(const BspNode& bn, bool exact, const double o[3], FlatNode& f) {
+PlaneErrors flatten_plane(const BspNode& bn, bool exact, const double o[3], float plane[4]) {
   const double* n = bn.plane;
-  f.plane[0] = f.plane[1] = f.plane[2] = 0.0f;
-  f.plane[3] = std::numeric_limits<float>::quiet_NaN();
+  plane[0] = plane[1] = plane[2] = 0.0f;
+  plane[3] = std::numeric_limits<float>::quiet_NaN();
   const double largest = std::max({std::fabs(n[0]), std::fabs(n[1]), std::fabs(n[2])});
   if (!(largest > 0) || !std::isfinite(largest) || (exact && !has_plane_points(bn))) return {};
   if (!exact && (largest > kRoundedLimit || !(std::fabs(n[3]) <= kRoundedLimit))) return {};
@@ -315,8 +353,8 @@ PlaneErrors flatten_plane(const BspNode& bn, bool exact, const double o[3], Flat
   if (!(std::fabs(b_d) <= 0x1p100)) return {};
   const float b = static_cast<float>(b_d);
   perspective += std::fabs(static_cast<double>(b) - b_d) + 0x1p-50 * std::fabs(b) + 0x1p-1000;
-  for (int k = 0; k < 3; ++k) f.plane[k] = static_cast<float>(m[k]);
-  f.plane[3] = b;
+  for (int k = 0; k < 3; ++k) plane[k] = static_cast<float>(m[k]);
+  plane[3] = b;
   errors.perspective = perspective * (1 + 0x1p-30);  // the roundings of this sum
   errors.orthographic *= 1 + 0x1p-30;
   return errors;
@@ -326,90 +364,304 @@ PlaneErrors flatten_plane(const BspNode& bn, bool exact, const double o[3], Flat
   throw std::invalid_argument("BackToFrontOrder: the nodes are not a tree (validate the model)");
 }
 
-// An output range [base, base + size) of the flat walk.
-struct Range {
-  uint32_t base, size;
+// What a call's side tests need: x rounded to float, the weight w of b, and the bound B rounded up.
+struct ViewTerms {
+  float x[3], w, bound;
+  uint32_t unit;  // output values per triangle: the steps are in these units (1 ids, 3 indices)
 };
 
-// This thread's stack for the flat walk, at least `size` entries: one for every instantiation.
-Range* pending_ranges(std::size_t size) {
-  thread_local std::vector<Range> stack;
-  if (stack.size() < size) stack.resize(size);
-  return stack.data();
+// Nodes per chunk: its steps (3 KB) and blocks (8 KB) stay in L1. 256 measured best (10^6 fragments
+// took 1.3-1.7x as long with 1024 or 4096).
+constexpr std::size_t kChunk = 256;
+static_assert(kChunk % kLanes == 0, "chunks of whole node blocks");
+
+// What the first pass of a chunk gives the second, per node (with m the side mask, ~0 in front), in
+// output values (ViewTerms::unit per triangle, so that the second pass needs no multiplication):
+struct Steps {
+  uint32_t own_at[kChunk];   // the node's triangles at base + own_at:  F + (m & (K - F))
+  uint32_t back_at[kChunk];  // its back subtree at base + back_at:     ~m & (F + c)
+  uint32_t next_at[kChunk];  // its front subtree at base + (m & (K + c)); next_at is that when the
+                             // front child comes next, else back_at (and unused for a leaf)
+  uint8_t undecided[kChunk / kLanes];  // bit l of byte j: the float plane of node 8 j + l cannot decide
+};
+
+// The first pass, scalar or AVX2 with the same results: for `count` blocks, the side of each node from
+// its float plane, s = (a0 X0 + a2 X2) + (a1 X1 + b w) in float with the same roundings in both, then
+// its steps. Undecided nodes are marked (their steps have m = 0); the caller decides them exactly and
+// redoes their steps with lane_steps.
+using StepKernel = void (*)(const NodeBlock* blocks, std::size_t count, const ViewTerms& v, Steps& out);
+
+// The steps of lane l of block nb at chunk position i, for the side mask m.
+inline void lane_steps(const NodeBlock& nb, std::size_t l, uint32_t m, uint32_t unit, std::size_t i,
+                       Steps& out) {
+  const uint32_t f = nb.front[l] & ~kFrontNext, k = nb.back[l], c = nb.own[l];
+  out.own_at[i] = unit * (f + (m & (k - f)));
+  out.back_at[i] = unit * (~m & (f + c));
+  out.next_at[i] = (nb.front[l] & kFrontNext) ? unit * (m & (k + c)) : out.back_at[i];
+}
+
+void steps_scalar(const NodeBlock* blocks, std::size_t count, const ViewTerms& v, Steps& out) {
+  for (std::size_t j = 0; j < count; ++j) {
+    const NodeBlock& nb = blocks[j];
+    unsigned open = 0;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const float s = (nb.a0[l] * v.x[0] + nb.a2[l] * v.x[2]) + (nb.a1[l] * v.x[1] + nb.b[l] * v.w);
+      lane_steps(nb, l, s > v.bound ? ~0u : 0u, v.unit, kLanes * j + l, out);
+      open |= (std::fabs(s) > v.bound ? 0u : 1u) << l;
+    }
+    out.undecided[j] = static_cast<uint8_t>(open);
+  }
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define LUCENT_ORDER_KERNELS_X86 1
+
+__attribute__((target("avx2"))) inline void store8(std::size_t i, uint32_t* to, __m256i value) {
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(to + i), value);
+}
+
+// The steps of one block from its eight 32-bit side masks (AVX2 integer operations).
+__attribute__((target("avx2"))) inline void block_steps_avx2(const NodeBlock& nb, __m256i m, __m256i unit,
+                                                             std::size_t i, Steps& out) {
+  const __m256i front = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(nb.front)),
+                k = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(nb.back)),
+                c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(nb.own));
+  const __m256i to_front = _mm256_srai_epi32(front, 31);  // kFrontNext is the sign bit
+  const __m256i f = _mm256_and_si256(front, _mm256_set1_epi32(int(~kFrontNext)));
+  const __m256i back_at = _mm256_mullo_epi32(unit, _mm256_andnot_si256(m, _mm256_add_epi32(f, c)));
+  const __m256i front_at = _mm256_mullo_epi32(unit, _mm256_and_si256(m, _mm256_add_epi32(k, c)));
+  store8(i, out.own_at, _mm256_mullo_epi32(unit, _mm256_add_epi32(f, _mm256_and_si256(m, _mm256_sub_epi32(k, f)))));
+  store8(i, out.back_at, back_at);
+  store8(i, out.next_at, _mm256_blendv_epi8(back_at, front_at, to_front));
+}
+
+__attribute__((target("avx2"))) void steps_avx2(const NodeBlock* blocks, std::size_t count, const ViewTerms& v,
+                                                Steps& out) {
+  const __m256 x0 = _mm256_set1_ps(v.x[0]), x1 = _mm256_set1_ps(v.x[1]), x2 = _mm256_set1_ps(v.x[2]),
+               w = _mm256_set1_ps(v.w), bound = _mm256_set1_ps(v.bound), sign = _mm256_set1_ps(-0.0f);
+  const __m256i unit = _mm256_set1_epi32(static_cast<int>(v.unit));
+  for (std::size_t j = 0; j < count; ++j) {
+    const NodeBlock& nb = blocks[j];
+    const __m256 a0 = _mm256_loadu_ps(nb.a0), a1 = _mm256_loadu_ps(nb.a1), a2 = _mm256_loadu_ps(nb.a2),
+                 b = _mm256_loadu_ps(nb.b);
+    const __m256 s = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a0, x0), _mm256_mul_ps(a2, x2)),
+                                   _mm256_add_ps(_mm256_mul_ps(a1, x1), _mm256_mul_ps(b, w)));
+    const __m256 front = _mm256_cmp_ps(s, bound, _CMP_GT_OQ);
+    const __m256 decided = _mm256_cmp_ps(_mm256_andnot_ps(sign, s), bound, _CMP_GT_OQ);
+    block_steps_avx2(nb, _mm256_castps_si256(front), unit, kLanes * j, out);
+    out.undecided[j] = static_cast<uint8_t>(~_mm256_movemask_ps(decided));
+  }
+}
+#endif
+
+StepKernel step_kernel(OrderKernel kernel) {
+  switch (kernel) {
+#if defined(LUCENT_ORDER_KERNELS_X86)
+    case OrderKernel::Avx2: return &steps_avx2;
+#endif
+    default: return &steps_scalar;
+  }
+}
+
+// The kernel in use: the fastest this processor runs, unless a test chose another.
+OrderKernel& kernel_in_use() {
+  static OrderKernel kernel = [] {
+    return detail::order_kernel_supported(OrderKernel::Avx2) ? OrderKernel::Avx2 : OrderKernel::Scalar;
+  }();
+  return kernel;
+}
+
+// This thread's scratch for the flat walk, with a stack of at least `stack_size` entries: one for both
+// instantiations of walk_flat, so that neither allocates once the other has run.
+struct Scratch {
+  std::vector<uint32_t> stack;
+  std::unique_ptr<Steps> steps;
+};
+Scratch& this_thread_scratch(std::size_t stack_size) {
+  thread_local Scratch scratch;
+  if (scratch.stack.size() < stack_size) scratch.stack.resize(stack_size);
+  if (!scratch.steps) scratch.steps = std::make_unique<Steps>();
+  return scratch;
+}
+
+// Where the flat walk is between chunks: the next node's base, and the top of the stack of pending
+// back-subtree bases.
+struct WalkState {
+  uint32_t base = 0;
+  uint32_t tos = 0;     // the latest pending base, kept in a register (the stack holds the ones before)
+  std::size_t top = 1;  // slot 0 is a sentinel that the last leaf loads
+};
+
+// The second pass over a chunk's `count` blocks of nodes, eight at a time (padding lanes emit nothing
+// and leave base and stack as they are). Its own function, with the emitter and the state in locals, so
+// that the loop keeps them in registers. Every node stores the register top into the slot above the
+// stack; it only stays there when the node pushes.
+template <class Emit>
+__attribute__((noinline)) void walk_steps(const Steps& s, const NodeBlock* nb, const uint8_t* chain,
+                                          std::size_t count, uint32_t* const stack, WalkState& state,
+                                          Emit& emitter) {
+  Emit emit = emitter;
+  uint32_t base = state.base, tos = state.tos;
+  std::size_t top = state.top;
+  for (std::size_t j = 0; j < count; ++j, ++nb) {
+    const uint32_t *own_at = s.own_at + kLanes * j, *back_at = s.back_at + kLanes * j,
+                   *next_at = s.next_at + kLanes * j;
+    if (chain[j]) {  // eight nodes with one child each (or padding): no stack
+#pragma GCC unroll 8
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        emit(nb->own[l], base + own_at[l]);
+        base += next_at[l];
+      }
+      continue;
+    }
+#pragma GCC unroll 8
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      emit(nb->own[l], base + own_at[l]);
+      const uint32_t step = nb->step[l];
+      stack[top] = tos;  // kept if the node pushes
+      const uint32_t pushed = base + back_at[l];
+      top += step == kPush ? 1 : 0;
+      tos = step == kPush ? pushed : tos;
+      if (step == kPop) {
+        base = tos;
+        tos = stack[--top];
+      } else {
+        base += next_at[l];
+      }
+    }
+  }
+  state.base = base;
+  state.top = top;
+  state.tos = tos;
+  emitter = emit;
 }
 
 // The flat walk: the order of walk(), the node's own test only when the float plane cannot decide.
-// emit(node, count, position) writes the node's `count` triangles at output triangle `position` on.
+// emit(count, position) writes the next `count` triangles in preorder from output value `position` on
+// (Emit::kUnit values per triangle).
 template <class Emit>
-void walk_flat(const FlatTree& t, std::size_t triangles, const BspModel& model, const View& view,
-               Emit&& emit) {
-  if (t.nodes.empty()) return;
-  // Per call: x, the weight of b, and B.
-  double x[3], b_weight, error;
+void walk_flat(const FlatTree& t, const BspModel& model, const View& view, Emit emit) {
+  if (t.nodes == 0) return;
+  double x[3], w, error;
   bool in_range = true;
   const double* v = view.orthographic ? view.direction : view.eye;
   for (int k = 0; k < 3; ++k)
     in_range = in_range && (t.exact ? detail::in_exact_range(v[k]) : std::fabs(v[k]) <= kRoundedLimit);
   if (view.orthographic) {
     for (int k = 0; k < 3; ++k) x[k] = -v[k];
-    b_weight = 0;
+    w = 0;
     error = t.orthographic_error;
   } else {
     for (int k = 0; k < 3; ++k) x[k] = v[k] - t.origin[k];
-    b_weight = 1;
+    w = 1;
     error = t.perspective_error;
   }
-  double bound = (0x1p-22 * (std::fabs(x[0]) + std::fabs(x[1]) + std::fabs(x[2])) + error) * (1 + 0x1p-40);
-  if (!in_range || !(bound <= 0x1p1000)) bound = INFINITY;
+  const double x1 = std::fabs(x[0]) + std::fabs(x[1]) + std::fabs(x[2]);
+  double bound = (0x1p-21 * (x1 + w * t.largest_b) + error + 0x1p-140) * (1 + 0x1p-20);
+  if (!in_range || !(x1 <= 0x1p100) || !(bound <= 0x1p100)) bound = INFINITY;
+  ViewTerms terms;
+  for (int k = 0; k < 3; ++k) terms.x[k] = static_cast<float>(x[k]);
+  terms.w = static_cast<float>(w);
+  terms.bound = static_cast<float>(bound);
+  if (static_cast<double>(terms.bound) < bound) terms.bound = std::nextafter(terms.bound, INFINITY);
+  terms.unit = Emit::kUnit;
+  const StepKernel first_pass = step_kernel(kernel_in_use());
 
-  // The output ranges of back subtrees not reached yet; slot 0 is a sentinel for the last pop.
-  Range* const stack = pending_ranges(std::size_t(t.max_pending) + 2);
-  std::size_t top = 1;  // stack[top] is the slot above the last pending range
+  // The stack: slot 0, which the last leaf pops, the pending bases, and the slot above them that every
+  // node writes.
+  Scratch& scratch = this_thread_scratch(std::size_t(t.max_pending) + 2);
+  uint32_t* const stack = scratch.stack.data();
+  Steps& steps = *scratch.steps;
+  stack[0] = 0;
+  WalkState state;
 
-  uint32_t base = 0, size = static_cast<uint32_t>(triangles);
-  const FlatNode* const nodes = t.nodes.data();
-  const std::size_t count = t.nodes.size();
-#if defined(__SSE2__)
-  const __m128d x01 = _mm_set_pd(x[1], x[0]), x2w = _mm_set_pd(b_weight, x[2]);
-#endif
-  for (std::size_t i = 0; i < count; ++i) {
-    const FlatNode& f = nodes[i];
-#if defined(__SSE2__)
-    // The same four products and three sums, paired: (a0 x0 + a2 x2) + (a1 x1 + b w).
-    const __m128 p4 = _mm_loadu_ps(f.plane);
-    const __m128d terms =
-        _mm_add_pd(_mm_mul_pd(_mm_cvtps_pd(p4), x01), _mm_mul_pd(_mm_cvtps_pd(_mm_movehl_ps(p4, p4)), x2w));
-    const double s = _mm_cvtsd_f64(_mm_add_sd(terms, _mm_unpackhi_pd(terms, terms)));
-#else
-    const float* p = f.plane;
-    const double s =
-        double(p[0]) * x[0] + double(p[1]) * x[1] + double(p[2]) * x[2] + double(p[3]) * b_weight;
-#endif
-    bool front = s > bound;
-    if (!(std::fabs(s) > bound)) {  // undecided (or NaN): the model node's test
-      const BspNode& node = model.nodes[f.node & kNodeMask];
-      front = t.exact ? ExactSide()(node, view) : RoundedSide()(node, view);
+  for (std::size_t first = 0; first < t.nodes; first += kChunk) {
+    const std::size_t len = std::min(kChunk, t.nodes - first), blocks = (len + kLanes - 1) / kLanes;
+    const NodeBlock* const chunk = t.blocks.data() + first / kLanes;
+    first_pass(chunk, blocks, terms, steps);
+    for (std::size_t j = 0; j < blocks; ++j) {
+      for (unsigned open = steps.undecided[j]; open != 0; open &= open - 1) {
+        const std::size_t l = static_cast<std::size_t>(__builtin_ctz(open)), i = kLanes * j + l;
+        if (i >= len) break;  // padding lanes
+        const BspNode& node = model.nodes[t.model_node[first + i]];
+        const bool front = t.exact ? ExactSide()(node, view) : RoundedSide()(node, view);
+        lane_steps(chunk[j], l, front ? ~0u : 0u, terms.unit, i, steps);
+      }
     }
-    // Plain selects, which the compiler makes branches: cheaper than masks here, since neighbouring
-    // nodes tend to see the viewer on the same side and the processor predicts them (measured).
-    const uint32_t own = f.triangle_count, front_size = f.front_triangles,
-                   back_size = size - own - front_size;
-    emit(f, own, base + (front ? back_size : front_size));
-    const uint32_t front_base = front ? base + back_size + own : base;
-    const uint32_t back_base = front ? base : base + front_size + own;
-    // The back subtree, if any, comes after the whole front subtree in preorder: pending until then.
-    stack[top] = {back_base, back_size};
-    top += (f.node & kHasBack) ? 1 : 0;
-    // Next in preorder: the front child, else the latest pending back subtree (maybe this one's).
-    const bool has_front = (f.node & kHasFront) != 0;
-    const Range next = stack[top - 1];
-    base = has_front ? front_base : next.base;
-    size = has_front ? front_size : next.size;
-    top -= has_front ? 0 : 1;
+    walk_steps(steps, chunk, t.chain.data() + first / kLanes, blocks, stack, state, emit);
   }
 }
 
+// The emitters of walk_flat: the node's triangles in preorder (the model's, or the copy in preorder),
+// written at their place in the output.
+struct EmitIds {
+  static constexpr uint32_t kUnit = 1;  // positions in ids
+  uint32_t* out;
+  const uint32_t* ids;  // null: the ids are the preorder positions themselves
+  uint32_t next;        // preorder position of the next node's first triangle
+  void operator()(uint32_t count, uint32_t position) {
+    uint32_t* dst = out + position;
+    if (ids)
+      for (uint32_t k = 0; k < count; ++k) dst[k] = ids[next + k];
+    else
+      for (uint32_t k = 0; k < count; ++k) dst[k] = next + k;
+    next += count;
+  }
+};
+
+struct EmitIndices {
+  static constexpr uint32_t kUnit = 3;  // positions in indices
+  uint32_t* out;
+  const uint32_t* from;  // the next node's first index
+  void operator()(uint32_t count, uint32_t position) {
+    uint32_t* dst = out + position;
+    if (__builtin_expect(count == 1, 1)) {  // the common case, without the loop
+      std::memcpy(dst, from, 12);
+      from += 3;
+      return;
+    }
+    // 16 bytes at a time, the last 16 overlapping the ones before (count 0 copies nothing).
+    const std::size_t bytes = 12 * static_cast<std::size_t>(count);
+    if (bytes >= 16) {
+      const auto* src = reinterpret_cast<const unsigned char*>(from);
+      auto* to = reinterpret_cast<unsigned char*>(dst);
+      for (std::size_t o = 0; o + 16 < bytes; o += 16) std::memcpy(to + o, src + o, 16);
+      std::memcpy(to + bytes - 16, src + bytes - 16, 16);
+    }
+    from += 3 * static_cast<std::size_t>(count);
+  }
+};
+
 }  // namespace
+
+namespace detail {
+
+bool order_kernel_supported(OrderKernel kernel) {
+  switch (kernel) {
+    case OrderKernel::Scalar: return true;
+#if defined(LUCENT_ORDER_KERNELS_X86)
+    case OrderKernel::Avx2: __builtin_cpu_init(); return __builtin_cpu_supports("avx2");
+#endif
+    default: return false;
+  }
+}
+
+OrderKernel order_kernel() { return kernel_in_use(); }
+
+void use_order_kernel(OrderKernel kernel) {
+  if (!order_kernel_supported(kernel)) throw std::invalid_argument("use_order_kernel: not supported here");
+  kernel_in_use() = kernel;
+}
+
+const char* order_kernel_name(OrderKernel kernel) {
+  switch (kernel) {
+    case OrderKernel::Scalar: return "scalar";
+    case OrderKernel::Avx2: return "avx2";
+  }
+  return "unknown";
+}
+
+}  // namespace detail
 
 BackToFrontOrder::BackToFrontOrder() = default;
 BackToFrontOrder::BackToFrontOrder(BackToFrontOrder&&) noexcept = default;
@@ -428,7 +680,9 @@ BackToFrontOrder::BackToFrontOrder(const BspModel& model) : model_(&model) {
     tables_ = std::move(t);
     return;
   }
-  if (nn > kNodeMask) throw std::invalid_argument("BackToFrontOrder: 2^30 nodes or more");
+  // (Positions in indices, 3 per triangle, are uint32.)
+  if (nn >= (std::size_t(1) << 31) || n >= (std::size_t(1) << 30))
+    throw std::invalid_argument("BackToFrontOrder: 2^31 nodes or 2^30 translucent triangles or more");
   if (model.root < 0 || static_cast<std::size_t>(model.root) >= nn) not_a_tree();
   t->exact = has_plane_points(model.nodes[model.root]);
 
@@ -451,38 +705,42 @@ BackToFrontOrder::BackToFrontOrder(const BspModel& model) : model_(&model) {
     uint32_t open;          // back subtrees pending in the walk when it reaches this node
     bool is_back;
   };
+  struct Flat {
+    float plane[4];
+    uint32_t own, back_child;  // back_child: its flat index (0: none)
+    bool has_front;
+  };
   std::vector<Pending> pending = {{static_cast<uint32_t>(model.root), kEmitBit, 0, false}};
   std::vector<uint8_t> seen(nn, 0);
-  std::vector<uint32_t> back_child;  // flat index of each flat node's back child (0: none)
-  t->nodes.reserve(nn);
-  back_child.reserve(nn);
-  std::size_t left = n;
+  std::vector<Flat> flat;
+  flat.reserve(nn);
+  t->model_node.reserve(nn);
+  std::size_t left = n, next_triangle = 0;
+  bool in_preorder = true;  // each node's range starts where the previous node's ended
   while (!pending.empty()) {
     const Pending p = pending.back();
     pending.pop_back();
     if (seen[p.node]) not_a_tree();
     seen[p.node] = 1;
-    const uint32_t i = static_cast<uint32_t>(t->nodes.size());
+    const uint32_t i = static_cast<uint32_t>(flat.size());
     if (p.parent != kEmitBit) {
-      if (p.is_back) {
-        t->nodes[p.parent].node |= kHasBack;
-        back_child[p.parent] = i;
-      } else {
-        t->nodes[p.parent].node |= kHasFront;  // popped right after its parent: i == parent + 1
-      }
+      if (p.is_back)
+        flat[p.parent].back_child = i;
+      else
+        flat[p.parent].has_front = true;  // popped right after its parent: i == parent + 1
     }
     const BspNode& bn = model.nodes[p.node];
     check_range(bn, n, left);
-    FlatNode f;
-    const PlaneErrors e = flatten_plane(bn, t->exact, t->origin, f);
+    in_preorder = in_preorder && (bn.triangle_count == 0 || bn.first_triangle == next_triangle);
+    next_triangle += bn.triangle_count;
+    Flat f{};
+    const PlaneErrors e = flatten_plane(bn, t->exact, t->origin, f.plane);
+    if (std::isfinite(f.plane[3])) t->largest_b = std::max(t->largest_b, double(std::fabs(f.plane[3])));
     t->perspective_error = std::max(t->perspective_error, e.perspective);
     t->orthographic_error = std::max(t->orthographic_error, e.orthographic);
-    f.front_triangles = 0;
-    f.first_triangle = bn.first_triangle;
-    f.triangle_count = bn.triangle_count;
-    f.node = p.node;
-    t->nodes.push_back(f);
-    back_child.push_back(0);
+    f.own = bn.triangle_count;
+    flat.push_back(f);
+    t->model_node.push_back(p.node);
     t->max_pending = std::max(t->max_pending, p.open);
     for (int32_t child : {bn.back, bn.front})
       if (child != kNoChild && (child < 0 || static_cast<std::size_t>(child) >= nn)) not_a_tree();
@@ -492,18 +750,58 @@ BackToFrontOrder::BackToFrontOrder(const BspModel& model) : model_(&model) {
     if (bn.front != kNoChild) pending.push_back({static_cast<uint32_t>(bn.front), i, p.open + both, false});
   }
   if (left != 0) bad_ranges();
-  // Subtree sizes, children after parents in preorder: total[i] = own + front subtree + back subtree.
-  std::vector<uint32_t> total(t->nodes.size());
-  for (std::size_t i = t->nodes.size(); i-- > 0;) {
-    FlatNode& f = t->nodes[i];
-    f.front_triangles = (f.node & kHasFront) ? total[i + 1] : 0;
-    total[i] = f.triangle_count + f.front_triangles + ((f.node & kHasBack) ? total[back_child[i]] : 0);
-  }  // no overflow: the counts add up to translucent_triangles (left == 0)
+
+  // The blocks; subtree sizes from the last node back (children come after parents in preorder).
+  t->nodes = flat.size();
+  t->blocks.resize((t->nodes + kLanes - 1) / kLanes);
+  for (NodeBlock& nb : t->blocks) {
+    for (float* component : {nb.a0, nb.a1, nb.a2, nb.b})
+      std::fill(component, component + kLanes, std::numeric_limits<float>::quiet_NaN());
+    for (uint32_t* links : {nb.front, nb.back, nb.own, nb.step}) std::fill(links, links + kLanes, 0u);
+  }
+  std::vector<uint32_t> total(t->nodes);
+  for (std::size_t i = t->nodes; i-- > 0;) {
+    const Flat& f = flat[i];
+    NodeBlock& nb = t->blocks[i / kLanes];
+    const std::size_t l = i % kLanes;
+    const bool has_front = f.has_front, has_back = f.back_child != 0;
+    nb.a0[l] = f.plane[0];
+    nb.a1[l] = f.plane[1];
+    nb.a2[l] = f.plane[2];
+    nb.b[l] = f.plane[3];
+    const uint32_t front = has_front ? total[i + 1] : 0, back = has_back ? total[f.back_child] : 0;
+    nb.front[l] = front | (has_front ? kFrontNext : 0);
+    nb.back[l] = back;
+    nb.own[l] = f.own;
+    nb.step[l] = has_front && has_back ? kPush : !has_front && !has_back ? kPop : 0;
+    total[i] = f.own + front + back;  // no overflow: they add up to translucent_triangles (< 2^30)
+  }
+
+  t->chain.resize(t->blocks.size());
+  for (std::size_t j = 0; j < t->blocks.size(); ++j) {
+    const uint32_t* step = t->blocks[j].step;
+    t->chain[j] = std::all_of(step, step + kLanes, [](uint32_t s) { return s == 0; }) ? 1 : 0;
+  }
+
+  // Triangles in preorder, when the model does not already keep them so.
+  if (!in_preorder) {
+    t->preorder_ids.reserve(n);
+    t->preorder_indices.reserve(3 * n);
+    for (uint32_t node : t->model_node) {
+      const BspNode& bn = model.nodes[node];
+      for (uint32_t k = 0; k < bn.triangle_count; ++k) {
+        const uint32_t id = bn.first_triangle + k;
+        t->preorder_ids.push_back(id);
+        t->preorder_indices.insert(t->preorder_indices.end(), &model.indices[3 * std::size_t(id)],
+                                   &model.indices[3 * std::size_t(id)] + 3);
+      }
+    }
+  }
   tables_ = std::move(t);
 }
 
 std::size_t BackToFrontOrder::node_bytes() const {
-  return tables_ ? tables_->nodes.size() * sizeof(FlatNode) : 0;
+  return tables_ ? tables_->blocks.size() * (sizeof(NodeBlock) + 1) : 0;
 }
 
 namespace {
@@ -519,28 +817,16 @@ void check_unchanged(const BspModel& m, const FlatTree& t, std::size_t triangles
 void BackToFrontOrder::triangles(const View& view, uint32_t* out) const {
   if (!tables_) return;
   check_unchanged(*model_, *tables_, triangles_);
-  walk_flat(*tables_, triangles_, *model_, view, [out](const FlatNode& f, uint32_t count, uint32_t position) {
-    uint32_t* dst = out + position;
-    const uint32_t first = f.first_triangle;
-    for (uint32_t k = 0; k < count; ++k) dst[k] = first + k;
-  });
+  const uint32_t* ids = tables_->preorder_ids.empty() ? nullptr : tables_->preorder_ids.data();
+  walk_flat(*tables_, *model_, view, EmitIds{out, ids, 0});
 }
 
 void BackToFrontOrder::indices(const View& view, uint32_t* out) const {
   if (!tables_) return;
   check_unchanged(*model_, *tables_, triangles_);
-  const uint32_t* from = model_->indices.data();
-  walk_flat(*tables_, triangles_, *model_, view,
-            [out, from](const FlatNode& f, uint32_t count, uint32_t position) {
-              const uint32_t* src = from + 3 * static_cast<std::size_t>(f.first_triangle);
-              uint32_t* dst = out + 3 * static_cast<std::size_t>(position);
-              if (count == 1) {  // the common case, without the loop
-                std::memcpy(dst, src, 3 * sizeof(uint32_t));
-                return;
-              }
-              for (uint32_t k = 0; k < count; ++k)
-                std::memcpy(dst + 3 * k, src + 3 * k, 3 * sizeof(uint32_t));
-            });
+  const uint32_t* from =
+      tables_->preorder_indices.empty() ? model_->indices.data() : tables_->preorder_indices.data();
+  walk_flat(*tables_, *model_, view, EmitIndices{out, from});
 }
 
 const char* order_method_name(OrderMethod method) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "lucent/runtime.hpp"
+#include "order_kernels.hpp"
 #include "runtime_alloc_counter.hpp"
 #include "runtime_test_model.hpp"
 
@@ -164,6 +165,56 @@ TEST(PreparedOrder, SameOrderWithUnnormalisedPlanes) {
   expect_same_orders(tiny, views, "subnormal");
 }
 
+// The model in world coordinates times a power of two (exact): plane points, d, origin, positions.
+void scale_model(BspModel& m, double s) {
+  for (BspNode& n : m.nodes) {
+    for (double& p : n.plane_points) p *= s;
+    n.plane[3] *= s;
+  }
+  for (int k = 0; k < 3; ++k) {
+    m.origin[k] *= s;
+    m.bounds_min[k] *= s;
+    m.bounds_max[k] *= s;
+  }
+  for (float& p : m.positions) p = static_cast<float>(p * s);
+  validate_lbsp_model(m, "scaled model");
+}
+
+// Tiny and huge scenes: the float filter's bound has absolute terms (underflow) and a range limit
+// (overflow), and neither may change a decision.
+TEST(PreparedOrder, SameOrderAtExtremeScales) {
+  std::mt19937 rng(31);
+  for (double s : {0x1p-90, 0x1p-60, 0x1p60, 0x1p90}) {
+    BspModel m = random_model(rng, 60);
+    scale_model(m, s);
+    expect_same_orders(m, hard_views(m, rng), s < 1 ? "tiny" : "huge");
+  }
+}
+
+// The first pass's variants (scalar, AVX2 where this processor has it) give the same orders.
+TEST(PreparedOrder, EveryKernelGivesTheSameOrder) {
+  const detail::OrderKernel chosen = detail::order_kernel();
+  int tested = 0;
+  for (detail::OrderKernel k : {detail::OrderKernel::Scalar, detail::OrderKernel::Avx2}) {
+    if (!detail::order_kernel_supported(k)) continue;
+    detail::use_order_kernel(k);
+    SCOPED_TRACE(detail::order_kernel_name(k));
+    std::mt19937 rng(4242);
+    for (int trial = 0; trial < 6; ++trial) {
+      BspModel m = random_model(rng, 3 + 41 * trial, trial % 2 ? Point{2e5, -1e6, 5} : Point{0, 0, 0});
+      const std::vector<View> views = hard_views(m, rng);
+      expect_same_orders(m, views, "exact");
+      for (BspNode& n : m.nodes)
+        for (double& p : n.plane_points) p = 0;
+      expect_same_orders(m, views, "rounded");
+    }
+    ++tested;
+  }
+  detail::use_order_kernel(chosen);
+  EXPECT_GE(tested, 1);
+  EXPECT_THROW(detail::use_order_kernel(static_cast<detail::OrderKernel>(99)), std::invalid_argument);
+}
+
 TEST(PreparedOrder, HandMadeTrees) {
   std::mt19937 rng(5);
   const BspModel three = three_node_model();
@@ -202,7 +253,7 @@ TEST(PreparedOrder, MillionLevelChain) {
   constexpr uint32_t n = 1000000;
   const BspModel m = chain_model(n);
   const BackToFrontOrder order(m);
-  EXPECT_EQ(order.node_bytes(), 32u * n);
+  EXPECT_EQ(order.node_bytes(), 32u * n + n / 8);  // 32 bytes a node, a flag byte a block of eight
   Order out(n);
   order.triangles(perspective(0, 0, -1), out.data());  // behind every plane: deepest first
   for (uint32_t i = 0; i < n; ++i) ASSERT_EQ(out[i], n - 1 - i);

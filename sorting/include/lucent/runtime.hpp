@@ -150,15 +150,16 @@ void back_to_front_indices(const BspModel& model, const View& view, OrderMethod 
 /// The BSP order prepared once for per-frame use: the fast form of back_to_front_triangles and
 /// back_to_front_indices with OrderMethod::Bsp, giving exactly the same orders.
 ///
-/// The constructor lays the tree out as one flat array in preorder (each node's front child right after
-/// it), 32 bytes per node: the plane scaled and rounded to float, the size of the front subtree and the
-/// triangle range. A call reads that array once from start to end, without recursion, and writes each
-/// node's triangles (from the model's index buffer) straight to their place in the caller's buffer. It
-/// allocates nothing once this thread's scratch stack (thread_local, only grows, a few bytes per level
-/// of a balanced tree) has the size the tree needs, so concurrent calls from several threads are fine.
-/// Each side test is decided by the float plane when a proven error bound allows it, and otherwise by
-/// the model's own node exactly as back_to_front_triangles decides it: the same sign decisions, so the
-/// same order, for every view.
+/// The constructor lays the tree out flat in preorder (each node's front child right after it), 32 bytes
+/// per node in blocks of eight: the plane scaled and rounded to float, the triangle counts of the node
+/// and of its two subtrees, and whether it pushes or pops the walk's stack. A call reads the blocks once
+/// from start to end, without recursion: in chunks of 256 nodes, first every side test of the chunk
+/// (AVX2 where the processor has it), then each node's triangles (from the model's index buffer) are
+/// written straight to their place in the caller's buffer. It allocates nothing once this thread's
+/// scratch (thread_local, only grows: 3 KB, and a few bytes per level of a balanced tree) has the size
+/// the tree needs, so concurrent calls from several threads are fine. Each side test is decided by the
+/// float plane when a proven error bound allows it, and otherwise by the model's own node exactly as
+/// back_to_front_triangles decides it: the same sign decisions, so the same order, for every view.
 ///
 /// The model must be valid (decode_lbsp or validate_lbsp_model) and must outlive the order, unchanged:
 /// the order keeps a pointer to it (index buffer, exact plane points). A call throws std::logic_error
@@ -166,8 +167,10 @@ void back_to_front_indices(const BspModel& model, const View& view, OrderMethod 
 class BackToFrontOrder {
  public:
   BackToFrontOrder();  ///< no triangles
-  /// O(nodes) time, 32 bytes per node. Throws std::invalid_argument if the nodes are not a tree from
-  /// root, their ranges do not tile the translucent triangles, or there are 2^31 nodes or more.
+  /// O(nodes) time, 32 bytes per node (plus a copy of the translucent triangles' indices when the
+  /// model's node ranges are not in preorder, which the builder's are). Throws std::invalid_argument if
+  /// the nodes are not a tree from root, their ranges do not tile the translucent triangles, or there
+  /// are 2^31 nodes or 2^30 translucent triangles or more.
   explicit BackToFrontOrder(const BspModel& model);
   BackToFrontOrder(const BspModel&&) = delete;  // would keep a pointer to a temporary
   BackToFrontOrder(BackToFrontOrder&&) noexcept;
@@ -180,7 +183,8 @@ class BackToFrontOrder {
   void triangles(const View& view, uint32_t* out) const;
   /// The same order as a GL index buffer, 3 vertex indices per triangle, into out[0, 3 * triangle_count()).
   void indices(const View& view, uint32_t* out) const;
-  /// Bytes of the flat node array, which a call reads once (besides the index buffer): for benchmarks.
+  /// Bytes of the flat node blocks (and their one-byte block flags), which a call reads once (besides
+  /// the index buffer): for benchmarks.
   std::size_t node_bytes() const;
 
  private:
