@@ -23,6 +23,7 @@ target_link_libraries(lucent_build_bench PRIVATE lucent_build lucent_geometry lu
 # Order emission (BSP traversal) against memcpy and a per-frame std::sort, in the same run.
 add_executable(lucent_order_bench order_bench.cpp)
 target_link_libraries(lucent_order_bench PRIVATE lucent_runtime lucent_build lucent_geometry benchmark::benchmark)
+target_include_directories(lucent_order_bench PRIVATE ${PROJECT_SOURCE_DIR}/sorting/src)  # order_kernels.hpp
 
 # CI smoke: both run briefly from the repository root (../shared/... resolves there), output to the
 # build folder so that a test run leaves out/ alone.

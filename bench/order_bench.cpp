@@ -1,7 +1,10 @@
 // order_bench.cpp — order emission at 10^5 and 10^6 fragments, against the two speeds that frame it:
 //
-//   <model>/bsp            BackToFrontOrder::indices(view, out): the prepared BSP walk (flat 32-byte
-//                          nodes), writing into the caller's buffer: what an engine calls per frame
+//   <model>/bsp            BackToFrontOrder::indices(view, out): the prepared BSP walk (32-byte nodes
+//                          in blocks of eight), writing into the caller's buffer: what an engine calls
+//                          per frame
+//   <model>/bsp-scalar,    the same with each variant of its first pass (the side tests) that this
+//   <model>/bsp-avx2       processor runs; bsp uses the fastest
 //   <model>/bsp-model      back_to_front_indices(model, view, OrderMethod::Bsp, out): the same order
 //                          walked on the model's 120-byte BspNodes, for comparison
 //   <model>/memcpy         a memcpy of as many bytes as the prepared walk reads and writes: its node
@@ -40,6 +43,7 @@
 #include "lucent/build.hpp"
 #include "lucent/geometry.hpp"
 #include "lucent/runtime.hpp"
+#include "order_kernels.hpp"  // sorting/src: the first-pass variants
 
 namespace {
 
@@ -170,15 +174,20 @@ void set_counters(benchmark::State& state, const OrderCase& c) {
   state.counters["nodes"] = double(c.model.nodes.size());
 }
 
-void prepared_order(benchmark::State& state, const std::string& name) {
+// The prepared walk with the given first-pass variant (bsp: the one a call picks; bsp-scalar,
+// bsp-avx2: each one this processor runs, to compare them).
+void prepared_order(benchmark::State& state, const std::string& name, lucent::detail::OrderKernel kernel) {
   const OrderCase& c = get_case(name);
+  const lucent::detail::OrderKernel chosen = lucent::detail::order_kernel();
+  lucent::detail::use_order_kernel(kernel);
   std::vector<uint32_t> out(3 * c.order.triangle_count());
-  c.order.indices(c.view, out.data());  // sizes the walk's stack
+  c.order.indices(c.view, out.data());  // sizes the walk's scratch
   for (auto _ : state) {
     c.order.indices(c.view, out.data());
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
+  lucent::detail::use_order_kernel(chosen);
   set_counters(state, c);
 }
 
@@ -307,8 +316,14 @@ int main(int argc, char** argv) {
   const std::vector<std::string> models = {"synthetic-1k", "synthetic-100k", "shells-100k", "synthetic-1M",
                                            "shells-1M"};
   for (const std::string& model : models) {
-    benchmark::RegisterBenchmark((model + "/bsp").c_str(), prepared_order, model)
+    benchmark::RegisterBenchmark((model + "/bsp").c_str(), prepared_order, model, lucent::detail::order_kernel())
         ->Unit(benchmark::kMicrosecond);
+    for (lucent::detail::OrderKernel k :
+         {lucent::detail::OrderKernel::Scalar, lucent::detail::OrderKernel::Avx2})
+      if (lucent::detail::order_kernel_supported(k))
+        benchmark::RegisterBenchmark((model + "/bsp-" + lucent::detail::order_kernel_name(k)).c_str(), prepared_order,
+                                     model, k)
+            ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark((model + "/bsp-model").c_str(), model_order, model, lucent::OrderMethod::Bsp)
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark((model + "/memcpy").c_str(), copy, model)->Unit(benchmark::kMicrosecond);
