@@ -320,6 +320,8 @@ struct PlaneErrors {
   double perspective = 0, orthographic = 0;
 };
 
+// The float plane a0, a1, a2, b of model node bn (see above; b NaN: always the model node's test), and
+// its share of E (0 when b is NaN).
 PlaneErrors flatten_plane(const BspNode& bn, bool exact, const double o[3], float plane[4]) {
   const double* n = bn.plane;
   plane[0] = plane[1] = plane[2] = 0.0f;
