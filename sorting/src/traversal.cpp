@@ -372,8 +372,8 @@ struct ViewTerms {
   uint32_t unit;  // output values per triangle: the steps are in these units (1 ids, 3 indices)
 };
 
-// Nodes per chunk: its steps (3 KB) and blocks (8 KB) stay in L1. 256 measured best (10^6 fragments
-// took 1.3-1.7x as long with 1024 or 4096).
+// Nodes per chunk: its steps (3 KB) and blocks (8 KB) stay in L1. 256 measured best: with 1024 or 4096
+// here, lucent_order_bench's 10^6-fragment cases took 1.1-1.8x as long.
 constexpr std::size_t kChunk = 256;
 static_assert(kChunk % kLanes == 0, "chunks of whole node blocks");
 
@@ -467,9 +467,8 @@ StepKernel step_kernel(OrderKernel kernel) {
 
 // The kernel in use: the fastest this processor runs, unless a test chose another.
 OrderKernel& kernel_in_use() {
-  static OrderKernel kernel = [] {
-    return detail::order_kernel_supported(OrderKernel::Avx2) ? OrderKernel::Avx2 : OrderKernel::Scalar;
-  }();
+  static OrderKernel kernel =
+      detail::order_kernel_supported(OrderKernel::Avx2) ? OrderKernel::Avx2 : OrderKernel::Scalar;
   return kernel;
 }
 
