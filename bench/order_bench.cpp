@@ -51,6 +51,7 @@ struct OrderCase {
   lucent::BspModel model;
   lucent::View view;
   lucent::BackToFrontOrder order;  // prepared once, as an engine would at load
+  std::unique_ptr<lucent::BackToFrontOrder> order_noprefetch;  // without the output prefetch (on first use)
   std::size_t traffic_bytes = 0;   // nodes read + index bytes written by one traversal
 };
 
@@ -149,7 +150,7 @@ std::unique_ptr<OrderCase> built_shells(int shells, int segments) {
 }
 
 // Built on first use only, so a filtered run (the smoke test) never pays for the large ones.
-const OrderCase& get_case(const std::string& name) {
+OrderCase& get_case(const std::string& name) {
   static std::map<std::string, std::unique_ptr<OrderCase>> cache;
   std::unique_ptr<OrderCase>& slot = cache[name];
   if (!slot) {
@@ -175,15 +176,23 @@ void set_counters(benchmark::State& state, const OrderCase& c) {
 }
 
 // The prepared walk with the given first-pass variant (bsp: the one a call picks; bsp-scalar,
-// bsp-avx2: each one this processor runs, to compare them).
-void prepared_order(benchmark::State& state, const std::string& name, lucent::detail::OrderKernel kernel) {
-  const OrderCase& c = get_case(name);
+// bsp-avx2: each one this processor runs, to compare them; bsp-noprefetch: without prefetching the
+// output, see kPrefetchTriangles in traversal.cpp).
+void prepared_order(benchmark::State& state, const std::string& name, lucent::detail::OrderKernel kernel,
+                    bool prefetch) {
+  OrderCase& c = get_case(name);
+  if (!prefetch && !c.order_noprefetch) {
+    lucent::detail::use_prefetch_limit(0);
+    c.order_noprefetch = std::make_unique<lucent::BackToFrontOrder>(c.model);
+    lucent::detail::use_prefetch_limit(lucent::detail::default_prefetch_limit());
+  }
+  const lucent::BackToFrontOrder& order = prefetch ? c.order : *c.order_noprefetch;
   const lucent::detail::OrderKernel chosen = lucent::detail::order_kernel();
   lucent::detail::use_order_kernel(kernel);
-  std::vector<uint32_t> out(3 * c.order.triangle_count());
-  c.order.indices(c.view, out.data());  // sizes the walk's scratch
+  std::vector<uint32_t> out(3 * order.triangle_count());
+  order.indices(c.view, out.data());  // sizes the walk's scratch
   for (auto _ : state) {
-    c.order.indices(c.view, out.data());
+    order.indices(c.view, out.data());
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
@@ -316,13 +325,17 @@ int main(int argc, char** argv) {
   const std::vector<std::string> models = {"synthetic-1k", "synthetic-100k", "shells-100k", "synthetic-1M",
                                            "shells-1M"};
   for (const std::string& model : models) {
-    benchmark::RegisterBenchmark((model + "/bsp").c_str(), prepared_order, model, lucent::detail::order_kernel())
+    benchmark::RegisterBenchmark((model + "/bsp").c_str(), prepared_order, model,
+                                 lucent::detail::order_kernel(), true)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark((model + "/bsp-noprefetch").c_str(), prepared_order, model,
+                                 lucent::detail::order_kernel(), false)
         ->Unit(benchmark::kMicrosecond);
     for (lucent::detail::OrderKernel k :
          {lucent::detail::OrderKernel::Scalar, lucent::detail::OrderKernel::Avx2})
       if (lucent::detail::order_kernel_supported(k))
-        benchmark::RegisterBenchmark((model + "/bsp-" + lucent::detail::order_kernel_name(k)).c_str(), prepared_order,
-                                     model, k)
+        benchmark::RegisterBenchmark((model + "/bsp-" + lucent::detail::order_kernel_name(k)).c_str(),
+                                     prepared_order, model, k, true)
             ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark((model + "/bsp-model").c_str(), model_order, model, lucent::OrderMethod::Bsp)
         ->Unit(benchmark::kMicrosecond);

@@ -230,6 +230,8 @@ void back_to_front_indices(const BspModel& model, const View& view, OrderMethod 
 // keeps the stack; it branches only on a node's triangle count and on whether it pushes or pops, which
 // follow the tree, not the view, so they are the same every frame (a select there would make every
 // next base wait for a stack load, measured slower). Blocks of eight one-child nodes skip the stack.
+// The second pass also prefetches, for writing, the output range of each mid-sized subtree as it enters
+// it (see kPrefetchTriangles).
 // The triangles are read in preorder from the model's index buffer, or from a copy made at
 // preparation when the model's ranges are not in preorder.
 //
@@ -285,7 +287,8 @@ static_assert(sizeof(NodeBlock) == 32 * kLanes, "32 bytes per node");
 
 struct FlatTree {
   std::vector<NodeBlock> blocks;     // preorder from the root, front child first
-  std::vector<uint8_t> chain;        // per block: 1 if none of its nodes pushes or pops (step 0)
+  std::vector<uint8_t> chain;        // per block: 1 if none of its nodes pushes, pops or prefetches
+  std::vector<uint8_t> prefetch;     // per block: bit l if node l is a prefetch root (kPrefetchTriangles)
   std::size_t nodes = 0;             // flat nodes (the last block may be partly padding)
   std::vector<uint32_t> model_node;  // the model node of each flat node, for the fallback test
   // Empty when the model's triangle ranges are in preorder (the builder's output): then the walk reads
@@ -465,6 +468,22 @@ StepKernel step_kernel(OrderKernel kernel) {
   }
 }
 
+// Large outputs: the walk writes each node's triangles where they belong, which for a balanced tree
+// seen from inside is all over the output buffer, and at 10^6 fragments (12 MB) each first write to a
+// line waits for that line to come from memory. A subtree's output is one contiguous range, though, and
+// its size is known. So the walk prefetches, for writing, the whole range of each "prefetch root" when
+// it reaches it: a subtree of kPrefetchTriangles / 4 to kPrefetchTriangles triangles (1.5 to 6 KB of
+// indices) whose parent's subtree is bigger. Every output line is prefetched about once, in time for
+// the node writes that follow. Smaller subtrees hanging off a long chain (a convex shell's) are left
+// out: their writes follow the chain's. lucent_order_bench's bsp-noprefetch rows measure the gain.
+constexpr uint32_t kPrefetchTriangles = 512;
+
+// The prefetch limit of the orders prepared from now on (detail::use_prefetch_limit).
+uint32_t& prefetch_limit() {
+  static uint32_t limit = kPrefetchTriangles;
+  return limit;
+}
+
 // The kernel in use: the fastest this processor runs, unless a test chose another.
 OrderKernel& kernel_in_use() {
   static OrderKernel kernel =
@@ -493,14 +512,41 @@ struct WalkState {
   std::size_t top = 1;  // slot 0 is a sentinel that the last leaf loads
 };
 
+// The second pass over one block in which a node pushes or pops. Every node stores the register top
+// into the slot above the stack; it only stays there when the node pushes. With kPrefetch, a node
+// marked in `roots` first prefetches its subtree's whole output range.
+template <bool kPrefetch, class Emit>
+inline __attribute__((always_inline)) void general_block(const uint32_t* own_at, const uint32_t* back_at,
+                                                         const uint32_t* next_at, const NodeBlock* nb,
+                                                         unsigned roots, uint32_t* const stack,
+                                                         uint32_t& base, uint32_t& tos, std::size_t& top,
+                                                         Emit& emit) {
+#pragma GCC unroll 8
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    if (kPrefetch && ((roots >> l) & 1u))
+      emit.prefetch(base, (nb->front[l] & ~kFrontNext) + nb->back[l] + nb->own[l]);
+    emit(nb->own[l], base + own_at[l]);
+    const uint32_t step = nb->step[l];
+    stack[top] = tos;  // kept if the node pushes
+    const uint32_t pushed = base + back_at[l];
+    top += step == kPush ? 1 : 0;
+    tos = step == kPush ? pushed : tos;
+    if (step == kPop) {
+      base = tos;
+      tos = stack[--top];
+    } else {
+      base += next_at[l];
+    }
+  }
+}
+
 // The second pass over a chunk's `count` blocks of nodes, eight at a time (padding lanes emit nothing
 // and leave base and stack as they are). Its own function, with the emitter and the state in locals, so
-// that the loop keeps them in registers. Every node stores the register top into the slot above the
-// stack; it only stays there when the node pushes.
+// that the loop keeps them in registers.
 template <class Emit>
 __attribute__((noinline)) void walk_steps(const Steps& s, const NodeBlock* nb, const uint8_t* chain,
-                                          std::size_t count, uint32_t* const stack, WalkState& state,
-                                          Emit& emitter) {
+                                          const uint8_t* prefetch, std::size_t count, uint32_t* const stack,
+                                          WalkState& state, Emit& emitter) {
   Emit emit = emitter;
   uint32_t base = state.base, tos = state.tos;
   std::size_t top = state.top;
@@ -515,21 +561,10 @@ __attribute__((noinline)) void walk_steps(const Steps& s, const NodeBlock* nb, c
       }
       continue;
     }
-#pragma GCC unroll 8
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      emit(nb->own[l], base + own_at[l]);
-      const uint32_t step = nb->step[l];
-      stack[top] = tos;  // kept if the node pushes
-      const uint32_t pushed = base + back_at[l];
-      top += step == kPush ? 1 : 0;
-      tos = step == kPush ? pushed : tos;
-      if (step == kPop) {
-        base = tos;
-        tos = stack[--top];
-      } else {
-        base += next_at[l];
-      }
-    }
+    if (__builtin_expect(prefetch[j] != 0, 0))
+      general_block<true>(own_at, back_at, next_at, nb, prefetch[j], stack, base, tos, top, emit);
+    else
+      general_block<false>(own_at, back_at, next_at, nb, 0, stack, base, tos, top, emit);
   }
   state.base = base;
   state.top = top;
@@ -589,8 +624,16 @@ void walk_flat(const FlatTree& t, const BspModel& model, const View& view, Emit 
         lane_steps(chunk[j], l, front ? ~0u : 0u, terms.unit, i, steps);
       }
     }
-    walk_steps(steps, chunk, t.chain.data() + first / kLanes, blocks, stack, state, emit);
+    walk_steps(steps, chunk, t.chain.data() + first / kLanes, t.prefetch.data() + first / kLanes, blocks,
+               stack, state, emit);
   }
+}
+
+inline void prefetch_range(const uint32_t* from, uint32_t count) {
+  const char* p = reinterpret_cast<const char*>(from);
+  const char* const end = reinterpret_cast<const char*>(from + count);
+  for (; p < end; p += 64) __builtin_prefetch(p, 1, 3);
+  __builtin_prefetch(end - 1, 1, 3);
 }
 
 // The emitters of walk_flat: the node's triangles in preorder (the model's, or the copy in preorder),
@@ -600,6 +643,7 @@ struct EmitIds {
   uint32_t* out;
   const uint32_t* ids;  // null: the ids are the preorder positions themselves
   uint32_t next;        // preorder position of the next node's first triangle
+  void prefetch(uint32_t position, uint32_t count) const { prefetch_range(out + position, count); }
   void operator()(uint32_t count, uint32_t position) {
     uint32_t* dst = out + position;
     if (ids)
@@ -614,6 +658,7 @@ struct EmitIndices {
   static constexpr uint32_t kUnit = 3;  // positions in indices
   uint32_t* out;
   const uint32_t* from;  // the next node's first index
+  void prefetch(uint32_t position, uint32_t count) const { prefetch_range(out + position, 3 * count); }
   void operator()(uint32_t count, uint32_t position) {
     uint32_t* dst = out + position;
     if (__builtin_expect(count == 1, 1)) {  // the common case, without the loop
@@ -648,6 +693,13 @@ bool order_kernel_supported(OrderKernel kernel) {
 }
 
 OrderKernel order_kernel() { return kernel_in_use(); }
+
+void use_prefetch_limit(uint32_t triangles) {
+  prefetch_limit() = triangles;
+}
+uint32_t default_prefetch_limit() {
+  return kPrefetchTriangles;
+}
 
 void use_order_kernel(OrderKernel kernel) {
   if (!order_kernel_supported(kernel)) throw std::invalid_argument("use_order_kernel: not supported here");
@@ -778,10 +830,20 @@ BackToFrontOrder::BackToFrontOrder(const BspModel& model) : model_(&model) {
     total[i] = f.own + front + back;  // no overflow: they add up to translucent_triangles (< 2^30)
   }
 
+  // Prefetch roots (see kPrefetchTriangles): subtrees of limit/4 to limit triangles under a bigger one.
+  t->prefetch.assign(t->blocks.size(), 0);
+  if (const uint32_t limit = prefetch_limit(); limit > 0)
+    for (std::size_t i = 0; i < t->nodes; ++i) {
+      if (total[i] <= limit) continue;
+      for (const std::size_t c : {flat[i].has_front ? i + 1 : 0, std::size_t(flat[i].back_child)})
+        if (c != 0 && total[c] <= limit && 4 * std::size_t(total[c]) > limit)
+          t->prefetch[c / kLanes] |= static_cast<uint8_t>(1u << (c % kLanes));
+    }
   t->chain.resize(t->blocks.size());
   for (std::size_t j = 0; j < t->blocks.size(); ++j) {
     const uint32_t* step = t->blocks[j].step;
-    t->chain[j] = std::all_of(step, step + kLanes, [](uint32_t s) { return s == 0; }) ? 1 : 0;
+    t->chain[j] =
+        std::all_of(step, step + kLanes, [](uint32_t s) { return s == 0; }) && t->prefetch[j] == 0 ? 1 : 0;
   }
 
   // Triangles in preorder, when the model does not already keep them so.
@@ -802,7 +864,7 @@ BackToFrontOrder::BackToFrontOrder(const BspModel& model) : model_(&model) {
 }
 
 std::size_t BackToFrontOrder::node_bytes() const {
-  return tables_ ? tables_->blocks.size() * (sizeof(NodeBlock) + 1) : 0;
+  return tables_ ? tables_->blocks.size() * (sizeof(NodeBlock) + 2) : 0;  // + chain and prefetch bytes
 }
 
 namespace {

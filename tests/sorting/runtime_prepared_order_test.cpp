@@ -1,8 +1,8 @@
 // BackToFrontOrder (the prepared BSP walk): the same order as back_to_front_triangles and
 // back_to_front_indices for every view, on random trees with planes through integer points and eyes
 // on, next to (ulps) and away from the planes, with and without plane points, far from the origin and
-// with unnormalised planes; empty models; no allocation in steady state; a 10^6-level chain; bad trees
-// and models changed after preparation are reported.
+// with unnormalised planes, with and without the output prefetch; empty models; no allocation in steady
+// state; a 10^6-level chain; bad trees and models changed after preparation are reported.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -215,6 +215,24 @@ TEST(PreparedOrder, EveryKernelGivesTheSameOrder) {
   EXPECT_THROW(detail::use_order_kernel(static_cast<detail::OrderKernel>(99)), std::invalid_argument);
 }
 
+// The walk prefetches the output of mid-sized subtrees (default: 128 to 512 triangles, more than these
+// random trees have). With small limits most blocks take that path, and the orders must not change.
+TEST(PreparedOrder, PrefetchingGivesTheSameOrder) {
+  std::mt19937 rng(777);
+  for (const uint32_t limit : {1u, 4u, 12u, 40u}) {
+    SCOPED_TRACE(limit);
+    detail::use_prefetch_limit(limit);
+    for (int trial = 0; trial < 4; ++trial) {
+      const BspModel m = random_model(rng, 20 + 60 * trial);
+      expect_same_orders(m, hard_views(m, rng), "prefetching");
+    }
+    const BspModel chain = chain_model(200);
+    expect_same_orders(chain, hard_views(chain, rng), "prefetching chain");
+  }
+  detail::use_prefetch_limit(detail::default_prefetch_limit());
+  EXPECT_EQ(detail::default_prefetch_limit(), 512u);
+}
+
 TEST(PreparedOrder, HandMadeTrees) {
   std::mt19937 rng(5);
   const BspModel three = three_node_model();
@@ -253,7 +271,7 @@ TEST(PreparedOrder, MillionLevelChain) {
   constexpr uint32_t n = 1000000;
   const BspModel m = chain_model(n);
   const BackToFrontOrder order(m);
-  EXPECT_EQ(order.node_bytes(), 32u * n + n / 8);  // 32 bytes a node, a flag byte a block of eight
+  EXPECT_EQ(order.node_bytes(), 32u * n + 2 * (n / 8));  // 32 bytes a node, two flag bytes a block of eight
   Order out(n);
   order.triangles(perspective(0, 0, -1), out.data());  // behind every plane: deepest first
   for (uint32_t i = 0; i < n; ++i) ASSERT_EQ(out[i], n - 1 - i);
