@@ -512,9 +512,10 @@ struct WalkState {
   std::size_t top = 1;  // slot 0 is a sentinel that the last leaf loads
 };
 
-// The second pass over one block in which a node pushes or pops. Every node stores the register top
-// into the slot above the stack; it only stays there when the node pushes. With kPrefetch, a node
-// marked in `roots` first prefetches its subtree's whole output range.
+// The second pass over one block in which a node pushes or pops. A node that pushes spills the register
+// top onto the stack and keeps its back subtree's base in the register instead; a leaf takes the
+// register top as its next base and reloads it from the stack. With kPrefetch, a node marked in `roots`
+// first prefetches its subtree's whole output range.
 template <bool kPrefetch, class Emit>
 inline __attribute__((always_inline)) void general_block(const uint32_t* own_at, const uint32_t* back_at,
                                                          const uint32_t* next_at, const NodeBlock* nb,
@@ -527,11 +528,11 @@ inline __attribute__((always_inline)) void general_block(const uint32_t* own_at,
       emit.prefetch(base, (nb->front[l] & ~kFrontNext) + nb->back[l] + nb->own[l]);
     emit(nb->own[l], base + own_at[l]);
     const uint32_t step = nb->step[l];
-    stack[top] = tos;  // kept if the node pushes
-    const uint32_t pushed = base + back_at[l];
-    top += step == kPush ? 1 : 0;
-    tos = step == kPush ? pushed : tos;
-    if (step == kPop) {
+    if (step == kPush) {
+      stack[top++] = tos;
+      tos = base + back_at[l];
+      base += next_at[l];
+    } else if (step == kPop) {
       base = tos;
       tos = stack[--top];
     } else {
@@ -603,8 +604,7 @@ void walk_flat(const FlatTree& t, const BspModel& model, const View& view, Emit 
   terms.unit = Emit::kUnit;
   const StepKernel first_pass = step_kernel(kernel_in_use());
 
-  // The stack: slot 0, which the last leaf pops, the pending bases, and the slot above them that every
-  // node writes.
+  // The stack: slot 0, which the last leaf pops, then the pending bases below the register top.
   Scratch& scratch = this_thread_scratch(std::size_t(t.max_pending) + 2);
   uint32_t* const stack = scratch.stack.data();
   Steps& steps = *scratch.steps;
