@@ -359,25 +359,39 @@ int main(int argc, char** argv) {
       return 4;
     }
     std::fprintf(csv,
-                 "model,fragments,bsp_ms,bsp_model_ms,memcpy_ms,triangle_sort_ms,engine_sort_ms,"
+                 "model,fragments,bsp_ms,bsp_noprefetch_ms,bsp_model_ms,memcpy_ms,triangle_sort_ms,engine_sort_ms,"
                  "bsp_ns_per_fragment,bsp_over_memcpy,triangle_sort_over_bsp,engine_sort_over_bsp\n");
   }
+  // Optional rows (filtered out): "not run" on the console, an empty CSV field.
+  const auto console_ms = [](double seconds) {
+    char text[32];
+    if (seconds > 0)
+      std::snprintf(text, sizeof text, "%.3f ms", 1e3 * seconds);
+    else
+      std::snprintf(text, sizeof text, "not run");
+    return std::string(text);
+  };
+  const auto csv_ms = [](double seconds) {
+    char text[32] = "";
+    if (seconds > 0) std::snprintf(text, sizeof text, "%.6g", 1e3 * seconds);
+    return std::string(text);
+  };
   for (const std::string& model : models) {
-    const double bsp = reporter.seconds(model + "/bsp"), walk = reporter.seconds(model + "/bsp-model"),
-                 mem = reporter.seconds(model + "/memcpy"), sort = reporter.seconds(model + "/triangle-sort"),
-                 engine = reporter.seconds(model + "/engine-sort");
+    const double bsp = reporter.seconds(model + "/bsp"), plain = reporter.seconds(model + "/bsp-noprefetch"),
+                 walk = reporter.seconds(model + "/bsp-model"), mem = reporter.seconds(model + "/memcpy"),
+                 sort = reporter.seconds(model + "/triangle-sort"), engine = reporter.seconds(model + "/engine-sort");
     if (bsp <= 0 || mem <= 0 || sort <= 0 || engine <= 0) continue;  // filtered out
     const double n = reporter.fragments(model + "/bsp");
     std::printf(
-        "%s: %.0f fragments -> bsp order %.3f ms (%.2f ns/fragment; on the model's nodes %.3f ms), "
-        "memcpy %.3f ms, triangle sort %.3f ms, engine sort %.3f ms: bsp/memcpy %.2f, "
+        "%s: %.0f fragments -> bsp order %.3f ms (%.2f ns/fragment; without the prefetch %s, on the model's "
+        "nodes %s), memcpy %.3f ms, triangle sort %.3f ms, engine sort %.3f ms: bsp/memcpy %.2f, "
         "triangle-sort/bsp %.1f, engine-sort/bsp %.1f\n",
-        model.c_str(), n, 1e3 * bsp, 1e9 * bsp / n, 1e3 * walk, 1e3 * mem, 1e3 * sort, 1e3 * engine,
-        bsp / mem, sort / bsp, engine / bsp);
+        model.c_str(), n, 1e3 * bsp, 1e9 * bsp / n, console_ms(plain).c_str(), console_ms(walk).c_str(), 1e3 * mem,
+        1e3 * sort, 1e3 * engine, bsp / mem, sort / bsp, engine / bsp);
     if (csv)
-      std::fprintf(csv, "%s,%.0f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", model.c_str(), n, 1e3 * bsp,
-                   1e3 * walk, 1e3 * mem, 1e3 * sort, 1e3 * engine, 1e9 * bsp / n, bsp / mem, sort / bsp,
-                   engine / bsp);
+      std::fprintf(csv, "%s,%.0f,%.6g,%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", model.c_str(), n, 1e3 * bsp,
+                   csv_ms(plain).c_str(), csv_ms(walk).c_str(), 1e3 * mem, 1e3 * sort, 1e3 * engine, 1e9 * bsp / n,
+                   bsp / mem, sort / bsp, engine / bsp);
   }
   if (csv) std::fclose(csv);
   return 0;
