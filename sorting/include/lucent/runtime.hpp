@@ -167,7 +167,7 @@ void back_to_front_indices(const BspModel& model, const View& view, OrderMethod 
 class BackToFrontOrder {
  public:
   BackToFrontOrder();  ///< no triangles
-  /// O(nodes) time, 32 bytes per node (plus a copy of the translucent triangles' indices when the
+  /// O(nodes) time, 32.25 bytes per node (plus a copy of the translucent triangles' indices when the
   /// model's node ranges are not in preorder, which the builder's are). Throws std::invalid_argument if
   /// the nodes are not a tree from root, their ranges do not tile the translucent triangles, or there
   /// are 2^31 nodes or 2^30 translucent triangles or more.
@@ -183,8 +183,8 @@ class BackToFrontOrder {
   void triangles(const View& view, uint32_t* out) const;
   /// The same order as a GL index buffer, 3 vertex indices per triangle, into out[0, 3 * triangle_count()).
   void indices(const View& view, uint32_t* out) const;
-  /// Bytes of the flat node blocks (and their one-byte block flags), which a call reads once (besides
-  /// the index buffer): for benchmarks.
+  /// Bytes of the flat node blocks (and their two one-byte block flags), which a call reads once
+  /// (besides the index buffer): for benchmarks.
   std::size_t node_bytes() const;
 
  private:
