@@ -629,7 +629,9 @@ void walk_flat(const FlatTree& t, const BspModel& model, const View& view, Emit 
   }
 }
 
+// Every cache line of out[0, count) (a subtree's output range), for writing.
 inline void prefetch_range(const uint32_t* from, uint32_t count) {
+  if (count == 0) return;
   const char* p = reinterpret_cast<const char*>(from);
   const char* const end = reinterpret_cast<const char*>(from + count);
   for (; p < end; p += 64) __builtin_prefetch(p, 1, 3);
@@ -839,6 +841,7 @@ BackToFrontOrder::BackToFrontOrder(const BspModel& model) : model_(&model) {
         if (c != 0 && total[c] <= limit && 4 * std::size_t(total[c]) > limit)
           t->prefetch[c / kLanes] |= static_cast<uint8_t>(1u << (c % kLanes));
     }
+
   t->chain.resize(t->blocks.size());
   for (std::size_t j = 0; j < t->blocks.size(); ++j) {
     const uint32_t* step = t->blocks[j].step;
