@@ -236,6 +236,27 @@ class Builder {
   void check_limits();
   uint32_t separating_plane();
   // Per thread: what scoring needs to write.
+  // An evenly strided sample of a node's polygons, scored against one candidate plane after another:
+  // each vertex with the input points that may settle its side, and those points gathered once, so
+  // that a candidate's side tests on them are one pass of the orient3d filter (signs).
+  struct Sample {
+    struct Vertex {
+      VertexKind kind;
+      // Indices in `signs`: the input point (twice), the ends of the cut edge, or (ThreePlane) the
+      // extra 0 at the end.
+      uint32_t a = kNone, b = kNone;
+      uint32_t c = kNone;    // EdgePlane: the cutting plane
+      uint32_t def = kNone;  // cut vertices: the definition
+    };
+    std::vector<uint32_t> polys, first;  // vertices of polys[k]: first[k] to first[k + 1]
+    std::vector<VertexKind> deepest;     // per polygon, the highest kind of its vertices
+    std::vector<Vertex> vertices;
+    exact::Kernel::PointBatch points;
+    std::vector<int8_t> signs;  // of `points` for the candidate being scored, then a 0
+  };
+  void sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const;
+  template <class Constructed>
+  Placement sampled_placement(const Sample& s, std::size_t k, uint32_t plane, Constructed&& constructed) const;
   struct Scratch {
     std::vector<int> sides;
     exact::KernelStats stats;
@@ -246,6 +267,7 @@ class Builder {
       std::array<uint32_t, 3> key, points;
     };
     std::vector<Shortlisted> shortlist;
+    Sample full, coarse;  // the scoring samples (see sample())
   };
   uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                            std::array<uint32_t, 3>& points) const;
@@ -518,6 +540,79 @@ Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sid
   return classify_by(poly, [&](const VertexDef& v) { return kernel_->side(plane, v, stats); }, sides);
 }
 
+// polys[0], polys[step], ... with their vertices and their input points (each once, in id order).
+void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const {
+  s.polys.clear(), s.first.clear(), s.deepest.clear(), s.vertices.clear();
+  std::vector<uint32_t>& ids = s.points.ids;
+  ids.clear();
+  for (std::size_t i = 0; i < polys.size(); i += step) {
+    s.polys.push_back(polys[i]);
+    s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
+    const PolygonStore::Polygon& P = store_.polygons[polys[i]];
+    VertexKind deepest = VertexKind::Input;
+    for (uint32_t k = 0; k < P.count; ++k) {
+      const uint32_t id = store_.vertex[P.first + k];
+      const VertexDef& d = defs_[id];
+      Sample::Vertex v{d.kind};
+      if (d.kind == VertexKind::Input) ids.push_back(v.a = v.b = d.a);
+      if (d.kind != VertexKind::Input) v.def = id;
+      if (d.kind == VertexKind::EdgePlane) ids.push_back(v.a = d.a), ids.push_back(v.b = d.b), v.c = d.c;
+      deepest = std::max(deepest, d.kind);
+      s.vertices.push_back(v);
+    }
+    s.deepest.push_back(deepest);
+  }
+  s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  auto index = [&](uint32_t& p) {
+    p = p == kNone ? static_cast<uint32_t>(ids.size())
+                   : static_cast<uint32_t>(std::lower_bound(ids.begin(), ids.end(), p) - ids.begin());
+  };
+  for (Sample::Vertex& v : s.vertices) index(v.a), index(v.b);
+  kernel_->gather(s.points);
+  s.signs.assign(ids.size() + 1, 0);
+}
+
+// classify_by with Kernel::side for sample polygon k, its input points' signs already in s.signs: what
+// the points leave open goes to constructed(v). `plane` is the candidate's id, kNone for a probe.
+template <class Constructed>
+Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t plane,
+                                     Constructed&& constructed) const {
+  // The input points alone decide unless a cut vertex's edge ends lie strictly on both sides (the
+  // points' signs then include both) or a vertex is ThreePlane.
+  unsigned seen = 0;  // 1: a point in front, 2: one behind
+  for (uint32_t j = s.first[k]; j < s.first[k + 1]; ++j) {
+    const int sa = s.signs[s.vertices[j].a], sb = s.signs[s.vertices[j].b];
+    seen |= unsigned(sa > 0) | unsigned(sb > 0) | unsigned(sa < 0) << 1 | unsigned(sb < 0) << 1;
+  }
+  const VertexKind deepest = s.deepest[k];
+  if (deepest == VertexKind::Input || (deepest == VertexKind::EdgePlane && seen != 3)) {
+    constexpr Placement kBySeen[4] = {Placement::Coplanar, Placement::Front, Placement::Back, Placement::Spanning};
+    return kBySeen[seen];
+  }
+  bool pos = false, neg = false;
+  for (uint32_t j = s.first[k]; j < s.first[k + 1]; ++j) {
+    const Sample::Vertex& v = s.vertices[j];
+    int side;
+    if (v.kind == VertexKind::Input) {
+      side = s.signs[v.a];
+    } else if (v.kind == VertexKind::EdgePlane) {
+      const int sa = s.signs[v.a], sb = s.signs[v.b];  // as in Kernel::side
+      side = v.c == plane ? 0 : sa == 0 ? sb : (sb == 0 || sa == sb) ? sa : constructed(defs_[v.def]);
+    } else {
+      const VertexDef& d = defs_[v.def];
+      side = d.a == plane || d.b == plane || d.c == plane ? 0 : constructed(d);
+    }
+    pos |= side > 0;
+    neg |= side < 0;
+  }
+  if (pos && neg) return Placement::Spanning;
+  if (pos) return Placement::Front;
+  if (neg) return Placement::Back;
+  return Placement::Coplanar;
+}
+
 // The splitter of a node, from two families of candidates scored alike on an evenly strided sample
 // of options.score_sample polygons, split_weight * spanning + |front - back| - kOnWeight * on:
 //  - support planes of the node's polygons (all distinct ones up to options.candidates, else a seeded
@@ -546,19 +641,39 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
   const std::size_t n = polys.size();
   const std::size_t stride = std::max<std::size_t>(1, n / std::max<uint32_t>(1, options_.score_sample));
   auto plane_of = [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; };
+  // Counts on a sample for the unregistered plane through three input points.
+  auto count_point_plane = [&](Sample& on, const std::array<uint32_t, 3>& through) {
+    kernel_->sides_of_points(through, on.points, on.signs.data(), local.stats);
+    std::optional<Kernel::Probe> probe;  // its interval plane, made when a cut vertex first needs it
+    auto constructed = [&](const VertexDef& v) {
+      if (!probe) probe = kernel_->probe(through[0], through[1], through[2]);
+      return kernel_->side_of_constructed(*probe, v, local.stats);
+    };
+    Counts counts;
+    for (std::size_t k = 0; k < on.polys.size(); ++k) counts.add(sampled_placement(on, k, kNone, constructed));
+    return counts;
+  };
 
   std::vector<uint32_t>& candidates = local.candidates;
   uint64_t s = detail::sample_support_planes(polys, seed, options_, plane_of, candidates);
   uint32_t best = candidates[0];
   double best_score = 0.0;
   const bool score_faces = candidates.size() > 1 || (options_.point_candidates > 0 && n > 1);
-  if (score_faces)
+  Sample& full = local.full;
+  if (score_faces) {
+    sample(polys, stride, full);
     for (std::size_t c = 0; c < candidates.size(); ++c) {
+      const uint32_t plane = candidates[c];
+      kernel_->sides_of_points(plane, full.points, full.signs.data(), local.stats);
+      auto constructed = [&](const VertexDef& v) { return kernel_->side_of_constructed(plane, v, local.stats); };
       Counts counts;
-      for (std::size_t i = 0; i < n; i += stride) counts.add(classify(polys[i], candidates[c], local.sides, local.stats));
+      for (std::size_t k = 0; k < full.polys.size(); ++k)
+        counts.add(plane_of(full.polys[k]) == plane ? Placement::Coplanar
+                                                    : sampled_placement(full, k, plane, constructed));
       const double score = counts.score(options_);
-      if (c == 0 || score < best_score) best = candidates[c], best_score = score;
+      if (c == 0 || score < best_score) best = plane, best_score = score;
     }
+  }
   if (n < 2 || options_.point_candidates == 0) return best;
 
   // An input point among a polygon's vertices, drawn at random (a few tries: cut vertices are not).
@@ -572,6 +687,8 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
   };
   local.tried.clear();
   local.shortlist.clear();
+  Sample& coarse = local.coarse;
+  sample(polys, 8 * stride, coarse);
   bool point_plane = false;
   // A small node has few distinct such planes: a few draws per polygon find most of them.
   const std::size_t attempts = std::min<std::size_t>(options_.point_candidates, 8 * n);
@@ -589,18 +706,15 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     if (kernel_->side_of_point(tris_[A.tri].plane, c, local.stats) == 0) continue;
     std::array<uint32_t, 3> key{a, b, c};
     std::sort(key.begin(), key.end());
-    if (std::find(local.tried.begin(), local.tried.end(), key) != local.tried.end()) continue;
-    local.tried.push_back(key);
+    const auto at = std::lower_bound(local.tried.begin(), local.tried.end(), key);  // kept sorted
+    if (at != local.tried.end() && *at == key) continue;
+    local.tried.insert(at, key);
     int cross[3];
     detail::cross_signs(&points_[a][0], &points_[b][0], &points_[c][0], cross);
     if (cross[0] == 0 && cross[1] == 0 && cross[2] == 0) continue;  // collinear
     // First on a coarse sample (every eighth of the scoring sample); the best few get the full one.
-    const Kernel::Probe probe = kernel_->probe(a, b, c);
-    Counts coarse;
-    for (std::size_t i = 0; i < n; i += 8 * stride)
-      coarse.add(classify_by(
-          polys[i], [&](const VertexDef& v) { return kernel_->side(probe, v, local.stats); }, local.sides));
-    local.shortlist.push_back({coarse.score(options_) * 8.0, key, {a, b, c}});
+    const std::array<uint32_t, 3> through{a, b, c};
+    local.shortlist.push_back({count_point_plane(coarse, through).score(options_) * 8.0, key, through});
   }
   constexpr std::size_t kShortlist = 16;
   if (local.shortlist.size() > kShortlist) {
@@ -611,11 +725,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     local.shortlist.resize(kShortlist);
   }
   for (const auto& entry : local.shortlist) {
-    const Kernel::Probe probe = kernel_->probe(entry.points[0], entry.points[1], entry.points[2]);
-    Counts counts;
-    for (std::size_t i = 0; i < n; i += stride)
-      counts.add(classify_by(
-          polys[i], [&](const VertexDef& v) { return kernel_->side(probe, v, local.stats); }, local.sides));
+    const Counts counts = count_point_plane(full, entry.points);
     if (counts.front + counts.spans == 0 || counts.back + counts.spans == 0) continue;  // no progress
     const double score = counts.score(options_);
     if (score < best_score) {

@@ -260,6 +260,10 @@ int Kernel::side(uint32_t plane, const VertexDef& v, KernelStats& stats) const {
       if (v.a == plane || v.b == plane || v.c == plane) return 0;
       break;
   }
+  return side_of_constructed(plane, v, stats);
+}
+
+int Kernel::side_of_constructed(uint32_t plane, const VertexDef& v, KernelStats& stats) const {
   return constructed_side(*impl_, impl_->interval_planes[plane], [&] { return impl_->rational_plane(plane); }, v,
                           stats);
 }
@@ -294,10 +298,56 @@ int Kernel::side(const Probe& plane, const VertexDef& v, KernelStats& stats) con
     case VertexKind::ThreePlane:
       break;
   }
+  return side_of_constructed(plane, v, stats);
+}
+
+int Kernel::side_of_constructed(const Probe& plane, const VertexDef& v, KernelStats& stats) const {
+  const auto& pts = impl_->points;
+  const auto& t = plane.points;
   auto in = [&](int k) { return Interval(plane.interval[2 * k], plane.interval[2 * k + 1]); };
   const Plane<Interval> P{{in(0), in(1), in(2)}, {in(3), in(4), in(5)}, in(6)};
   return constructed_side(*impl_, P, [&] { return make_plane<Rational>(pts[t[0]], pts[t[1]], pts[t[2]]); }, v,
                           stats);
+}
+
+void Kernel::gather(PointBatch& batch) const {
+  const std::size_t n = batch.ids.size();
+  batch.x.resize(n), batch.y.resize(n), batch.z.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::dvec3& p = impl_->points[batch.ids[i]];
+    batch.x[i] = p.x, batch.y[i] = p.y, batch.z[i] = p.z;
+  }
+}
+
+namespace {
+// The filter over the batch; what it leaves undecided (2) goes to `exact`.
+template <class Exact>
+void batch_sides(const std::vector<glm::dvec3>& pts, const std::array<uint32_t, 3>& t,
+                 const Kernel::PointBatch& batch, int8_t* out, KernelStats& stats, Exact&& exact) {
+  const std::size_t n = batch.ids.size();
+  stats.side_tests += n;
+  const detail::PlaneFilter f = detail::plane_filter(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0]);
+  detail::filtered_orient3d_signs(f, batch.x.data(), batch.y.data(), batch.z.data(), n, out);
+  for (std::size_t i = 0; i < n; ++i)
+    if (out[i] == 2) {
+      const uint32_t q = batch.ids[i];
+      out[i] = static_cast<int8_t>(q == t[0] || q == t[1] || q == t[2] ? 0 : exact(q, [&] {
+        return detail::orient3d_sign_exact(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[q][0]);
+      }));
+    }
+}
+}  // namespace
+
+void Kernel::sides_of_points(uint32_t plane, const PointBatch& batch, int8_t* out, KernelStats& stats) const {
+  const auto& extra = impl_->extra_points[plane];
+  batch_sides(impl_->points, impl_->plane_points[plane], batch, out, stats, [&](uint32_t q, auto&& orient) {
+    return !extra.empty() && std::binary_search(extra.begin(), extra.end(), q) ? 0 : orient();
+  });
+}
+
+void Kernel::sides_of_points(const std::array<uint32_t, 3>& plane, const PointBatch& batch, int8_t* out,
+                             KernelStats& stats) const {
+  batch_sides(impl_->points, plane, batch, out, stats, [](uint32_t, auto&& orient) { return orient(); });
 }
 
 void Kernel::add_point_on_plane(uint32_t plane, uint32_t point) {

@@ -69,6 +69,24 @@ class Kernel {
   Probe probe(uint32_t a, uint32_t b, uint32_t c) const;
   int side(const Probe& plane, const VertexDef& v, KernelStats& stats) const;
 
+  /// Input points copied out, structure of arrays, for side tests against one plane after another (the
+  /// splitter's scoring). Set `ids`, then gather().
+  struct PointBatch {
+    std::vector<uint32_t> ids;
+    std::vector<double> x, y, z;
+  };
+  void gather(PointBatch& batch) const;
+  /// out[i] = side_of_point(plane, batch.ids[i]) for every i (batch.ids.size() side tests): the filter
+  /// of orient3d runs over the whole batch, the few it cannot decide are settled one by one.
+  void sides_of_points(uint32_t plane, const PointBatch& batch, int8_t* out, KernelStats& stats) const;
+  /// The same for the unregistered plane through input points `plane` (a probe's points).
+  void sides_of_points(const std::array<uint32_t, 3>& plane, const PointBatch& batch, int8_t* out,
+                       KernelStats& stats) const;
+  /// side() of a vertex that no input point settles: a ThreePlane vertex, or an EdgePlane vertex whose
+  /// edge ends are strictly on opposite sides. Interval arithmetic, then rationals.
+  int side_of_constructed(uint32_t plane, const VertexDef& v, KernelStats& stats) const;
+  int side_of_constructed(const Probe& plane, const VertexDef& v, KernelStats& stats) const;
+
   /// Adds counts gathered by the const overloads.
   void add_stats(const KernelStats& s) {
     stats_.side_tests += s.side_tests;

@@ -12,7 +12,9 @@
 //     (1 - u)^8 (3 differences; 5 roundings of its own), and the bound itself is rounded twice, so
 //     |det - computed| <= (8 + 1e-9) u * permanent + 2^-1040. The absolute term covers products that
 //     are subnormal (each loses at most 2^-1075); in range (robust_orient3d.hpp) products of two
-//     differences are normal. If |computed| exceeds the bound, its sign is the exact sign.
+//     differences are normal. If |computed| exceeds the bound, its sign is the exact sign. For one
+//     plane and many points (plane_filter, filtered_orient3d_signs) the cross product and the
+//     permanent's factors are computed once: every point still gets the same operations.
 //  2. Exact. The differences become two-term expansions (two_diff), the cross product and the dot
 //     product are formed with scale_expansion and expansion sums, all error-free; the sign of a
 //     nonoverlapping expansion is the sign of its largest component.
@@ -234,18 +236,32 @@ int exact_triple_sign(const Row& r1, const Row& r2, const Row& r3) {
 constexpr double kTripleBound = (8.0 + 1e-9) * 0x1p-53;
 constexpr double kTinyBound = 0x1p-1040;
 
-inline int filtered_triple_sign(const double u[3], const double v[3], const double w[3]) {
+// The share of the filter that depends on u and v only: the cross product as the filter rounds it,
+// n_k = u_i v_j - u_j v_i, and the permanent's factors |u_i v_j| + |u_j v_i|.
+struct TripleFilter {
+  double n[3], weight[3];
+};
+
+inline TripleFilter triple_filter(const double u[3], const double v[3]) {
   const double m1 = u[1] * v[2], m2 = u[2] * v[1];
   const double m3 = u[2] * v[0], m4 = u[0] * v[2];
   const double m5 = u[0] * v[1], m6 = u[1] * v[0];
-  const double det = (m1 - m2) * w[0] + (m3 - m4) * w[1] + (m5 - m6) * w[2];
-  const double permanent = (std::fabs(m1) + std::fabs(m2)) * std::fabs(w[0]) +
-                           (std::fabs(m3) + std::fabs(m4)) * std::fabs(w[1]) +
-                           (std::fabs(m5) + std::fabs(m6)) * std::fabs(w[2]);
+  return {{m1 - m2, m3 - m4, m5 - m6},
+          {std::fabs(m1) + std::fabs(m2), std::fabs(m3) + std::fabs(m4), std::fabs(m5) + std::fabs(m6)}};
+}
+
+// Stage 1 for (u x v) . w, the cross product's share taken from f: 1, -1, or 2 when undecided. These are
+// the operations the bound counts, in its order.
+inline int filtered_sign(const TripleFilter& f, double w0, double w1, double w2) {
+  const double det = f.n[0] * w0 + f.n[1] * w1 + f.n[2] * w2;
+  const double permanent =
+      f.weight[0] * std::fabs(w0) + f.weight[1] * std::fabs(w1) + f.weight[2] * std::fabs(w2);
   const double bound = kTripleBound * permanent + kTinyBound;
-  if (det > bound) return 1;
-  if (-det > bound) return -1;
-  return 2;
+  return det > bound ? 1 : (-det > bound ? -1 : 2);
+}
+
+inline int filtered_triple_sign(const double u[3], const double v[3], const double w[3]) {
+  return filtered_sign(triple_filter(u, v), w[0], w[1], w[2]);
 }
 
 }  // namespace
@@ -264,6 +280,22 @@ int orient3d_sign(const double a[3], const double b[3], const double c[3], const
   const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
   const int s = filtered_triple_sign(u, v, w);
   return s != 2 ? s : orient3d_sign_exact(a, b, c, d);
+}
+
+PlaneFilter plane_filter(const double a[3], const double b[3], const double c[3]) {
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const TripleFilter t = triple_filter(u, v);
+  PlaneFilter f;
+  for (int k = 0; k < 3; ++k) f.a[k] = a[k], f.n[k] = t.n[k], f.weight[k] = t.weight[k];
+  return f;
+}
+
+void filtered_orient3d_signs(const PlaneFilter& f, const double* x, const double* y, const double* z,
+                             std::size_t count, int8_t* out) {
+  const TripleFilter t = {{f.n[0], f.n[1], f.n[2]}, {f.weight[0], f.weight[1], f.weight[2]}};
+  for (std::size_t i = 0; i < count; ++i)
+    out[i] = static_cast<int8_t>(filtered_sign(t, x[i] - f.a[0], y[i] - f.a[1], z[i] - f.a[2]));
 }
 
 int cross_dot_sign(const double a[3], const double b[3], const double c[3], const double v[3]) {

@@ -12,6 +12,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 
 namespace lucent::detail {
 
@@ -27,6 +29,19 @@ inline bool in_exact_range(double x) {
 /// Sign of orient3d(a, b, c, d) = det[b - a; c - a; d - a] = ((b - a) x (c - a)) . (d - a):
 /// +1, 0 or -1, exact. Positive when d is on the side that (b - a) x (c - a) points to.
 int orient3d_sign(const double a[3], const double b[3], const double c[3], const double d[3]);
+
+/// orient3d_sign for one plane (a, b, c) and many points: the plane's share of the filter, computed once.
+struct PlaneFilter {
+  double a[3];
+  double n[3], weight[3];  // (b - a) x (c - a) as the filter rounds it, and its permanent's factors
+};
+PlaneFilter plane_filter(const double a[3], const double b[3], const double c[3]);
+
+/// out[i] = the sign of orient3d(a, b, c, (x[i], y[i], z[i])) where the filter proves it (+1 or -1), 2
+/// where it cannot (orient3d_sign_exact decides those; 0 is never proven here). The filter is
+/// orient3d_sign's, operation for operation: a sign it proves is the sign orient3d_sign returns.
+void filtered_orient3d_signs(const PlaneFilter& f, const double* x, const double* y, const double* z,
+                             std::size_t count, int8_t* out);
 
 /// Sign of ((b - a) x (c - a)) . v, exact (v is a direction, not a point, so it is not rounded).
 int cross_dot_sign(const double a[3], const double b[3], const double c[3], const double v[3]);

@@ -1,8 +1,11 @@
 // The exact kernel's unregistered planes (Kernel::Probe, used to score candidate splitters) decide
 // every side exactly as the same plane registered with add_plane does, for all three kinds of vertex,
 // including the vertices that lie exactly on the plane (where only the rational fallback can decide).
+// The batched side tests of the splitter's scoring (sides_of_points, side_of_constructed) decide as
+// side_of_point and side do, one by one.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -28,13 +31,14 @@ struct Fixture {
 
 // Points on a coarse grid (so that many lie exactly on planes through others) plus a few generic ones;
 // vertices of every kind defined from planes through them.
-Fixture make(Kernel*& kernel, std::vector<std::unique_ptr<Kernel>>& keep, uint32_t seed) {
+// `offset` moves every point (exactly, for the grid points while it is an integer below 2^50).
+Fixture make(Kernel*& kernel, std::vector<std::unique_ptr<Kernel>>& keep, uint32_t seed, double offset = 0) {
   Fixture f;
   std::mt19937 rng(seed);
   std::uniform_int_distribution<int> grid(-3, 3);
   std::uniform_real_distribution<double> real(-3.0, 3.0);
-  for (int i = 0; i < 40; ++i) f.points.push_back({grid(rng), grid(rng), grid(rng)});
-  for (int i = 0; i < 10; ++i) f.points.push_back({real(rng), real(rng), real(rng)});
+  for (int i = 0; i < 40; ++i) f.points.push_back(glm::dvec3(grid(rng), grid(rng), grid(rng)) + offset);
+  for (int i = 0; i < 10; ++i) f.points.push_back(glm::dvec3(real(rng), real(rng), real(rng)) + offset);
   keep.push_back(std::make_unique<Kernel>(f.points));
   kernel = keep.back().get();
   const auto n = static_cast<uint32_t>(f.points.size());
@@ -116,6 +120,70 @@ TEST(ExactKernel, ProbePlaneDecidesLikeTheRegisteredPlane) {
   EXPECT_GT(compared, 10000u);
   EXPECT_GT(on_plane, 100u) << "the probes should pass exactly through many vertices";
   EXPECT_GT(constructed_on_plane, 20u) << "... constructed ones included, decided by rationals";
+}
+
+TEST(ExactKernel, BatchedSidesDecideLikeOneByOne) {
+  std::vector<std::unique_ptr<Kernel>> keep;
+  std::size_t compared = 0, on_plane = 0, constructed = 0;
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    Kernel* kernel = nullptr;
+    // Far from the origin the filter leaves more to the exact arithmetic.
+    const Fixture f = make(kernel, keep, seed, seed % 2 ? 0.0 : 1e7);
+    const auto n = static_cast<uint32_t>(f.points.size());
+    std::mt19937 rng(seed * 31);
+    // Every point, shuffled, some twice: the batch's order and repeats must not matter.
+    Kernel::PointBatch batch;
+    for (uint32_t p = 0; p < n; ++p) batch.ids.push_back(p);
+    for (uint32_t p = 0; p < n; p += 3) batch.ids.push_back(p);
+    std::shuffle(batch.ids.begin(), batch.ids.end(), rng);
+    kernel->gather(batch);
+    std::vector<int8_t> signs(batch.ids.size());
+    const auto planes = static_cast<uint32_t>(kernel->plane_count());
+    // Some planes learn points on them by construction, as the builder's merged coplanar triangles do.
+    for (uint32_t plane = 0; plane < planes; plane += 2) {
+      std::vector<uint32_t> on;
+      for (uint32_t p = 0; p < n; ++p)
+        if (kernel->side_of_point(plane, p) == 0) on.push_back(p);
+      kernel->add_points_on_plane(plane, on);
+    }
+    KernelStats stats;
+    for (uint32_t plane = 0; plane < planes; ++plane) {
+      const Kernel::Probe probe = kernel->probe(
+          kernel->plane_points(plane)[0], kernel->plane_points(plane)[1], kernel->plane_points(plane)[2]);
+      for (int registered = 0; registered < 2; ++registered) {
+        if (registered)
+          kernel->sides_of_points(plane, batch, signs.data(), stats);
+        else
+          kernel->sides_of_points(probe.points, batch, signs.data(), stats);
+        for (std::size_t i = 0; i < batch.ids.size(); ++i) {
+          const int expected = kernel->side_of_point(plane, batch.ids[i]);
+          ASSERT_EQ(int(signs[i]), expected)
+              << "seed " << seed << " plane " << plane << " point " << batch.ids[i];
+          ++compared;
+          on_plane += expected == 0;
+        }
+      }
+      // Constructed vertices that no input point settles.
+      for (const VertexDef& v : f.vertices) {
+        if (v.kind == VertexKind::Input) continue;
+        if (v.kind == VertexKind::EdgePlane &&
+            (v.c == plane || kernel->side_of_point(plane, v.a) * kernel->side_of_point(plane, v.b) >= 0))
+          continue;
+        if (v.kind == VertexKind::ThreePlane && (v.a == plane || v.b == plane || v.c == plane)) continue;
+        const int expected = kernel->side(plane, v);
+        ASSERT_EQ(kernel->side_of_constructed(plane, v, stats), expected)
+            << "seed " << seed << " plane " << plane;
+        ASSERT_EQ(kernel->side_of_constructed(probe, v, stats), expected)
+            << "seed " << seed << " plane " << plane;
+        ++constructed;
+      }
+    }
+  }
+  std::printf("  %zu point sides compared (%zu on the plane), %zu constructed\n", compared, on_plane,
+              constructed);
+  EXPECT_GT(compared, 5000u);
+  EXPECT_GT(on_plane, 200u) << "the grid should put many points exactly on the planes";
+  EXPECT_GT(constructed, 100u);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // and grids of neighbouring doubles around a point on a plane (Shewchuk 1997, section 4.5's test).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -159,6 +160,11 @@ int expect_exact(const Quad& q) {
   EXPECT_EQ(orient3d_sign_exact(q.a, q.b, q.c, q.d), ref);
   EXPECT_EQ(cross_dot_sign(q.a, q.b, q.c, q.d), reference_cross_dot(q.a, q.b, q.c, q.d));
   EXPECT_EQ(cross_dot_sign_exact(q.a, q.b, q.c, q.d), reference_cross_dot(q.a, q.b, q.c, q.d));
+  // The batched filter of one plane: a sign it proves is the exact sign, and it proves no 0.
+  int8_t batched = 0;
+  detail::filtered_orient3d_signs(detail::plane_filter(q.a, q.b, q.c), &q.d[0], &q.d[1], &q.d[2], 1,
+                                  &batched);
+  EXPECT_TRUE(batched == 2 || batched == ref) << int(batched) << " against " << ref;
   // Invariances: an even permutation keeps the sign, an odd one flips it.
   EXPECT_EQ(orient3d_sign(q.b, q.c, q.a, q.d), ref);
   EXPECT_EQ(orient3d_sign(q.b, q.a, q.c, q.d), -ref);
@@ -314,6 +320,49 @@ TEST(Orient3d, NormalFitsPoints) {
 // The filtered cross_signs and normal_fits_points decide as the exact ones, on random triangles at
 // many scales, triangles nearly on a line far from the origin, and normals scaled per component by
 // factors on both sides of the 1 + 2^-45 the test allows (where the filter must hand over).
+// One plane, batches of every length from 0 to 40 (vector bodies and tails), points random, rounded
+// onto the plane far from the origin, and exactly on it: each proven sign is the reference, no 0 is
+// ever proven, and the easy points are proven.
+TEST(Orient3d, BatchedFilterProvesOnlyTheExactSign) {
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> unit(0, 1);
+  int proven = 0, undecided = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const double base = trial % 2 ? 1e7 : 0.0;
+    Quad q;
+    for (double* p : {q.a, q.b, q.c})
+      for (int k = 0; k < 3; ++k) p[k] = base + unit(rng);
+    const detail::PlaneFilter f = detail::plane_filter(q.a, q.b, q.c);
+    const std::size_t count = static_cast<std::size_t>(trial % 41);
+    std::vector<double> x(count), y(count), z(count);
+    std::vector<int8_t> out(count + 1, 7);
+    for (std::size_t i = 0; i < count; ++i) {
+      const double s = unit(rng), t = unit(rng);
+      double d[3];
+      for (int k = 0; k < 3; ++k) {
+        d[k] = q.a[k] + s * (q.b[k] - q.a[k]) + t * (q.c[k] - q.a[k]);  // near the plane
+        if (i % 3 == 1) d[k] += (unit(rng) - 0.5) * 0.1;                // clearly off it
+      }
+      if (i % 5 == 4) std::copy(q.b, q.b + 3, d);  // on it exactly
+      x[i] = d[0], y[i] = d[1], z[i] = d[2];
+    }
+    detail::filtered_orient3d_signs(f, x.data(), y.data(), z.data(), count, out.data());
+    EXPECT_EQ(out[count], 7) << "wrote past the batch";
+    for (std::size_t i = 0; i < count; ++i) {
+      const double d[3] = {x[i], y[i], z[i]};
+      const int ref = reference_orient3d(q.a, q.b, q.c, d);
+      if (out[i] == 2) {
+        ++undecided;
+        continue;
+      }
+      ASSERT_EQ(int(out[i]), ref) << "trial " << trial << " point " << i;
+      ++proven;
+    }
+  }
+  EXPECT_GT(proven, 300);     // the points clearly off the plane, at least
+  EXPECT_GT(undecided, 100);  // the points on it, and many of those rounded onto it far out
+}
+
 TEST(Orient3d, FilteredCrossSignsAndNormalFitAgreeWithExact) {
   const double axes[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   std::mt19937_64 rng(5);
