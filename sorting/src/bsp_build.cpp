@@ -256,7 +256,8 @@ class Builder {
   };
   void sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const;
   template <class Constructed>
-  Placement sampled_placement(const Sample& s, std::size_t k, uint32_t plane, Constructed&& constructed) const;
+  Placement sampled_placement(const Sample& s, std::size_t k, uint32_t plane,
+                              Constructed&& constructed) const;
   struct Scratch {
     std::vector<int> sides;
     exact::KernelStats stats;
@@ -588,7 +589,8 @@ Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t pl
   }
   const VertexKind deepest = s.deepest[k];
   if (deepest == VertexKind::Input || (deepest == VertexKind::EdgePlane && seen != 3)) {
-    constexpr Placement kBySeen[4] = {Placement::Coplanar, Placement::Front, Placement::Back, Placement::Spanning};
+    constexpr Placement kBySeen[4] = {Placement::Coplanar, Placement::Front, Placement::Back,
+                                      Placement::Spanning};
     return kBySeen[seen];
   }
   bool pos = false, neg = false;
@@ -650,7 +652,8 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
       return kernel_->side_of_constructed(*probe, v, local.stats);
     };
     Counts counts;
-    for (std::size_t k = 0; k < on.polys.size(); ++k) counts.add(sampled_placement(on, k, kNone, constructed));
+    for (std::size_t k = 0; k < on.polys.size(); ++k)
+      counts.add(sampled_placement(on, k, kNone, constructed));
     return counts;
   };
 
@@ -665,7 +668,9 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       const uint32_t plane = candidates[c];
       kernel_->sides_of_points(plane, full.points, full.signs.data(), local.stats);
-      auto constructed = [&](const VertexDef& v) { return kernel_->side_of_constructed(plane, v, local.stats); };
+      auto constructed = [&](const VertexDef& v) {
+        return kernel_->side_of_constructed(plane, v, local.stats);
+      };
       Counts counts;
       for (std::size_t k = 0; k < full.polys.size(); ++k)
         counts.add(plane_of(full.polys[k]) == plane ? Placement::Coplanar
