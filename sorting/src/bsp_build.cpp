@@ -241,12 +241,13 @@ class Builder {
   // that a candidate's side tests on them are one pass of the orient3d filter (signs).
   struct Sample {
     struct Vertex {
-      VertexKind kind;
+      VertexKind kind = VertexKind::Input;
       // Indices in `signs`: the input point (twice), the ends of the cut edge, or (ThreePlane) the
       // extra 0 at the end.
       uint32_t a = kNone, b = kNone;
       uint32_t c = kNone;    // EdgePlane: the cutting plane
       uint32_t def = kNone;  // cut vertices: the definition
+      exact::Kernel::EdgeCut cut;  // EdgePlane: for Kernel::filtered_cut_side
     };
     std::vector<uint32_t> polys, first;  // vertices of polys[k]: first[k] to first[k + 1]
     std::vector<VertexKind> deepest;     // per polygon, the highest kind of its vertices
@@ -257,7 +258,7 @@ class Builder {
   void sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const;
   template <class Constructed>
   Placement sampled_placement(const Sample& s, std::size_t k, uint32_t plane,
-                              Constructed&& constructed) const;
+                              const detail::PlaneFilter& filter, Constructed&& constructed) const;
   struct Scratch {
     std::vector<int> sides;
     exact::KernelStats stats;
@@ -554,10 +555,14 @@ void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, Sampl
     for (uint32_t k = 0; k < P.count; ++k) {
       const uint32_t id = store_.vertex[P.first + k];
       const VertexDef& d = defs_[id];
-      Sample::Vertex v{d.kind};
+      Sample::Vertex v;
+      v.kind = d.kind;
       if (d.kind == VertexKind::Input) ids.push_back(v.a = v.b = d.a);
       if (d.kind != VertexKind::Input) v.def = id;
-      if (d.kind == VertexKind::EdgePlane) ids.push_back(v.a = d.a), ids.push_back(v.b = d.b), v.c = d.c;
+      if (d.kind == VertexKind::EdgePlane) {
+        ids.push_back(v.a = d.a), ids.push_back(v.b = d.b), v.c = d.c;
+        v.cut = kernel_->edge_cut(d);
+      }
       deepest = std::max(deepest, d.kind);
       s.vertices.push_back(v);
     }
@@ -579,7 +584,7 @@ void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, Sampl
 // the points leave open goes to constructed(v). `plane` is the candidate's id, kNone for a probe.
 template <class Constructed>
 Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t plane,
-                                     Constructed&& constructed) const {
+                                     const detail::PlaneFilter& filter, Constructed&& constructed) const {
   // The input points alone decide unless a cut vertex's edge ends lie strictly on both sides (the
   // points' signs then include both) or a vertex is ThreePlane.
   unsigned seen = 0;  // 1: a point in front, 2: one behind
@@ -601,7 +606,17 @@ Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t pl
       side = s.signs[v.a];
     } else if (v.kind == VertexKind::EdgePlane) {
       const int sa = s.signs[v.a], sb = s.signs[v.b];  // as in Kernel::side
-      side = v.c == plane ? 0 : sa == 0 ? sb : (sb == 0 || sa == sb) ? sa : constructed(defs_[v.def]);
+      if (v.c == plane) {
+        side = 0;
+      } else if (sa == 0 || sb == 0 || sa == sb) {
+        side = sa == 0 ? sb : sa;
+      } else {
+        // The edge crosses the plane: the filter on the cut, else intervals and rationals.
+        const exact::Kernel::PointBatch& p = s.points;
+        const double pa[3] = {p.x[v.a], p.y[v.a], p.z[v.a]}, pb[3] = {p.x[v.b], p.y[v.b], p.z[v.b]};
+        side = exact::Kernel::filtered_cut_side(filter, pa, pb, v.cut);
+        if (side == 2) side = constructed(defs_[v.def]);
+      }
     } else {
       const VertexDef& d = defs_[v.def];
       side = d.a == plane || d.b == plane || d.c == plane ? 0 : constructed(d);
@@ -645,7 +660,8 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
   auto plane_of = [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; };
   // Counts on a sample for the unregistered plane through three input points.
   auto count_point_plane = [&](Sample& on, const std::array<uint32_t, 3>& through) {
-    kernel_->sides_of_points(through, on.points, on.signs.data(), local.stats);
+    const detail::PlaneFilter filter =
+        kernel_->sides_of_points(through, on.points, on.signs.data(), local.stats);
     std::optional<Kernel::Probe> probe;  // its interval plane, made when a cut vertex first needs it
     auto constructed = [&](const VertexDef& v) {
       if (!probe) probe = kernel_->probe(through[0], through[1], through[2]);
@@ -653,7 +669,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     };
     Counts counts;
     for (std::size_t k = 0; k < on.polys.size(); ++k)
-      counts.add(sampled_placement(on, k, kNone, constructed));
+      counts.add(sampled_placement(on, k, kNone, filter, constructed));
     return counts;
   };
 
@@ -667,14 +683,15 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     sample(polys, stride, full);
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       const uint32_t plane = candidates[c];
-      kernel_->sides_of_points(plane, full.points, full.signs.data(), local.stats);
+      const detail::PlaneFilter filter =
+          kernel_->sides_of_points(plane, full.points, full.signs.data(), local.stats);
       auto constructed = [&](const VertexDef& v) {
         return kernel_->side_of_constructed(plane, v, local.stats);
       };
       Counts counts;
       for (std::size_t k = 0; k < full.polys.size(); ++k)
         counts.add(plane_of(full.polys[k]) == plane ? Placement::Coplanar
-                                                    : sampled_placement(full, k, plane, constructed));
+                                                    : sampled_placement(full, k, plane, filter, constructed));
       const double score = counts.score(options_);
       if (c == 0 || score < best_score) best = plane, best_score = score;
     }

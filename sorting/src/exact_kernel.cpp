@@ -322,8 +322,9 @@ void Kernel::gather(PointBatch& batch) const {
 namespace {
 // The filter over the batch; what it leaves undecided (2) goes to `exact`.
 template <class Exact>
-void batch_sides(const std::vector<glm::dvec3>& pts, const std::array<uint32_t, 3>& t,
-                 const Kernel::PointBatch& batch, int8_t* out, KernelStats& stats, Exact&& exact) {
+detail::PlaneFilter batch_sides(const std::vector<glm::dvec3>& pts, const std::array<uint32_t, 3>& t,
+                                const Kernel::PointBatch& batch, int8_t* out, KernelStats& stats,
+                                Exact&& exact) {
   const std::size_t n = batch.ids.size();
   stats.side_tests += n;
   const detail::PlaneFilter f = detail::plane_filter(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0]);
@@ -335,19 +336,58 @@ void batch_sides(const std::vector<glm::dvec3>& pts, const std::array<uint32_t, 
         return detail::orient3d_sign_exact(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[q][0]);
       }));
     }
+  return f;
 }
 }  // namespace
 
-void Kernel::sides_of_points(uint32_t plane, const PointBatch& batch, int8_t* out, KernelStats& stats) const {
+detail::PlaneFilter Kernel::sides_of_points(uint32_t plane, const PointBatch& batch, int8_t* out,
+                                            KernelStats& stats) const {
   const auto& extra = impl_->extra_points[plane];
-  batch_sides(impl_->points, impl_->plane_points[plane], batch, out, stats, [&](uint32_t q, auto&& orient) {
-    return !extra.empty() && std::binary_search(extra.begin(), extra.end(), q) ? 0 : orient();
-  });
+  return batch_sides(
+      impl_->points, impl_->plane_points[plane], batch, out, stats, [&](uint32_t q, auto&& orient) {
+        return !extra.empty() && std::binary_search(extra.begin(), extra.end(), q) ? 0 : orient();
+      });
 }
 
-void Kernel::sides_of_points(const std::array<uint32_t, 3>& plane, const PointBatch& batch, int8_t* out,
-                             KernelStats& stats) const {
-  batch_sides(impl_->points, plane, batch, out, stats, [](uint32_t, auto&& orient) { return orient(); });
+detail::PlaneFilter Kernel::sides_of_points(const std::array<uint32_t, 3>& plane, const PointBatch& batch,
+                                            int8_t* out, KernelStats& stats) const {
+  return batch_sides(impl_->points, plane, batch, out, stats,
+                     [](uint32_t, auto&& orient) { return orient(); });
+}
+
+Kernel::EdgeCut Kernel::edge_cut(const VertexDef& v) const {
+  const auto& pts = impl_->points;
+  const auto& t = impl_->plane_points[v.c];
+  const detail::PlaneFilter q = detail::plane_filter(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0]);
+  EdgeCut cut;
+  cut.at_a = detail::filtered_orient3d_value(q, &pts[v.a][0]);
+  cut.at_b = detail::filtered_orient3d_value(q, &pts[v.b][0]);
+  cut.sign_a = detail::orient3d_sign(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[v.a][0]);
+  return cut;
+}
+
+// With A = P(a), B = P(b), C = Q(a), D = Q(b) known as computed values within bounds alpha..delta, the
+// numerator C B - A D is computed as fl(fl(C B) - fl(A D)). Its error is at most the propagated part
+// |C| beta + |B| gamma + gamma beta + |A| delta + |D| alpha + alpha delta (exact values C + e etc.)
+// plus the three roundings, u/(1-u) (|fl(CB)| + |fl(AD)|) + u |fl(CB) - fl(AD)| <= 3u (|fl(CB)| +
+// |fl(AD)|). Each term of that sum of nonnegative terms passes at most 7 roundings, so the computed sum
+// is at least (1 - 7u) of it, which the factor 1 + 2^-48 makes up; 2^-1000 covers products that
+// underflow. An overflow makes the bound infinite or the numerator NaN: undecided.
+int Kernel::filtered_cut_side(const detail::PlaneFilter& f, const double pa[3], const double pb[3],
+                              const EdgeCut& cut) {
+  if (cut.sign_a == 0) return 2;  // not a cut edge: leave it to the exact path
+  constexpr double u = 0x1p-53;
+  const detail::FilteredValue A = detail::filtered_orient3d_value(f, pa),
+                              B = detail::filtered_orient3d_value(f, pb);
+  const detail::FilteredValue &C = cut.at_a, &D = cut.at_b;
+  const double cb = C.value * B.value, ad = A.value * D.value;
+  const double numerator = cb - ad;
+  const double propagated = std::fabs(C.value) * B.bound + std::fabs(B.value) * C.bound + C.bound * B.bound +
+                            std::fabs(A.value) * D.bound + std::fabs(D.value) * A.bound + A.bound * D.bound;
+  const double bound = (propagated + 3.0 * u * (std::fabs(cb) + std::fabs(ad))) * (1.0 + 0x1p-48) + 0x1p-1000;
+  if (numerator > bound) return cut.sign_a;
+  if (-numerator > bound) return -cut.sign_a;
+  return 2;
 }
 
 void Kernel::add_point_on_plane(uint32_t plane, uint32_t point) {

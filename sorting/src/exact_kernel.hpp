@@ -20,6 +20,7 @@
 #include <glm/glm.hpp>
 
 #include "lucent/build.hpp"
+#include "robust_orient3d.hpp"
 
 namespace lucent::exact {
 
@@ -77,11 +78,25 @@ class Kernel {
   };
   void gather(PointBatch& batch) const;
   /// out[i] = side_of_point(plane, batch.ids[i]) for every i (batch.ids.size() side tests): the filter
-  /// of orient3d runs over the whole batch, the few it cannot decide are settled one by one.
-  void sides_of_points(uint32_t plane, const PointBatch& batch, int8_t* out, KernelStats& stats) const;
+  /// of orient3d runs over the whole batch, the few it cannot decide are settled one by one. Returns the
+  /// plane's filter (for filtered_cut_side).
+  detail::PlaneFilter sides_of_points(uint32_t plane, const PointBatch& batch, int8_t* out,
+                                      KernelStats& stats) const;
   /// The same for the unregistered plane through input points `plane` (a probe's points).
-  void sides_of_points(const std::array<uint32_t, 3>& plane, const PointBatch& batch, int8_t* out,
-                       KernelStats& stats) const;
+  detail::PlaneFilter sides_of_points(const std::array<uint32_t, 3>& plane, const PointBatch& batch,
+                                      int8_t* out, KernelStats& stats) const;
+  /// What the side of an EdgePlane vertex needs from its cutting plane Q, computed once for many
+  /// planes: Q's filtered orient3d values at the edge ends a and b, and Q's exact sign at a.
+  struct EdgeCut {
+    detail::FilteredValue at_a, at_b;
+    int sign_a = 0;
+  };
+  EdgeCut edge_cut(const VertexDef& v) const;
+  /// The side of EdgePlane vertex v (edge ends pa, pb; `cut` = edge_cut(v)) against the plane whose
+  /// filter is f: +1 or -1 where the double evaluation's error bound proves it, 2 otherwise. At v,
+  /// P = (Q(a) P(b) - P(a) Q(b)) / (Q(a) - Q(b)), whose denominator has the sign of Q(a).
+  static int filtered_cut_side(const detail::PlaneFilter& f, const double pa[3], const double pb[3],
+                               const EdgeCut& cut);
   /// side() of a vertex that no input point settles: a ThreePlane vertex, or an EdgePlane vertex whose
   /// edge ends are strictly on opposite sides. Interval arithmetic, then rationals.
   int side_of_constructed(uint32_t plane, const VertexDef& v, KernelStats& stats) const;

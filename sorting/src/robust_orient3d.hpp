@@ -43,6 +43,13 @@ PlaneFilter plane_filter(const double a[3], const double b[3], const double c[3]
 void filtered_orient3d_signs(const PlaneFilter& f, const double* x, const double* y, const double* z,
                              std::size_t count, int8_t* out);
 
+/// The filter's value of orient3d(a, b, c, d), for f = plane_filter(a, b, c), with a proven bound on its
+/// error: |value - orient3d(a, b, c, d)| <= bound (in range).
+struct FilteredValue {
+  double value, bound;
+};
+FilteredValue filtered_orient3d_value(const PlaneFilter& f, const double d[3]);
+
 /// Sign of ((b - a) x (c - a)) . v, exact (v is a direction, not a point, so it is not rounded).
 int cross_dot_sign(const double a[3], const double b[3], const double c[3], const double v[3]);
 

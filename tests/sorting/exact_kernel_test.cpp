@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -124,7 +125,7 @@ TEST(ExactKernel, ProbePlaneDecidesLikeTheRegisteredPlane) {
 
 TEST(ExactKernel, BatchedSidesDecideLikeOneByOne) {
   std::vector<std::unique_ptr<Kernel>> keep;
-  std::size_t compared = 0, on_plane = 0, constructed = 0;
+  std::size_t compared = 0, on_plane = 0, constructed = 0, cut_proven = 0, cut_on_plane = 0;
   for (uint32_t seed = 1; seed <= 6; ++seed) {
     Kernel* kernel = nullptr;
     // Far from the origin the filter leaves more to the exact arithmetic.
@@ -138,6 +139,12 @@ TEST(ExactKernel, BatchedSidesDecideLikeOneByOne) {
     std::shuffle(batch.ids.begin(), batch.ids.end(), rng);
     kernel->gather(batch);
     std::vector<int8_t> signs(batch.ids.size());
+    // Copies of some planes (either orientation): the cut points of the originals lie exactly on them.
+    for (uint32_t plane = 0; plane < 4; ++plane) {
+      const std::array<uint32_t, 3> t = kernel->plane_points(plane);
+      kernel->add_plane(t[1], t[2], t[0]);
+      kernel->add_plane(t[0], t[2], t[1]);
+    }
     const auto planes = static_cast<uint32_t>(kernel->plane_count());
     // Some planes learn points on them by construction, as the builder's merged coplanar triangles do.
     for (uint32_t plane = 0; plane < planes; plane += 2) {
@@ -150,11 +157,12 @@ TEST(ExactKernel, BatchedSidesDecideLikeOneByOne) {
     for (uint32_t plane = 0; plane < planes; ++plane) {
       const Kernel::Probe probe = kernel->probe(
           kernel->plane_points(plane)[0], kernel->plane_points(plane)[1], kernel->plane_points(plane)[2]);
+      lucent::detail::PlaneFilter filter;
       for (int registered = 0; registered < 2; ++registered) {
         if (registered)
-          kernel->sides_of_points(plane, batch, signs.data(), stats);
+          filter = kernel->sides_of_points(plane, batch, signs.data(), stats);
         else
-          kernel->sides_of_points(probe.points, batch, signs.data(), stats);
+          filter = kernel->sides_of_points(probe.points, batch, signs.data(), stats);
         for (std::size_t i = 0; i < batch.ids.size(); ++i) {
           const int expected = kernel->side_of_point(plane, batch.ids[i]);
           ASSERT_EQ(int(signs[i]), expected)
@@ -176,12 +184,26 @@ TEST(ExactKernel, BatchedSidesDecideLikeOneByOne) {
         ASSERT_EQ(kernel->side_of_constructed(probe, v, stats), expected)
             << "seed " << seed << " plane " << plane;
         ++constructed;
+        if (v.kind == VertexKind::EdgePlane) {
+          // The double filter on the cut proves a side only where it is the exact one.
+          const int filtered =
+              Kernel::filtered_cut_side(filter, &f.points[v.a][0], &f.points[v.b][0], kernel->edge_cut(v));
+          if (filtered != 2) {
+            ASSERT_EQ(filtered, expected) << "seed " << seed << " plane " << plane;
+            ++cut_proven;
+          }
+          cut_on_plane += expected == 0;
+        }
       }
     }
   }
-  std::printf("  %zu point sides compared (%zu on the plane), %zu constructed\n", compared, on_plane,
-              constructed);
+  std::printf(
+      "  %zu point sides compared (%zu on the plane), %zu constructed (%zu cut points proven by "
+      "the double filter, %zu on the plane)\n",
+      compared, on_plane, constructed, cut_proven, cut_on_plane);
   EXPECT_GT(compared, 5000u);
+  EXPECT_GT(cut_proven, 500u) << "the filter on cut points should decide most of them";
+  EXPECT_GT(cut_on_plane, 20u) << "... and leave the ones exactly on the plane to the exact path";
   EXPECT_GT(on_plane, 200u) << "the grid should put many points exactly on the planes";
   EXPECT_GT(constructed, 100u);
 }
