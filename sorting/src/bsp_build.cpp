@@ -87,6 +87,7 @@ struct InputTriangle {
 
 using detail::mix;
 using detail::Placement;
+using detail::placement_of;
 
 // Open addressing with linear probing for the builder's big tables (10^6 entries and more): two flat
 // arrays instead of a heap node per entry. Values are ids (never kNone); nothing is erased.
@@ -530,10 +531,7 @@ Placement Builder::classify_by(uint32_t poly, Side&& side, std::vector<int>& sid
     pos |= s > 0;
     neg |= s < 0;
   }
-  if (pos && neg) return Placement::Spanning;
-  if (pos) return Placement::Front;
-  if (neg) return Placement::Back;
-  return Placement::Coplanar;  // all on the plane: a coplanar triangle whose plane merge was missed
+  return placement_of(pos, neg);  // neither: all on the plane, a coplanar triangle whose plane merge was missed
 }
 
 Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sides,
@@ -624,10 +622,7 @@ Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t pl
     pos |= side > 0;
     neg |= side < 0;
   }
-  if (pos && neg) return Placement::Spanning;
-  if (pos) return Placement::Front;
-  if (neg) return Placement::Back;
-  return Placement::Coplanar;
+  return placement_of(pos, neg);
 }
 
 // The splitter of a node, from two families of candidates scored alike on an evenly strided sample

@@ -28,6 +28,14 @@ inline uint64_t mix(uint64_t x) {
 /// Where a polygon lies against a plane.
 enum class Placement { Front, Back, Coplanar, Spanning };
 
+/// The placement of a polygon with a vertex in front (pos) and one behind (neg), or neither.
+inline Placement placement_of(bool pos, bool neg) {
+  if (pos && neg) return Placement::Spanning;
+  if (pos) return Placement::Front;
+  if (neg) return Placement::Back;
+  return Placement::Coplanar;
+}
+
 /// The runtime decides sides exactly for coordinates that are 0 or of magnitude in [2^-300, 2^300]
 /// (robust_orient3d.hpp); validate_scene keeps loaded scenes inside that, and the builders check scenes
 /// made in code. Throws BuildError naming the scene, the object and the vertex.

@@ -181,10 +181,7 @@ Placement RoundedBuilder::classify(uint32_t poly, uint32_t plane, std::vector<in
     pos |= s > 0;
     neg |= s < 0;
   }
-  if (pos && neg) return Placement::Spanning;
-  if (pos) return Placement::Front;
-  if (neg) return Placement::Back;
-  return Placement::Coplanar;
+  return placement_of(pos, neg);
 }
 
 // The split point of edge (p, q), computed from the end points in lexicographic order so that both
