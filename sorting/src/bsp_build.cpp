@@ -236,7 +236,6 @@ class Builder {
   bool try_convex_chain(Work& w);
   void check_limits();
   uint32_t separating_plane();
-  // Per thread: what scoring needs to write.
   // An evenly strided sample of a node's polygons, scored against one candidate plane after another:
   // each vertex with the input points that may settle its side, and those points gathered once, so
   // that a candidate's side tests on them are one pass of the orient3d filter (signs).
@@ -246,7 +245,7 @@ class Builder {
       // Indices in `signs`: the input point (twice), the ends of the cut edge, or (ThreePlane) the
       // extra 0 at the end.
       uint32_t a = kNone, b = kNone;
-      uint32_t c = kNone;    // EdgePlane: the cutting plane
+      uint32_t c = kNone;    // EdgePlane: the cutting plane (defs_[def].c, kept here for the inner loop)
       uint32_t def = kNone;  // cut vertices: the definition
       exact::Kernel::EdgeCut cut;  // EdgePlane: for Kernel::filtered_cut_side
     };
@@ -260,8 +259,8 @@ class Builder {
   template <class Constructed>
   Placement sampled_placement(const Sample& s, std::size_t k, uint32_t plane,
                               const detail::PlaneFilter& filter, Constructed&& constructed) const;
+  // Per thread: what scoring needs to write.
   struct Scratch {
-    std::vector<int> sides;
     exact::KernelStats stats;
     std::vector<uint32_t> candidates;  // support planes
     std::vector<std::array<uint32_t, 3>> tried;
@@ -274,14 +273,8 @@ class Builder {
   };
   uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                            std::array<uint32_t, 3>& points) const;
-  template <class Side>
-  Placement classify_by(uint32_t poly, Side&& side, std::vector<int>& sides) const;
   const uint32_t* points_at(int axis, double c);
-  Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides) {
-    return classify(poly, plane, sides, sequential_stats_);
-  }
-  // Reads the polygon store, the vertices and the kernel only: safe from several threads at once.
-  Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides, exact::KernelStats& stats) const;
+  Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
   void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
   uint32_t vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane);
   uint32_t intern(const VertexDef& def);
@@ -520,24 +513,19 @@ uint32_t Builder::vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane) {
   return intern(d);
 }
 
-template <class Side>
-Placement Builder::classify_by(uint32_t poly, Side&& side, std::vector<int>& sides) const {
+// The polygon against the node's plane, with each vertex's side in `sides` (for split()).
+Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sides) {
   const auto& P = store_.polygons[poly];
+  if (tris_[P.tri].plane == plane) return Placement::Coplanar;
   sides.resize(P.count);
   bool pos = false, neg = false;
   for (uint32_t i = 0; i < P.count; ++i) {
-    int s = side(defs_[store_.vertex[P.first + i]]);
+    const int s = kernel_->side(plane, defs_[store_.vertex[P.first + i]], sequential_stats_);
     sides[i] = s;
     pos |= s > 0;
     neg |= s < 0;
   }
   return placement_of(pos, neg);  // neither: all on the plane, a coplanar triangle whose plane merge was missed
-}
-
-Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sides,
-                            exact::KernelStats& stats) const {
-  if (tris_[store_.polygons[poly].tri].plane == plane) return Placement::Coplanar;
-  return classify_by(poly, [&](const VertexDef& v) { return kernel_->side(plane, v, stats); }, sides);
 }
 
 // polys[0], polys[step], ... with their vertices and their input points (each once, in id order).
@@ -555,11 +543,19 @@ void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, Sampl
       const VertexDef& d = defs_[id];
       Sample::Vertex v;
       v.kind = d.kind;
-      if (d.kind == VertexKind::Input) ids.push_back(v.a = v.b = d.a);
-      if (d.kind != VertexKind::Input) v.def = id;
-      if (d.kind == VertexKind::EdgePlane) {
-        ids.push_back(v.a = d.a), ids.push_back(v.b = d.b), v.c = d.c;
-        v.cut = kernel_->edge_cut(d);
+      switch (d.kind) {
+        case VertexKind::Input:
+          v.a = v.b = d.a;
+          ids.push_back(d.a);
+          break;
+        case VertexKind::EdgePlane:
+          v.a = d.a, v.b = d.b, v.c = d.c, v.def = id;
+          v.cut = kernel_->edge_cut(d);
+          ids.push_back(d.a), ids.push_back(d.b);
+          break;
+        case VertexKind::ThreePlane:
+          v.def = id;
+          break;
       }
       deepest = std::max(deepest, d.kind);
       s.vertices.push_back(v);
@@ -592,8 +588,9 @@ Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t pl
   }
   const VertexKind deepest = s.deepest[k];
   if (deepest == VertexKind::Input || (deepest == VertexKind::EdgePlane && seen != 3)) {
-    constexpr Placement kBySeen[4] = {Placement::Coplanar, Placement::Front, Placement::Back,
-                                      Placement::Spanning};
+    // A table, not placement_of's branches: front and back alternate unpredictably from polygon to polygon.
+    constexpr Placement kBySeen[4] = {placement_of(false, false), placement_of(true, false),
+                                      placement_of(false, true), placement_of(true, true)};
     return kBySeen[seen];
   }
   bool pos = false, neg = false;
@@ -603,12 +600,8 @@ Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t pl
     if (v.kind == VertexKind::Input) {
       side = s.signs[v.a];
     } else if (v.kind == VertexKind::EdgePlane) {
-      const int sa = s.signs[v.a], sb = s.signs[v.b];  // as in Kernel::side
-      if (v.c == plane) {
-        side = 0;
-      } else if (sa == 0 || sb == 0 || sa == sb) {
-        side = sa == 0 ? sb : sa;
-      } else {
+      side = v.c == plane ? 0 : exact::Kernel::side_from_edge_ends(s.signs[v.a], s.signs[v.b]);
+      if (side == 2) {
         // The edge crosses the plane: the filter on the cut, else intervals and rationals.
         const exact::Kernel::PointBatch& p = s.points;
         const double pa[3] = {p.x[v.a], p.y[v.a], p.z[v.a]}, pb[3] = {p.x[v.b], p.y[v.b], p.z[v.b]};

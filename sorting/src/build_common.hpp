@@ -29,7 +29,7 @@ inline uint64_t mix(uint64_t x) {
 enum class Placement { Front, Back, Coplanar, Spanning };
 
 /// The placement of a polygon with a vertex in front (pos) and one behind (neg), or neither.
-inline Placement placement_of(bool pos, bool neg) {
+constexpr Placement placement_of(bool pos, bool neg) {
   if (pos && neg) return Placement::Spanning;
   if (pos) return Placement::Front;
   if (neg) return Placement::Back;

@@ -248,12 +248,10 @@ int Kernel::side(uint32_t plane, const VertexDef& v, KernelStats& stats) const {
       return side_of_point(plane, v.a, stats);
     case VertexKind::EdgePlane: {
       if (v.c == plane) return 0;
-      // The point is strictly between a and b, so P there is a positive mix of P(a) and P(b): their
-      // signs decide unless they are strictly opposite. This also settles the common degenerate case
-      // of a neighbour's plane through the whole edge without any rational arithmetic.
-      int sa = side_of_point(plane, v.a, stats), sb = side_of_point(plane, v.b, stats);
-      if (sa == 0) return sb;
-      if (sb == 0 || sa == sb) return sa;
+      // The edge ends' signs (side_from_edge_ends) also settle the common degenerate case of a
+      // neighbour's plane through the whole edge without any rational arithmetic.
+      const int s = side_from_edge_ends(side_of_point(plane, v.a, stats), side_of_point(plane, v.b, stats));
+      if (s != 2) return s;
       break;
     }
     case VertexKind::ThreePlane:
@@ -290,9 +288,8 @@ int Kernel::side(const Probe& plane, const VertexDef& v, KernelStats& stats) con
     case VertexKind::Input:
       return point_side(v.a);
     case VertexKind::EdgePlane: {
-      const int sa = point_side(v.a), sb = point_side(v.b);  // as in side() above
-      if (sa == 0) return sb;
-      if (sb == 0 || sa == sb) return sa;
+      const int s = side_from_edge_ends(point_side(v.a), point_side(v.b));
+      if (s != 2) return s;
       break;
     }
     case VertexKind::ThreePlane:
@@ -320,39 +317,36 @@ void Kernel::gather(PointBatch& batch) const {
 }
 
 namespace {
-// The filter over the batch; what it leaves undecided (2) goes to `exact`.
-template <class Exact>
+// The filter over the batch for the plane through points t; what it leaves undecided (2) is 0 for
+// t's points and for those known to lie on the plane (`on`, sorted), else the exact expansion's sign.
 detail::PlaneFilter batch_sides(const std::vector<glm::dvec3>& pts, const std::array<uint32_t, 3>& t,
-                                const Kernel::PointBatch& batch, int8_t* out, KernelStats& stats,
-                                Exact&& exact) {
+                                const std::vector<uint32_t>& on, const Kernel::PointBatch& batch, int8_t* out,
+                                KernelStats& stats) {
   const std::size_t n = batch.ids.size();
   stats.side_tests += n;
   const detail::PlaneFilter f = detail::plane_filter(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0]);
   detail::filtered_orient3d_signs(f, batch.x.data(), batch.y.data(), batch.z.data(), n, out);
-  for (std::size_t i = 0; i < n; ++i)
-    if (out[i] == 2) {
-      const uint32_t q = batch.ids[i];
-      out[i] = static_cast<int8_t>(q == t[0] || q == t[1] || q == t[2] ? 0 : exact(q, [&] {
-        return detail::orient3d_sign_exact(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[q][0]);
-      }));
-    }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (out[i] != 2) continue;
+    const uint32_t q = batch.ids[i];
+    const bool known = q == t[0] || q == t[1] || q == t[2] || std::binary_search(on.begin(), on.end(), q);
+    out[i] = static_cast<int8_t>(
+        known ? 0 : detail::orient3d_sign_exact(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[q][0]));
+  }
   return f;
 }
 }  // namespace
 
 detail::PlaneFilter Kernel::sides_of_points(uint32_t plane, const PointBatch& batch, int8_t* out,
                                             KernelStats& stats) const {
-  const auto& extra = impl_->extra_points[plane];
-  return batch_sides(
-      impl_->points, impl_->plane_points[plane], batch, out, stats, [&](uint32_t q, auto&& orient) {
-        return !extra.empty() && std::binary_search(extra.begin(), extra.end(), q) ? 0 : orient();
-      });
+  return batch_sides(impl_->points, impl_->plane_points[plane], impl_->extra_points[plane], batch, out,
+                     stats);
 }
 
 detail::PlaneFilter Kernel::sides_of_points(const std::array<uint32_t, 3>& plane, const PointBatch& batch,
                                             int8_t* out, KernelStats& stats) const {
-  return batch_sides(impl_->points, plane, batch, out, stats,
-                     [](uint32_t, auto&& orient) { return orient(); });
+  static const std::vector<uint32_t> none;
+  return batch_sides(impl_->points, plane, none, batch, out, stats);
 }
 
 Kernel::EdgeCut Kernel::edge_cut(const VertexDef& v) const {

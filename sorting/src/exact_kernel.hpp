@@ -85,6 +85,10 @@ class Kernel {
   /// The same for the unregistered plane through input points `plane` (a probe's points).
   detail::PlaneFilter sides_of_points(const std::array<uint32_t, 3>& plane, const PointBatch& batch,
                                       int8_t* out, KernelStats& stats) const;
+  /// The side of an EdgePlane vertex where the sides of its edge's ends settle it: the point is strictly
+  /// between them, so the plane's value there is a positive mix of theirs. 2 when they are strictly
+  /// opposite (then the cut point itself must be tested).
+  static int side_from_edge_ends(int sa, int sb) { return sa == 0 ? sb : (sb == 0 || sa == sb) ? sa : 2; }
   /// What the side of an EdgePlane vertex needs from its cutting plane Q, computed once for many
   /// planes: Q's filtered orient3d values at the edge ends a and b, and Q's exact sign at a.
   struct EdgeCut {

@@ -250,23 +250,24 @@ inline TripleFilter triple_filter(const double u[3], const double v[3]) {
           {std::fabs(m1) + std::fabs(m2), std::fabs(m3) + std::fabs(m4), std::fabs(m5) + std::fabs(m6)}};
 }
 
-// Stage 1 for (u x v) . w, the cross product's share taken from f: the computed value and the bound on
-// its error. These are the operations the bound counts, in its order.
-inline FilteredValue filtered_value(const TripleFilter& f, double w0, double w1, double w2) {
-  const double det = f.n[0] * w0 + f.n[1] * w1 + f.n[2] * w2;
-  const double permanent =
-      f.weight[0] * std::fabs(w0) + f.weight[1] * std::fabs(w1) + f.weight[2] * std::fabs(w2);
+// Stage 1 for (u x v) . w, the cross product's share (n, weight) taken from triple_filter: the computed
+// value and the bound on its error. These are the operations the bound counts, in its order.
+inline FilteredValue filtered_value(const double n[3], const double weight[3], double w0, double w1,
+                                    double w2) {
+  const double det = n[0] * w0 + n[1] * w1 + n[2] * w2;
+  const double permanent = weight[0] * std::fabs(w0) + weight[1] * std::fabs(w1) + weight[2] * std::fabs(w2);
   return {det, kTripleBound * permanent + kTinyBound};
 }
 
 // Its sign where the bound proves it: 1, -1, or 2 when undecided.
-inline int filtered_sign(const TripleFilter& f, double w0, double w1, double w2) {
-  const FilteredValue v = filtered_value(f, w0, w1, w2);
+inline int filtered_sign(const double n[3], const double weight[3], double w0, double w1, double w2) {
+  const FilteredValue v = filtered_value(n, weight, w0, w1, w2);
   return v.value > v.bound ? 1 : (-v.value > v.bound ? -1 : 2);
 }
 
 inline int filtered_triple_sign(const double u[3], const double v[3], const double w[3]) {
-  return filtered_sign(triple_filter(u, v), w[0], w[1], w[2]);
+  const TripleFilter t = triple_filter(u, v);
+  return filtered_sign(t.n, t.weight, w[0], w[1], w[2]);
 }
 
 }  // namespace
@@ -298,14 +299,12 @@ PlaneFilter plane_filter(const double a[3], const double b[3], const double c[3]
 
 void filtered_orient3d_signs(const PlaneFilter& f, const double* x, const double* y, const double* z,
                              std::size_t count, int8_t* out) {
-  const TripleFilter t = {{f.n[0], f.n[1], f.n[2]}, {f.weight[0], f.weight[1], f.weight[2]}};
   for (std::size_t i = 0; i < count; ++i)
-    out[i] = static_cast<int8_t>(filtered_sign(t, x[i] - f.a[0], y[i] - f.a[1], z[i] - f.a[2]));
+    out[i] = static_cast<int8_t>(filtered_sign(f.n, f.weight, x[i] - f.a[0], y[i] - f.a[1], z[i] - f.a[2]));
 }
 
 FilteredValue filtered_orient3d_value(const PlaneFilter& f, const double d[3]) {
-  const TripleFilter t = {{f.n[0], f.n[1], f.n[2]}, {f.weight[0], f.weight[1], f.weight[2]}};
-  return filtered_value(t, d[0] - f.a[0], d[1] - f.a[1], d[2] - f.a[2]);
+  return filtered_value(f.n, f.weight, d[0] - f.a[0], d[1] - f.a[1], d[2] - f.a[2]);
 }
 
 int cross_dot_sign(const double a[3], const double b[3], const double c[3], const double v[3]) {
