@@ -574,7 +574,7 @@ void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, Sampl
   s.signs.assign(ids.size() + 1, 0);
 }
 
-// classify_by with Kernel::side for sample polygon k, its input points' signs already in s.signs: what
+// classify() with Kernel::side for sample polygon k, its input points' signs already in s.signs: what
 // the points leave open goes to constructed(v). `plane` is the candidate's id, kNone for a probe.
 template <class Constructed>
 Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t plane,
