@@ -248,6 +248,7 @@ class Builder {
       uint32_t c = kNone;    // EdgePlane: the cutting plane (defs_[def].c, kept here for the inner loop)
       uint32_t def = kNone;  // cut vertices: the definition
       exact::Kernel::EdgeCut cut;  // EdgePlane: for Kernel::filtered_cut_side
+      exact::Kernel::Enclosure box;  // ThreePlane: for Kernel::filtered_enclosure_side
     };
     std::vector<uint32_t> polys, first;  // vertices of polys[k]: first[k] to first[k + 1]
     std::vector<VertexKind> deepest;     // per polygon, the highest kind of its vertices
@@ -555,6 +556,7 @@ void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, Sampl
           break;
         case VertexKind::ThreePlane:
           v.def = id;
+          v.box = kernel_->enclosure(d);
           break;
       }
       deepest = std::max(deepest, d.kind);
@@ -610,7 +612,12 @@ Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t pl
       }
     } else {
       const VertexDef& d = defs_[v.def];
-      side = d.a == plane || d.b == plane || d.c == plane ? 0 : constructed(d);
+      if (d.a == plane || d.b == plane || d.c == plane) {
+        side = 0;
+      } else {
+        side = exact::Kernel::filtered_enclosure_side(filter, v.box);
+        if (side == 2) side = constructed(d);
+      }
     }
     pos |= side > 0;
     neg |= side < 0;

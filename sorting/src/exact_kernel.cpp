@@ -384,6 +384,49 @@ int Kernel::filtered_cut_side(const detail::PlaneFilter& f, const double pa[3], 
   return 2;
 }
 
+Kernel::Enclosure Kernel::enclosure(const VertexDef& v) const {
+  Vec<Interval> c;
+  {
+    CGAL::Protect_FPU_rounding<true> rounding;
+    c = coordinates<Interval>(v, impl_->interval_plane_of(), impl_->interval_point_of());
+  }
+  Enclosure e;
+  const Interval* axes[3] = {&c.x, &c.y, &c.z};
+  for (int k = 0; k < 3; ++k) {
+    const double lo = axes[k]->inf(), hi = axes[k]->sup();
+    double& centre = e.center[k];
+    double& radius = e.radius[k];
+    // Halving is exact and a rounded sum of two values in [lo, hi] stays in it; each difference rounds
+    // down by at most a factor 1 - u, which 1 + 2^-50 makes up.
+    centre = 0.5 * lo + 0.5 * hi;
+    radius = std::max(hi - centre, centre - lo) * (1.0 + 0x1p-50);
+    if (!std::isfinite(lo) || !std::isfinite(hi)) {
+      centre = 0.0, radius = HUGE_VAL;
+    } else if (!detail::in_exact_range(centre)) {
+      // The filter needs points in range: a centre too small becomes 0, one too large decides nothing.
+      radius = std::fabs(centre) < 1.0 ? (radius + std::fabs(centre)) * (1.0 + 0x1p-50) : HUGE_VAL;
+      centre = 0.0;
+    }
+  }
+  return e;
+}
+
+// With N the plane's exact normal and x the exact vertex, P(x) = P(c) + N . (x - c). The filter bounds
+// |P(c) - value| (c is a double point in range); |N . (x - c)| <= sum |N_k| r_k. The filter's weight_k
+// is |fl(u_i v_j)| + |fl(u_j v_i)| rounded, for the rounded differences u, v: the exact |N_k| is at most
+// weight_k / (1 - u)^4 (two differences, a product, the sum), and the computed sum of weight_k r_k at
+// least (1 - u)^3 of the exact one, so 1 + 8u covers both; 1 + 2^-48 the last roundings, 2^-1000
+// products that underflow. Infinite radii or an overflow make the bound infinite or NaN: undecided.
+int Kernel::filtered_enclosure_side(const detail::PlaneFilter& f, const Enclosure& e) {
+  constexpr double u = 0x1p-53;
+  const detail::FilteredValue at = detail::filtered_orient3d_value(f, e.center);
+  const double spread = f.weight[0] * e.radius[0] + f.weight[1] * e.radius[1] + f.weight[2] * e.radius[2];
+  const double bound = (at.bound + spread * (1.0 + 8.0 * u)) * (1.0 + 0x1p-48) + 0x1p-1000;
+  if (at.value > bound) return 1;
+  if (-at.value > bound) return -1;
+  return 2;
+}
+
 void Kernel::add_point_on_plane(uint32_t plane, uint32_t point) {
   const auto& t = impl_->plane_points[plane];
   if (point == t[0] || point == t[1] || point == t[2]) return;

@@ -101,6 +101,16 @@ class Kernel {
   /// P = (Q(a) P(b) - P(a) Q(b)) / (Q(a) - Q(b)), whose denominator has the sign of Q(a).
   static int filtered_cut_side(const detail::PlaneFilter& f, const double pa[3], const double pb[3],
                                const EdgeCut& cut);
+  /// A box around a constructed vertex, computed once for many planes: the exact vertex lies within
+  /// `radius` of `center` on every axis (a radius is infinite where intervals could not bound it).
+  struct Enclosure {
+    double center[3] = {0, 0, 0}, radius[3] = {0, 0, 0};
+  };
+  Enclosure enclosure(const VertexDef& v) const;
+  /// The side of the vertex that `e` encloses against the plane whose filter is f: +1 or -1 where the
+  /// filter's value at the centre exceeds its error bound plus what the box can add, 2 otherwise (then
+  /// the vertex itself must be tested).
+  static int filtered_enclosure_side(const detail::PlaneFilter& f, const Enclosure& e);
   /// side() of a vertex that no input point settles: a ThreePlane vertex, or an EdgePlane vertex whose
   /// edge ends are strictly on opposite sides. Interval arithmetic, then rationals.
   int side_of_constructed(uint32_t plane, const VertexDef& v, KernelStats& stats) const;

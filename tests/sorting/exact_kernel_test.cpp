@@ -2,7 +2,8 @@
 // every side exactly as the same plane registered with add_plane does, for all three kinds of vertex,
 // including the vertices that lie exactly on the plane (where only the rational fallback can decide).
 // The batched side tests of the splitter's scoring (sides_of_points, side_of_constructed) decide as
-// side_of_point and side do, one by one.
+// side_of_point and side do, one by one, and the double filters on cut points and on three-plane
+// vertices' boxes prove a side only where it is the exact one.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,6 +18,7 @@
 #include <glm/glm.hpp>
 
 #include "exact_kernel.hpp"
+#include "robust_orient3d.hpp"
 
 namespace {
 
@@ -125,7 +127,8 @@ TEST(ExactKernel, ProbePlaneDecidesLikeTheRegisteredPlane) {
 
 TEST(ExactKernel, BatchedSidesDecideLikeOneByOne) {
   std::vector<std::unique_ptr<Kernel>> keep;
-  std::size_t compared = 0, on_plane = 0, constructed = 0, cut_proven = 0, cut_on_plane = 0;
+  std::size_t compared = 0, on_plane = 0, constructed = 0, cut_proven = 0, cut_on_plane = 0, box_proven = 0,
+              box_on_plane = 0;
   for (uint32_t seed = 1; seed <= 6; ++seed) {
     Kernel* kernel = nullptr;
     // Far from the origin the filter leaves more to the exact arithmetic.
@@ -193,19 +196,57 @@ TEST(ExactKernel, BatchedSidesDecideLikeOneByOne) {
             ++cut_proven;
           }
           cut_on_plane += expected == 0;
+        } else {
+          // So does the filter on a three-plane vertex's enclosing box.
+          const int filtered = Kernel::filtered_enclosure_side(filter, kernel->enclosure(v));
+          if (filtered != 2) {
+            ASSERT_EQ(filtered, expected) << "seed " << seed << " plane " << plane;
+            ++box_proven;
+          }
+          box_on_plane += expected == 0;
         }
       }
     }
   }
   std::printf(
       "  %zu point sides compared (%zu on the plane), %zu constructed (%zu cut points proven by "
-      "the double filter, %zu on the plane)\n",
-      compared, on_plane, constructed, cut_proven, cut_on_plane);
+      "the double filter, %zu on the plane; %zu three-plane vertices proven by their boxes, %zu on the "
+      "plane)\n",
+      compared, on_plane, constructed, cut_proven, cut_on_plane, box_proven, box_on_plane);
   EXPECT_GT(compared, 5000u);
   EXPECT_GT(cut_proven, 500u) << "the filter on cut points should decide most of them";
   EXPECT_GT(cut_on_plane, 20u) << "... and leave the ones exactly on the plane to the exact path";
+  EXPECT_GT(box_proven, 200u) << "the filter on three-plane vertices should decide most of them";
+  EXPECT_GT(box_on_plane, 20u) << "... and leave the ones exactly on the plane to the exact path";
   EXPECT_GT(on_plane, 200u) << "the grid should put many points exactly on the planes";
   EXPECT_GT(constructed, 100u);
+}
+
+// The box filter on hand-made boxes against the plane z = 1: it proves a side only where the whole box
+// is on it, and never for a box it cannot bound.
+TEST(ExactKernel, EnclosureFilterProvesOnlyWholeBoxes) {
+  const double a[3] = {0, 0, 1}, b[3] = {1, 0, 1}, c[3] = {0, 1, 1};  // normal +z
+  const lucent::detail::PlaneFilter f = lucent::detail::plane_filter(a, b, c);
+  auto side = [&](double z, double radius) {
+    Kernel::Enclosure e;
+    e.center[0] = 0.25, e.center[1] = -3.0, e.center[2] = z;
+    for (double& r : e.radius) r = radius;
+    return Kernel::filtered_enclosure_side(f, e);
+  };
+  EXPECT_EQ(side(2.0, 0.0), 1);
+  EXPECT_EQ(side(0.0, 0.0), -1);
+  EXPECT_EQ(side(2.0, 0.9), 1);
+  EXPECT_EQ(side(0.0, 0.9), -1);
+  EXPECT_EQ(side(2.0, 1.0), 2) << "the box touches the plane";
+  EXPECT_EQ(side(1.0 + 0x1p-40, 0x1p-40), 2);
+  EXPECT_EQ(side(1.0 + 0x1p-40, 0x1p-42), 1);
+  EXPECT_EQ(side(1.0, 0.0), 2) << "on the plane: only the exact path can say 0";
+  EXPECT_EQ(side(2.0, HUGE_VAL), 2);
+  EXPECT_EQ(side(std::nan(""), 0.0), 2);
+  // An infinite radius on an axis the normal does not weigh still decides nothing (0 x inf is NaN).
+  Kernel::Enclosure e;
+  e.center[2] = 5.0, e.radius[0] = HUGE_VAL;
+  EXPECT_EQ(Kernel::filtered_enclosure_side(f, e), 2);
 }
 
 }  // namespace
