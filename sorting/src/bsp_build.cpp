@@ -256,7 +256,8 @@ class Builder {
     exact::Kernel::PointBatch points;
     std::vector<int8_t> signs;  // of `points` for the candidate being scored, then a 0
   };
-  void sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const;
+  void sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,
+              Sample& s) const;
   template <class Constructed>
   Placement sampled_placement(const Sample& s, std::size_t k, uint32_t plane,
                               const detail::PlaneFilter& filter, Constructed&& constructed) const;
@@ -271,6 +272,7 @@ class Builder {
     };
     std::vector<Shortlisted> shortlist;
     Sample full, coarse;  // the scoring samples (see sample())
+    std::vector<uint32_t> slot;  // per input point: its index in the sample being gathered, else kNone
   };
   uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                            std::array<uint32_t, 3>& points) const;
@@ -529,11 +531,18 @@ Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sid
   return placement_of(pos, neg);  // neither: all on the plane, a coplanar triangle whose plane merge was missed
 }
 
-// polys[0], polys[step], ... with their vertices and their input points (each once, in id order).
-void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const {
+// polys[0], polys[step], ... with their vertices and their input points (each once, in the order they are
+// met; `slot` maps a point to its index while the sample is gathered and is all kNone again after).
+void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,
+                     Sample& s) const {
   s.polys.clear(), s.first.clear(), s.deepest.clear(), s.vertices.clear();
   std::vector<uint32_t>& ids = s.points.ids;
   ids.clear();
+  slot.resize(points_.size(), kNone);
+  auto index = [&](uint32_t p) {
+    if (slot[p] == kNone) slot[p] = static_cast<uint32_t>(ids.size()), ids.push_back(p);
+    return slot[p];
+  };
   for (std::size_t i = 0; i < polys.size(); i += step) {
     s.polys.push_back(polys[i]);
     s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
@@ -546,13 +555,11 @@ void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, Sampl
       v.kind = d.kind;
       switch (d.kind) {
         case VertexKind::Input:
-          v.a = v.b = d.a;
-          ids.push_back(d.a);
+          v.a = v.b = index(d.a);
           break;
         case VertexKind::EdgePlane:
-          v.a = d.a, v.b = d.b, v.c = d.c, v.def = id;
+          v.a = index(d.a), v.b = index(d.b), v.c = d.c, v.def = id;
           v.cut = kernel_->edge_cut(d);
-          ids.push_back(d.a), ids.push_back(d.b);
           break;
         case VertexKind::ThreePlane:
           v.def = id;
@@ -565,13 +572,9 @@ void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, Sampl
     s.deepest.push_back(deepest);
   }
   s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
-  std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  auto index = [&](uint32_t& p) {
-    p = p == kNone ? static_cast<uint32_t>(ids.size())
-                   : static_cast<uint32_t>(std::lower_bound(ids.begin(), ids.end(), p) - ids.begin());
-  };
-  for (Sample::Vertex& v : s.vertices) index(v.a), index(v.b);
+  for (Sample::Vertex& v : s.vertices)
+    if (v.kind == VertexKind::ThreePlane) v.a = v.b = static_cast<uint32_t>(ids.size());
+  for (uint32_t p : ids) slot[p] = kNone;
   kernel_->gather(s.points);
   s.signs.assign(ids.size() + 1, 0);
 }
@@ -675,7 +678,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
   const bool score_faces = candidates.size() > 1 || (options_.point_candidates > 0 && n > 1);
   Sample& full = local.full;
   if (score_faces) {
-    sample(polys, stride, full);
+    sample(polys, stride, local.slot, full);
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       const uint32_t plane = candidates[c];
       const detail::PlaneFilter filter =
@@ -705,7 +708,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
   local.tried.clear();
   local.shortlist.clear();
   Sample& coarse = local.coarse;
-  sample(polys, 8 * stride, coarse);
+  sample(polys, 8 * stride, local.slot, coarse);
   bool point_plane = false;
   // A small node has few distinct such planes: a few draws per polygon find most of them.
   const std::size_t attempts = std::min<std::size_t>(options_.point_candidates, 8 * n);
