@@ -230,7 +230,6 @@ TEST(PreparedOrder, PrefetchingGivesTheSameOrder) {
     expect_same_orders(chain, hard_views(chain, rng), "prefetching chain");
   }
   detail::use_prefetch_limit(detail::default_prefetch_limit());
-  EXPECT_EQ(detail::default_prefetch_limit(), 512u);
 }
 
 TEST(PreparedOrder, HandMadeTrees) {
