@@ -55,7 +55,8 @@ struct BuildOptions {
   uint64_t seed = 1;             ///< seed of the deterministic sampling
   /// Worker threads for the exact build (0 = one per core). The output is the same for every count.
   uint32_t threads = 0;
-  /// score = split_weight * splits + |front - back| (exact kernel: - 4 * fragments on the plane)
+  /// score = split_weight * splits + |front - back| (exact kernel: - 4 * fragments on the plane, and
+  /// - 200 for a plane that splits no sampled fragment)
   double split_weight = 12.0;
   std::size_t max_fragments = 0; ///< stop with BuildError past this many; 0 = 16 * input + 10^6
   std::size_t max_memory_bytes = 0;  ///< stop with BuildError when the build's arrays would pass this;
