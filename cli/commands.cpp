@@ -142,6 +142,7 @@ void apply_splitter(const SplitterArgs& args, BuildOptions& options) {
   options.point_candidates = args.point_candidates;
   options.score_sample = args.score_sample;
   options.split_weight = args.split_weight;
+  options.free_cut = args.free_cut;
   options.seed = args.seed;
 }
 

@@ -53,6 +53,7 @@ struct SplitterArgs {
   uint32_t point_candidates = lucent::BuildOptions{}.point_candidates;
   uint32_t score_sample = lucent::BuildOptions{}.score_sample;
   double split_weight = lucent::BuildOptions{}.split_weight;
+  double free_cut = lucent::BuildOptions{}.free_cut;
   uint64_t seed = lucent::BuildOptions{}.seed;
 };
 

@@ -50,6 +50,11 @@ void add_splitter_options(CLI::App* sub, SplitterArgs& s) {
          "BSP splitter: score = weight x spanning + |front - back| (- 4 x on the plane, exact kernel)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  sub->add_option("--free-cut", s.free_cut,
+                  "BSP splitter (exact kernel): score bonus of a plane that splits no sampled fragment "
+                  "(lower growth, deeper tree, slower build; 0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->add_option("--seed", s.seed, "BSP splitter: seed of the deterministic sampling")
       ->capture_default_str();
 }

@@ -630,7 +630,7 @@ Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t pl
 
 // The splitter of a node, from two families of candidates scored alike on an evenly strided sample
 // of options.score_sample polygons, split_weight * spanning + |front - back| - kOnWeight * on, less
-// kFreeCut for a candidate that spans no sampled polygon (a free cut: taken even when unbalanced, it
+// options.free_cut for a candidate that spans no sampled polygon (a free cut: taken even when unbalanced, it
 // peels polygons off that a balanced cut would have split later; README, "How the splitter chooses"):
 //  - support planes of the node's polygons (all distinct ones up to options.candidates, else a seeded
 //    sample), which consume the polygons on them;
@@ -642,7 +642,7 @@ Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t pl
 // Returns the support plane, or kNone with `points` set to the three input points of the winner.
 uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                                   std::array<uint32_t, 3>& points) const {
-  constexpr double kOnWeight = 4.0, kFreeCut = 200.0;
+  constexpr double kOnWeight = 4.0;
   struct Counts {
     std::size_t front = 0, back = 0, spans = 0, on = 0;
     void add(Placement p) {
@@ -653,7 +653,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     }
     double score(const BuildOptions& o) const {
       return o.split_weight * double(spans) + std::fabs(double(front) - double(back)) -
-             kOnWeight * double(on) - (spans == 0 ? kFreeCut : 0.0);
+             kOnWeight * double(on) - (spans == 0 ? o.free_cut : 0.0);
     }
   };
   const std::size_t n = polys.size();

@@ -167,6 +167,20 @@ TEST(BspBuild, SplitsByNodeSizeAccountForEverySplit) {
   }
 }
 
+// Free cuts (BuildOptions::free_cut) take the planes that split nothing first: fewer fragments on the
+// meshes where README measures it for every seed (pig, teapot_npm), and the same orders' correctness.
+TEST(BspBuild, FreeCutsLowerGrowth) {
+  for (const char* name : {"pig.off", "teapot_npm.off"}) {
+    Scene scene = load_scene(mesh_path(name));
+    BuildOptions off;
+    off.free_cut = 0.0;
+    const BuildResult with = build_bsp(scene), without = build_bsp(scene, off);
+    EXPECT_LT(with.stats.fragments, without.stats.fragments) << name;
+    EXPECT_LT(with.stats.splits, without.stats.splits) << name;
+    expect_zero_violations(scene, without, 8);
+  }
+}
+
 TEST(BspBuild, FragmentLimitIsAClearError) {
   Scene scene = generate_scene("soup");
   BuildOptions o;

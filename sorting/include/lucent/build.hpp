@@ -56,8 +56,11 @@ struct BuildOptions {
   /// Worker threads for the exact build (0 = one per core). The output is the same for every count.
   uint32_t threads = 0;
   /// score = split_weight * splits + |front - back| (exact kernel: - 4 * fragments on the plane, and
-  /// - 200 for a plane that splits no sampled fragment)
+  /// - free_cut for a plane that splits no sampled fragment)
   double split_weight = 12.0;
+  /// Exact kernel: how much a free cut (a plane that splits no sampled fragment) is preferred, in units
+  /// of |front - back|. Lower growth for a deeper tree and a slower build; 0 turns it off.
+  double free_cut = 200.0;
   std::size_t max_fragments = 0; ///< stop with BuildError past this many; 0 = 16 * input + 10^6
   std::size_t max_memory_bytes = 0;  ///< stop with BuildError when the build's arrays would pass this;
                                      ///< 0 = three quarters of the machine's physical memory
