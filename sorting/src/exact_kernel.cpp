@@ -396,13 +396,15 @@ Kernel::Enclosure Kernel::enclosure(const VertexDef& v) const {
     const double lo = axes[k]->inf(), hi = axes[k]->sup();
     double& centre = e.center[k];
     double& radius = e.radius[k];
+    if (!std::isfinite(lo) || !std::isfinite(hi)) {
+      centre = 0.0, radius = HUGE_VAL;
+      continue;
+    }
     // Halving is exact and a rounded sum of two values in [lo, hi] stays in it; each difference rounds
     // down by at most a factor 1 - u, which 1 + 2^-50 makes up.
     centre = 0.5 * lo + 0.5 * hi;
     radius = std::max(hi - centre, centre - lo) * (1.0 + 0x1p-50);
-    if (!std::isfinite(lo) || !std::isfinite(hi)) {
-      centre = 0.0, radius = HUGE_VAL;
-    } else if (!detail::in_exact_range(centre)) {
+    if (!detail::in_exact_range(centre)) {
       // The filter needs points in range: a centre too small becomes 0, one too large decides nothing.
       radius = std::fabs(centre) < 1.0 ? (radius + std::fabs(centre)) * (1.0 + 0x1p-50) : HUGE_VAL;
       centre = 0.0;

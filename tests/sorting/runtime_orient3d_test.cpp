@@ -317,9 +317,6 @@ TEST(Orient3d, NormalFitsPoints) {
   EXPECT_FALSE(detail::normal_fits_points(z, p0, p0, p2));  // collinear
 }
 
-// The filtered cross_signs and normal_fits_points decide as the exact ones, on random triangles at
-// many scales, triangles nearly on a line far from the origin, and normals scaled per component by
-// factors on both sides of the 1 + 2^-45 the test allows (where the filter must hand over).
 // One plane, batches of every length from 0 to 40 (vector bodies and tails), points random, rounded
 // onto the plane far from the origin, and exactly on it: each proven sign is the reference, no 0 is
 // ever proven, and the easy points are proven.
@@ -363,6 +360,9 @@ TEST(Orient3d, BatchedFilterProvesOnlyTheExactSign) {
   EXPECT_GT(undecided, 100);  // the points on it, and many of those rounded onto it far out
 }
 
+// The filtered cross_signs and normal_fits_points decide as the exact ones, on random triangles at
+// many scales, triangles nearly on a line far from the origin, and normals scaled per component by
+// factors on both sides of the 1 + 2^-45 the test allows (where the filter must hand over).
 TEST(Orient3d, FilteredCrossSignsAndNormalFitAgreeWithExact) {
   const double axes[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   std::mt19937_64 rng(5);
