@@ -143,6 +143,7 @@ void apply_splitter(const SplitterArgs& args, BuildOptions& options) {
   options.score_sample = args.score_sample;
   options.split_weight = args.split_weight;
   options.free_cut = args.free_cut;
+  options.free_cut_inherit = args.free_cut_inherit;
   options.seed = args.seed;
 }
 

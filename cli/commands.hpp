@@ -47,13 +47,14 @@ struct KernelArgs {
 };
 
 /// The splitter's sampling and score (`--candidates`, `--point-candidates`, `--score-sample`,
-/// `--split-weight`, `--seed`), shared by every command that builds.
+/// `--split-weight`, `--free-cut`, `--free-cut-inherit`, `--seed`), shared by every command that builds.
 struct SplitterArgs {
   uint32_t candidates = lucent::BuildOptions{}.candidates;
   uint32_t point_candidates = lucent::BuildOptions{}.point_candidates;
   uint32_t score_sample = lucent::BuildOptions{}.score_sample;
   double split_weight = lucent::BuildOptions{}.split_weight;
   double free_cut = lucent::BuildOptions{}.free_cut;
+  uint32_t free_cut_inherit = lucent::BuildOptions{}.free_cut_inherit;
   uint64_t seed = lucent::BuildOptions{}.seed;
 };
 

@@ -55,6 +55,10 @@ void add_splitter_options(CLI::App* sub, SplitterArgs& s) {
                   "(lower growth, deeper tree, slower build; 0: off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  sub->add_option("--free-cut-inherit", s.free_cut_inherit,
+                  "BSP splitter (exact kernel): a node's other free cuts handed to its children, which take "
+                  "the first still free without scoring (faster build; 0: every node scores)")
+      ->capture_default_str();
   sub->add_option("--seed", s.seed, "BSP splitter: seed of the deterministic sampling")
       ->capture_default_str();
 }

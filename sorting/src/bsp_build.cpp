@@ -204,12 +204,20 @@ struct ConvexShell {
   std::vector<uint32_t> adj_first, adj;  // edges of K's triangulated boundary, CSR over local ids
 };
 
+// A plane a node may take: a support plane, or (plane == kNone) the plane through three input points.
+struct PlaneChoice {
+  uint32_t plane = kNone;
+  std::array<uint32_t, 3> points{kNone, kNone, kNone};
+};
+
 // A node still to build: the polygons that reach it and where it hangs.
 struct Work {
   int32_t parent;
   bool front_side;
   std::vector<uint32_t> polys;
   std::size_t depth;
+  // Free cuts its parent's scoring found besides the one it took, best first: tried before scoring.
+  std::vector<PlaneChoice> free_cuts;
 };
 
 class Builder {
@@ -271,11 +279,13 @@ class Builder {
       std::array<uint32_t, 3> key, points;
     };
     std::vector<Shortlisted> shortlist;
+    std::vector<std::pair<double, PlaneChoice>> free_found;  // free cuts scored, in scoring order
     Sample full, coarse;  // the scoring samples (see sample())
     std::vector<uint32_t> slot;  // per input point: its index in the sample being gathered, else kNone
   };
   uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
-                           std::array<uint32_t, 3>& points) const;
+                           std::array<uint32_t, 3>& points, const std::vector<PlaneChoice>& inherited,
+                           std::vector<PlaneChoice>& free_cuts) const;
   const uint32_t* points_at(int axis, double c);
   Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
   void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
@@ -639,9 +649,15 @@ Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t pl
 //    vertices, adding no vertex and no T-junction, where a support plane cuts across (README,
 //    "How the splitter chooses", has what it does to growth). It must have sampled polygons on both sides
 //    (front or spanning, and back or spanning), so every such node makes progress.
+// When the winner is a free cut, the other free cuts scored (up to options.free_cut_inherit, best
+// first) go to `free_cuts`, for the children: a node tries those it `inherited` first, on its own
+// sample, and takes the first still free (polygons on both sides, or on it) unscored, handing the rest
+// on. Large nodes otherwise score all candidates anew at every level of a run of free cuts, each of
+// which peels off only a few polygons (README, "How the splitter chooses").
 // Returns the support plane, or kNone with `points` set to the three input points of the winner.
 uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
-                                  std::array<uint32_t, 3>& points) const {
+                                  std::array<uint32_t, 3>& points, const std::vector<PlaneChoice>& inherited,
+                                  std::vector<PlaneChoice>& free_cuts) const {
   constexpr double kOnWeight = 4.0;
   struct Counts {
     std::size_t front = 0, back = 0, spans = 0, on = 0;
@@ -674,30 +690,75 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     return counts;
   };
 
+  // Counts on a sample for a support plane.
+  auto count_support_plane = [&](Sample& on, uint32_t plane) {
+    const detail::PlaneFilter filter =
+        kernel_->sides_of_points(plane, on.points, on.signs.data(), local.stats);
+    auto constructed = [&](const VertexDef& v) {
+      return kernel_->side_of_constructed(plane, v, local.stats);
+    };
+    Counts counts;
+    for (std::size_t k = 0; k < on.polys.size(); ++k)
+      counts.add(plane_of(on.polys[k]) == plane ? Placement::Coplanar
+                                                : sampled_placement(on, k, plane, filter, constructed));
+    return counts;
+  };
+  // A free cut that is sure progress: sampled polygons on both sides, or (support planes) on it.
+  auto free_progress = [](const Counts& c, bool support) {
+    return c.spans == 0 && ((c.front > 0 && c.back > 0) || (support && c.on > 0));
+  };
+  free_cuts.clear();
+  Sample& full = local.full;
+  // The parent's other free cuts first: the first still free here is taken unscored.
+  if (!inherited.empty() && n > 1) {
+    sample(polys, stride, local.slot, full);
+    for (std::size_t i = 0; i < inherited.size(); ++i) {
+      const PlaneChoice& c = inherited[i];
+      const bool support = c.plane != kNone;
+      if (free_progress(support ? count_support_plane(full, c.plane) : count_point_plane(full, c.points),
+                        support)) {
+        free_cuts.assign(inherited.begin() + std::ptrdiff_t(i) + 1, inherited.end());
+        points = c.points;
+        return c.plane;
+      }
+    }
+  }
+  local.free_found.clear();
+  auto found_free = [&](const Counts& counts, double score, const PlaneChoice& c) {
+    if (options_.free_cut > 0.0 && options_.free_cut_inherit > 0 && free_progress(counts, c.plane != kNone))
+      local.free_found.push_back({score, c});
+  };
+
   std::vector<uint32_t>& candidates = local.candidates;
   uint64_t s = detail::sample_support_planes(polys, seed, options_, plane_of, candidates);
   uint32_t best = candidates[0];
   double best_score = 0.0;
+  bool best_free = false;
   const bool score_faces = candidates.size() > 1 || (options_.point_candidates > 0 && n > 1);
-  Sample& full = local.full;
   if (score_faces) {
     sample(polys, stride, local.slot, full);
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       const uint32_t plane = candidates[c];
-      const detail::PlaneFilter filter =
-          kernel_->sides_of_points(plane, full.points, full.signs.data(), local.stats);
-      auto constructed = [&](const VertexDef& v) {
-        return kernel_->side_of_constructed(plane, v, local.stats);
-      };
-      Counts counts;
-      for (std::size_t k = 0; k < full.polys.size(); ++k)
-        counts.add(plane_of(full.polys[k]) == plane ? Placement::Coplanar
-                                                    : sampled_placement(full, k, plane, filter, constructed));
+      const Counts counts = count_support_plane(full, plane);
       const double score = counts.score(options_);
-      if (c == 0 || score < best_score) best = plane, best_score = score;
+      found_free(counts, score, {plane, {kNone, kNone, kNone}});
+      if (c == 0 || score < best_score) best = plane, best_score = score, best_free = counts.spans == 0;
     }
   }
-  if (n < 2 || options_.point_candidates == 0) return best;
+  // The free cuts besides the winner, best first (ties in scoring order), when the winner is one.
+  auto hand_down = [&](const PlaneChoice& winner) {
+    if (!best_free) return;
+    std::stable_sort(local.free_found.begin(), local.free_found.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (const auto& [score, c] : local.free_found) {
+      if (free_cuts.size() == options_.free_cut_inherit) break;
+      if (c.plane != winner.plane || (c.plane == kNone && c.points != winner.points)) free_cuts.push_back(c);
+    }
+  };
+  if (n < 2 || options_.point_candidates == 0) {
+    hand_down({best, {kNone, kNone, kNone}});
+    return best;
+  }
 
   // An input point among a polygon's vertices, drawn at random (a few tries: cut vertices are not).
   auto input_point = [&](const PolygonStore::Polygon& P, uint32_t other) {
@@ -751,12 +812,15 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     const Counts counts = count_point_plane(full, entry.points);
     if (counts.front + counts.spans == 0 || counts.back + counts.spans == 0) continue;  // no progress
     const double score = counts.score(options_);
+    found_free(counts, score, {kNone, entry.points});
     if (score < best_score) {
       best_score = score;
+      best_free = counts.spans == 0;
       points = entry.points;
       point_plane = true;
     }
   }
+  hand_down(point_plane ? PlaneChoice{kNone, points} : PlaneChoice{best, {kNone, kNone, kNone}});
   return point_plane ? kNone : best;
 }
 
@@ -930,7 +994,7 @@ void Builder::build_tree() {
 
   std::vector<uint32_t> all(tris_.size());
   std::iota(all.begin(), all.end(), 0u);
-  stack_.push_back({kNoChild, false, std::move(all), 1});
+  stack_.push_back({kNoChild, false, std::move(all), 1, {}});
   std::vector<int> sides;
   live_ = tris_.size();
   std::size_t next_report = 0;
@@ -942,6 +1006,7 @@ void Builder::build_tree() {
     Work work;
     uint32_t plane;              // kNone: the plane through `points`, registered when the node is made
     std::array<uint32_t, 3> points;
+    std::vector<PlaneChoice> free_cuts;  // for the children to try first (choose_splitter)
   };
   std::vector<Item> items;
   std::vector<uint32_t> to_score;
@@ -962,7 +1027,7 @@ void Builder::build_tree() {
         continue;
       }
       const uint32_t separating = touched_.size() > 1 ? separating_plane() : kNone;
-      items.push_back({std::move(w), separating, {kNone, kNone, kNone}});
+      items.push_back({std::move(w), separating, {kNone, kNone, kNone}, {}});
     }
     level.clear();
     level.shrink_to_fit();
@@ -973,7 +1038,8 @@ void Builder::build_tree() {
     auto score = [&](uint32_t i, Scratch& local) {
       const Work& w = items[i].work;
       const uint64_t place = uint64_t(int64_t(w.parent) + 1) * 2 + (w.front_side ? 1 : 0);
-      items[i].plane = choose_splitter(w.polys, mix(options_.seed ^ mix(place)), local, items[i].points);
+      items[i].plane = choose_splitter(w.polys, mix(options_.seed ^ mix(place)), local, items[i].points,
+                                       w.free_cuts, items[i].free_cuts);
     };
     // Worth threads (and starting TBB's) only when the level has some scoring to share out.
     std::size_t level_work = 0;
@@ -1055,8 +1121,9 @@ void Builder::build_tree() {
       }
       w.polys.clear();
       w.polys.shrink_to_fit();
-      if (!front.empty()) stack_.push_back({id, true, std::move(front), w.depth + 1});
-      if (!back.empty()) stack_.push_back({id, false, std::move(back), w.depth + 1});
+      if (!front.empty()) stack_.push_back({id, true, std::move(front), w.depth + 1, item.free_cuts});
+      if (!back.empty())
+        stack_.push_back({id, false, std::move(back), w.depth + 1, std::move(item.free_cuts)});
     }
   }
   kernel_->add_stats(own.stats);
@@ -1737,14 +1804,14 @@ bool Builder::try_convex_chain(Work& w) {
     }
     placed_ += nodes_[id].count;
     if (!done[l]) finish(l);
-    if (!outer.empty()) stack_.push_back({id, link.o > 0, std::move(outer), depth});
+    if (!outer.empty()) stack_.push_back({id, link.o > 0, std::move(outer), depth, {}});
   }
 
   // The rest, behind every link of the chain, and whatever of the shell waits with it.
   const std::size_t others_count = rest.size();
   for (const auto& f : fragments) rest.insert(rest.end(), f.begin(), f.end());
   stats_.convex_shell_triangles -= rest.size() - others_count;
-  if (!rest.empty()) stack_.push_back({parent, parent_front, std::move(rest), depth});
+  if (!rest.empty()) stack_.push_back({parent, parent_front, std::move(rest), depth, {}});
   return true;
 }
 

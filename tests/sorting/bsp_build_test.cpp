@@ -181,6 +181,20 @@ TEST(BspBuild, FreeCutsLowerGrowth) {
   }
 }
 
+// Inherited free cuts (BuildOptions::free_cut_inherit) spare the children of a free cut their scoring:
+// fewer of the side tests spent scoring (about half on these two, README), and still correct orders.
+TEST(BspBuild, InheritedFreeCutsSaveScoring) {
+  for (const char* name : {"pig.off", "teapot_npm.off"}) {
+    Scene scene = load_scene(mesh_path(name));
+    BuildOptions every_node;
+    every_node.free_cut_inherit = 0;
+    const BuildResult inherit = build_bsp(scene), scored = build_bsp(scene, every_node);
+    EXPECT_LT(double(inherit.stats.scoring_side_tests), 0.8 * double(scored.stats.scoring_side_tests))
+        << name;
+    expect_zero_violations(scene, inherit, 8);
+  }
+}
+
 TEST(BspBuild, FragmentLimitIsAClearError) {
   Scene scene = generate_scene("soup");
   BuildOptions o;

@@ -61,6 +61,9 @@ struct BuildOptions {
   /// Exact kernel: how much a free cut (a plane that splits no sampled fragment) is preferred, in units
   /// of |front - back|. Lower growth for a deeper tree and a slower build; 0 turns it off.
   double free_cut = 200.0;
+  /// Exact kernel: how many of a node's other free cuts its children inherit. A child takes the first
+  /// one still free on its own sample without scoring candidates (a faster build); 0: every node scores.
+  uint32_t free_cut_inherit = 16;
   std::size_t max_fragments = 0; ///< stop with BuildError past this many; 0 = 16 * input + 10^6
   std::size_t max_memory_bytes = 0;  ///< stop with BuildError when the build's arrays would pass this;
                                      ///< 0 = three quarters of the machine's physical memory
