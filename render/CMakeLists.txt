@@ -15,4 +15,6 @@ add_library(lucent_render
   src/compare.cpp
 )
 target_include_directories(lucent_render PUBLIC include)
-target_link_libraries(lucent_render PUBLIC lucent_runtime lucent_geometry PRIVATE PkgConfig::OSMESA PNG::PNG)
+# OSMesa's headers only: gl_context.cpp opens libOSMesa at run time (why: there).
+target_include_directories(lucent_render PRIVATE ${OSMESA_INCLUDE_DIRS})
+target_link_libraries(lucent_render PUBLIC lucent_runtime lucent_geometry PRIVATE PNG::PNG ${CMAKE_DL_LIBS})
