@@ -231,6 +231,25 @@ TEST_F(Cli, TruncatedOrCorruptedLbspIsRejected) {
   EXPECT_TRUE(files_except({"full.lbsp", "cut.lbsp", "flip.lbsp"}).empty());
 }
 
+// libOSMesa, and the LLVM it brings, is opened only when something is drawn (render/src/gl_context.cpp):
+// `build` and `info` never load it, `render` does. The dynamic loader's own log (LD_DEBUG=files) names
+// every library a run loads, linked or opened.
+TEST_F(Cli, OnlyDrawingLoadsOSMesa) {
+  ASSERT_FALSE(build("p.lbsp").empty());
+  auto loads_osmesa = [&](const std::string& args) {
+    const fs::path log = dir_ / ".loader";
+    const std::string cmd = "cd " + quote(dir_.string()) + " && LD_DEBUG=files " + quote(exe_) + " " + args +
+                            " >/dev/null 2>" + quote(log.string());
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << args;
+    const std::string text = read_bytes(log);
+    EXPECT_NE(text.find("file=libstdc++"), std::string::npos) << "no loader log for " << args;
+    return text.find("libOSMesa") != std::string::npos;
+  };
+  EXPECT_FALSE(loads_osmesa("info p.lbsp"));
+  EXPECT_FALSE(loads_osmesa("build " + quote(pinwheel()) + " -o q.lbsp"));
+  EXPECT_TRUE(loads_osmesa("render p.lbsp --method bsp --size 16x16 -o p.png"));
+}
+
 TEST_F(Cli, InfoShowsCountsAndJson) {
   nlohmann::json s = build("p.lbsp");
   ASSERT_FALSE(s.empty());
