@@ -1,9 +1,9 @@
 // The OSMesa context: one per process, OpenGL 4.5 core profile, entry points loaded through
 // OSMesaGetProcAddress. This is the only file that includes GL/osmesa.h.
 //
-// libOSMesa is opened when the first context is made, not linked: it brings LLVM, whose relocation
-// at start-up cost every lucent command about 45 ms (`lucent info` took 60 ms, 10 without it), and
-// only drawing needs it.
+// libOSMesa is opened when the first context is made, not linked: it brings LLVM, whose loading at
+// start-up cost every lucent command tens of milliseconds (README, "Library API", has the measurement),
+// and only drawing needs it.
 #include "gl_functions.hpp"
 
 #include <GL/osmesa.h>

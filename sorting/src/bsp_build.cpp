@@ -208,6 +208,7 @@ struct ConvexShell {
 struct PlaneChoice {
   uint32_t plane = kNone;
   std::array<uint32_t, 3> points{kNone, kNone, kNone};
+  bool operator==(const PlaneChoice& o) const { return plane == o.plane && points == o.points; }
 };
 
 // A node still to build: the polygons that reach it and where it hangs.
@@ -709,9 +710,11 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
   };
   free_cuts.clear();
   Sample& full = local.full;
+  bool full_gathered = false;  // `full` holds this node's sample
   // The parent's other free cuts first: the first still free here is taken unscored.
   if (!inherited.empty() && n > 1) {
     sample(polys, stride, local.slot, full);
+    full_gathered = true;
     for (std::size_t i = 0; i < inherited.size(); ++i) {
       const PlaneChoice& c = inherited[i];
       const bool support = c.plane != kNone;
@@ -724,9 +727,9 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     }
   }
   local.free_found.clear();
+  const bool inherit = options_.free_cut > 0.0 && options_.free_cut_inherit > 0;
   auto found_free = [&](const Counts& counts, double score, const PlaneChoice& c) {
-    if (options_.free_cut > 0.0 && options_.free_cut_inherit > 0 && free_progress(counts, c.plane != kNone))
-      local.free_found.push_back({score, c});
+    if (inherit && free_progress(counts, c.plane != kNone)) local.free_found.push_back({score, c});
   };
 
   std::vector<uint32_t>& candidates = local.candidates;
@@ -736,7 +739,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
   bool best_free = false;
   const bool score_faces = candidates.size() > 1 || (options_.point_candidates > 0 && n > 1);
   if (score_faces) {
-    sample(polys, stride, local.slot, full);
+    if (!full_gathered) sample(polys, stride, local.slot, full);
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       const uint32_t plane = candidates[c];
       const Counts counts = count_support_plane(full, plane);
@@ -752,7 +755,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
                      [](const auto& x, const auto& y) { return x.first < y.first; });
     for (const auto& [score, c] : local.free_found) {
       if (free_cuts.size() == options_.free_cut_inherit) break;
-      if (c.plane != winner.plane || (c.plane == kNone && c.points != winner.points)) free_cuts.push_back(c);
+      if (!(c == winner)) free_cuts.push_back(c);
     }
   };
   if (n < 2 || options_.point_candidates == 0) {

@@ -170,7 +170,9 @@ TEST(BspBuild, SplitsByNodeSizeAccountForEverySplit) {
 // Free cuts (BuildOptions::free_cut) take the planes that split nothing first: fewer fragments on the
 // meshes where README measures it for every seed (pig, teapot_npm). Inherited ones
 // (BuildOptions::free_cut_inherit) spare the children of a free cut their scoring: fewer of the side
-// tests spent scoring (38% and 47% fewer on these two). The orders stay correct either way.
+// tests spent scoring (about half on these two: `lucent build MESH --json --free-cut-inherit 0`, and
+// without the option, gives scoring_side_tests 5.88M and 2.98M on pig, 1.57M and 0.77M on teapot_npm).
+// The orders stay correct either way.
 TEST(BspBuild, FreeCutsLowerGrowthAndInheritedOnesSaveScoring) {
   for (const char* name : {"pig.off", "teapot_npm.off"}) {
     Scene scene = load_scene(mesh_path(name));
