@@ -11,6 +11,9 @@ target_include_directories(lucent_runtime PUBLIC include)
 # lucent_build: the exact BSP builder and the exact order checker (CGAL, via lucent_geometry).
 add_library(lucent_build
   src/bsp_build.cpp
+  src/bsp_splitter.cpp
+  src/convex_shells.cpp
+  src/bsp_output.cpp
   src/rounded_build.cpp
   src/exact_kernel.cpp
   src/model_assembly.cpp

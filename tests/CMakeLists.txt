@@ -18,7 +18,7 @@ add_subdirectory(sorting)
 add_subdirectory(render)
 add_subdirectory(cli)
 
-# The builder's suite (owned with sorting/src/bsp_build.cpp).
+# The builder's suite (owned with sorting/src/bsp_build.cpp and the files bsp_builder.hpp names).
 lucent_test(bsp_build_test SOURCES sorting/bsp_build_test.cpp LIBS lucent_build)
 lucent_test(bsp_stability_test SOURCES sorting/bsp_stability_test.cpp LIBS lucent_build)
 lucent_test(convex_shell_test SOURCES sorting/convex_shell_test.cpp LIBS lucent_build)

@@ -1,4 +1,4 @@
-// The builder's convex-shell fast path (bsp_build.cpp, section 2a): closed components in convex position
+// The builder's convex-shell fast path (convex_shells.cpp): closed components in convex position
 // become one chain of nodes without pair classification. What it must show: the path is taken where it
 // applies (nested UV spheres, whose quads fold by an ulp; tessellated boxes with coplanar faces; a box
 // whose diagonals fold visibly inward, so that some triangles are chords of the hull), never where it

@@ -1,0 +1,319 @@
+// The exact BSP builder's declarations, shared by its translation units (private to lucent_build):
+// bsp_build.cpp (input, tree, the entry point; its opening comment is the overview), bsp_splitter.cpp
+// (choosing a node's plane), convex_shells.cpp (closed convex components laid out as chains) and
+// bsp_output.cpp (T-junction repair, triangulation, the model).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "build_common.hpp"
+#include "exact_kernel.hpp"
+#include "huge_pages.hpp"
+#include "lucent/build.hpp"
+#include "robust_orient3d.hpp"
+
+namespace lucent::bsp {
+
+using exact::Kernel;
+using exact::VertexDef;
+using exact::VertexKind;
+
+// An edge label is either an input edge of the fragment's triangle (kInputEdge | k, edge from corner k
+// to corner k+1) or the id of the plane that cut it.
+constexpr uint32_t kInputEdge = 0x80000000u;
+constexpr uint32_t kNone = 0xffffffffu;
+
+// Exact orientation of four doubles: the sign of ((b - a) x (c - a)) . (d - a), +1 when d is on the
+// side the normal points to (Shewchuk's filtered predicate with an exact expansion fallback; exact for
+// coordinates that are 0 or in [2^-300, 2^300], which the builder enforces for input points).
+inline int orient(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& d) {
+  if (d == a || d == b || d == c) return 0;  // zero by construction; the filter would not see it
+  return detail::orient3d_sign(&a[0], &b[0], &c[0], &d[0]);
+}
+
+// A computed point (an average) moved into the exact range of orient(): components below 2^-300 in
+// magnitude become 0. Any double point will do where one is used, it only has to pass exact tests.
+inline glm::dvec3 in_exact_range(glm::dvec3 p) {
+  for (int k = 0; k < 3; ++k)
+    if (!detail::in_exact_range(p[k])) p[k] = 0.0;
+  return p;
+}
+
+struct InputTriangle {
+  uint32_t object = 0;
+  uint32_t source = 0;     // submission order among translucent triangles
+  uint32_t mesh_tri = 0;   // index in the object's mesh
+  uint32_t point[3] = {};  // welded point ids
+  uint32_t attr[3] = {};   // vertex ids in the object's mesh (attributes)
+  uint32_t plane = 0;      // canonical support plane id
+};
+
+using detail::mix;
+using detail::Placement;
+using detail::placement_of;
+
+// Open addressing with linear probing for the builder's big tables (10^6 entries and more): two flat
+// arrays instead of a heap node per entry. Values are ids (never kNone); nothing is erased.
+template <class Key, class Hash>
+class FlatMap {
+ public:
+  explicit FlatMap(std::size_t expected = 0) { reserve(expected); }
+  void reserve(std::size_t n) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * n) capacity *= 2;
+    if (capacity > values_.size()) rehash(capacity);
+  }
+  /// The value stored for key; stores `value` first when there is none.
+  uint32_t insert(const Key& key, uint32_t value) {
+    if (2 * (size_ + 1) > values_.size()) rehash(2 * values_.size());
+    std::size_t i = Hash()(key) & mask_;
+    while (values_[i] != kNone) {
+      if (keys_[i] == key) return values_[i];
+      i = (i + 1) & mask_;
+    }
+    keys_[i] = key;
+    values_[i] = value;
+    ++size_;
+    return value;
+  }
+  /// The value stored for key, or kNone.
+  uint32_t find(const Key& key) const {
+    for (std::size_t i = Hash()(key) & mask_; values_[i] != kNone; i = (i + 1) & mask_)
+      if (keys_[i] == key) return values_[i];
+    return kNone;
+  }
+  std::size_t bytes() const { return values_.capacity() * (sizeof(Key) + sizeof(uint32_t)); }
+
+ private:
+  void rehash(std::size_t capacity) {
+    detail::BigVector<Key> keys(capacity);
+    detail::BigVector<uint32_t> values(capacity, kNone);
+    mask_ = capacity - 1;
+    for (std::size_t j = 0; j < values_.size(); ++j) {
+      if (values_[j] == kNone) continue;
+      std::size_t i = Hash()(keys_[j]) & mask_;
+      while (values[i] != kNone) i = (i + 1) & mask_;
+      keys[i] = keys_[j];
+      values[i] = values_[j];
+    }
+    keys_.swap(keys);
+    values_.swap(values);
+  }
+  detail::BigVector<Key> keys_;
+  detail::BigVector<uint32_t> values_;
+  std::size_t mask_ = 0, size_ = 0;
+};
+
+struct U64Hash {
+  std::size_t operator()(uint64_t x) const { return mix(x); }
+};
+
+// Two words: vertex definitions and output vertex keys.
+struct Key128 {
+  uint64_t hi = 0, lo = 0;
+  bool operator==(const Key128& o) const { return hi == o.hi && lo == o.lo; }
+};
+struct Key128Hash {
+  std::size_t operator()(const Key128& k) const { return mix(k.hi ^ mix(k.lo)); }
+};
+inline Key128 def_key(const VertexDef& v) {
+  return {uint64_t(v.kind) << 32 | v.a, uint64_t(v.b) << 32 | v.c};
+}
+
+// Polygons live in flat arrays: polygon i owns vertex/label entries [first, first + count).
+struct PolygonStore {
+  struct Polygon {
+    uint32_t tri;
+    uint32_t first;
+    uint32_t count;
+  };
+  detail::BigVector<Polygon> polygons;
+  detail::BigVector<uint32_t> vertex;  // geometric vertex ids
+  detail::BigVector<uint32_t> label;   // label of the edge from vertex i to vertex i+1
+
+  uint32_t add(uint32_t tri, const uint32_t* v, const uint32_t* l, uint32_t count) {
+    polygons.push_back({tri, static_cast<uint32_t>(vertex.size()), count});
+    vertex.insert(vertex.end(), v, v + count);
+    label.insert(label.end(), l, l + count);
+    return static_cast<uint32_t>(polygons.size() - 1);
+  }
+};
+
+struct BuildNode {
+  uint32_t plane = 0;
+  int32_t front = kNoChild;
+  int32_t back = kNoChild;
+  uint32_t first = 0, count = 0;  // the polygons coplanar with the plane: node_polys_[first, first + count)
+};
+
+// A connected component of the input (triangles sharing points), a candidate convex shell.
+struct Component {
+  uint32_t first = 0, count = 0;  // its triangles: component_tris_[first, first + count), ascending
+  glm::dvec3 center{0.0};
+  double radius = 0.0;       // proven: every point of the component is within radius of center
+  uint32_t extreme[6] = {};  // points of smallest and largest x, y, z (the first such point)
+  bool eligible = true;      // not yet split, certificate not yet failed
+  int8_t certified = -1;     // the convex-shell certificate: -1 not tried yet, 0 failed, 1 holds
+};
+
+// The certificate of a convex shell (see certify_convex_shell): its surface after the edge flips that
+// make it convex is the boundary of a convex body K whose vertices are exactly the component's points.
+struct ConvexShell {
+  glm::dvec3 inside{0.0};                // a point strictly inside K
+  std::vector<uint32_t> hull_tris;       // input triangles that are faces of K's boundary, ascending
+  std::vector<uint32_t> reflex_tris;     // the others (flipped away; chords of K), ascending
+  std::vector<uint32_t> points;          // K's vertices (point ids) by local id
+  std::vector<uint32_t> adj_first, adj;  // edges of K's triangulated boundary, CSR over local ids
+};
+
+// A plane a node may take: a support plane, or (plane == kNone) the plane through three input points.
+struct PlaneChoice {
+  uint32_t plane = kNone;
+  std::array<uint32_t, 3> points{kNone, kNone, kNone};
+  bool operator==(const PlaneChoice& o) const { return plane == o.plane && points == o.points; }
+};
+
+// A node still to build: the polygons that reach it and where it hangs.
+struct Work {
+  int32_t parent;
+  bool front_side;
+  std::vector<uint32_t> polys;
+  std::size_t depth;
+  // Free cuts its parent's scoring found besides the one it took, best first: tried before scoring.
+  std::vector<PlaneChoice> free_cuts;
+};
+
+class Builder {
+ public:
+  Builder(const Scene& scene, const BuildOptions& options) : scene_(scene), options_(options) {}
+
+  BuildResult run();
+
+ private:
+  void gather_input();
+  void merge_coplanar_planes();
+  void build_tree();
+  int32_t add_node(int32_t parent, bool front_side, std::size_t depth, uint32_t plane);
+  // Polygons join the newest node only, so each node's polygons are contiguous in node_polys_.
+  void add_to_node(int32_t id, uint32_t poly) {
+    node_polys_.push_back(poly);
+    ++nodes_[id].count;
+  }
+  void find_components();
+  bool certify_convex_shell(uint32_t component, ConvexShell& shell);
+  const ConvexShell* shell_of(uint32_t component);
+  void retire(uint32_t component);
+  void group_node(const std::vector<uint32_t>& polys);
+  bool try_convex_chain(Work& w);
+  void check_limits();
+  uint32_t separating_plane();
+  // An evenly strided sample of a node's polygons, scored against one candidate plane after another:
+  // each vertex with the input points that may settle its side, and those points gathered once, so
+  // that a candidate's side tests on them are one pass of the orient3d filter (signs).
+  struct Sample {
+    struct Vertex {
+      VertexKind kind = VertexKind::Input;
+      // Indices in `signs`: the input point (twice), the ends of the cut edge, or (ThreePlane) the
+      // extra 0 at the end.
+      uint32_t a = kNone, b = kNone;
+      uint32_t c = kNone;    // EdgePlane: the cutting plane (defs_[def].c, kept here for the inner loop)
+      uint32_t def = kNone;  // cut vertices: the definition
+      exact::Kernel::EdgeCut cut;    // EdgePlane: for Kernel::filtered_cut_side
+      exact::Kernel::Enclosure box;  // ThreePlane: for Kernel::filtered_enclosure_side
+    };
+    std::vector<uint32_t> polys, first;  // vertices of polys[k]: first[k] to first[k + 1]
+    std::vector<VertexKind> deepest;     // per polygon, the highest kind of its vertices
+    std::vector<Vertex> vertices;
+    exact::Kernel::PointBatch points;
+    std::vector<int8_t> signs;  // of `points` for the candidate being scored, then a 0
+  };
+  void sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,
+              Sample& s) const;
+  template <class Constructed>
+  Placement sampled_placement(const Sample& s, std::size_t k, uint32_t plane,
+                              const detail::PlaneFilter& filter, Constructed&& constructed) const;
+  // Per thread: what scoring needs to write.
+  struct Scratch {
+    exact::KernelStats stats;
+    std::vector<uint32_t> candidates;  // support planes
+    std::vector<std::array<uint32_t, 3>> tried;
+    struct Shortlisted {
+      double score;
+      std::array<uint32_t, 3> key, points;
+    };
+    std::vector<Shortlisted> shortlist;
+    std::vector<std::pair<double, PlaneChoice>> free_found;  // free cuts scored, in scoring order
+    Sample full, coarse;                                     // the scoring samples (see sample())
+    std::vector<uint32_t> slot;  // per input point: its index in the sample being gathered, else kNone
+  };
+  uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
+                           std::array<uint32_t, 3>& points, const std::vector<PlaneChoice>& inherited,
+                           std::vector<PlaneChoice>& free_cuts) const;
+  const uint32_t* points_at(int axis, double c);
+  Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
+  void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
+  uint32_t vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane);
+  uint32_t intern(const VertexDef& def);
+  const glm::dvec3& position_of(uint32_t vertex);
+  void repair_tjunctions();
+  std::vector<std::vector<uint32_t>> vertex_planes(const std::vector<uint32_t>& geom) const;
+  void emit_model(BuildResult& result);
+  void progress(const char* phase, double fraction) const {
+    if (options_.progress) options_.progress(phase, fraction);
+  }
+  uint64_t line_key(uint32_t tri, uint32_t label) const;
+
+  const Scene& scene_;
+  const BuildOptions& options_;
+  std::vector<glm::dvec3> points_;
+  detail::BigVector<InputTriangle> tris_;
+  std::unique_ptr<Kernel> kernel_;
+  detail::BigVector<VertexDef> defs_;
+  detail::BigVector<glm::dvec3> positions_;   // cache of kernel_->position, NaN until computed
+  FlatMap<Key128, Key128Hash> def_ids_;       // vertices on edges and of three planes
+  detail::BigVector<uint32_t> input_vertex_;  // input point -> its vertex, kNone until used
+  std::vector<uint32_t> split_scratch_[4];
+  PolygonStore store_;
+  detail::BigVector<BuildNode> nodes_;
+  detail::BigVector<uint32_t> node_polys_;
+  int32_t root_ = kNoChild;
+  std::vector<Work> stack_;
+  std::size_t live_ = 0;                        // fragments in the tree
+  std::size_t placed_ = 0;                      // of those, stored at a node
+  detail::BigVector<uint32_t> component_of_;    // per input triangle
+  detail::BigVector<uint32_t> component_tris_;  // input triangles grouped by component
+  std::vector<Component> components_;
+  std::size_t eligible_components_ = 0;
+  std::vector<uint32_t> component_count_;  // scratch of try_convex_chain, zero between calls
+  std::vector<int8_t> component_side_;     // scratch of the general path: a whole component's side, or 0
+  std::vector<uint32_t> touched_;          // components with polygons at the node being built
+  std::vector<std::unique_ptr<ConvexShell>> shell_cache_;  // certified shells not yet laid out
+  detail::BigVector<uint32_t>
+      point_local_;  // scratch: point -> local vertex of the shell being laid out, or kNone
+  detail::BigVector<uint32_t> tri_poly_;  // scratch: input triangle -> its polygon at the node, or kNone
+  double position_error_ = -1.0;          // bound on |position_of - exact| (distance), once needed
+  struct Level {
+    uint32_t point[3] = {};
+    uint32_t count = 0;
+  };
+  FlatMap<Key128, Key128Hash> level_ids_;  // (axis, coordinate) -> levels_, for separating_plane
+  std::vector<Level> levels_;
+  std::size_t max_fragments_ = 0;
+  std::size_t max_memory_ = 0;
+  std::size_t checked_capacity_ = 0;  // the polygon store's capacity at the last check_limits
+  std::size_t memory_estimate() const;
+  BuildStats stats_;
+  exact::KernelStats sequential_stats_;  // side tests of classify() in the builder's own thread
+  // Final polygons after T-junction repair: polygon k has input triangle final_tri_[k] and vertices
+  // (with the line of the edge from each) final_vertex_/final_line_[final_first_[k], final_first_[k+1]);
+  // node n owns polygons [final_node_first_[n], final_node_first_[n + 1]).
+  detail::BigVector<uint32_t> final_node_first_, final_tri_, final_first_, final_vertex_, final_line_;
+  detail::BigVector<uint32_t>
+      merged_into_;  // union-find result of repair_tjunctions: vertex -> canonical vertex
+};
+
+}  // namespace lucent::bsp

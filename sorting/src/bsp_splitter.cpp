@@ -1,0 +1,297 @@
+// The exact builder, phase 2: choosing a node's splitting plane (see bsp_build.cpp for the overview).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+#include <vector>
+
+#include "bsp_builder.hpp"
+
+namespace lucent::bsp {
+
+// polys[0], polys[step], ... with their vertices and their input points (each once, in the order they are
+// met; `slot` maps a point to its index while the sample is gathered and is all kNone again after).
+void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,
+                     Sample& s) const {
+  s.polys.clear(), s.first.clear(), s.deepest.clear(), s.vertices.clear();
+  std::vector<uint32_t>& ids = s.points.ids;
+  ids.clear();
+  slot.resize(points_.size(), kNone);
+  auto index = [&](uint32_t p) {
+    if (slot[p] == kNone) slot[p] = static_cast<uint32_t>(ids.size()), ids.push_back(p);
+    return slot[p];
+  };
+  for (std::size_t i = 0; i < polys.size(); i += step) {
+    s.polys.push_back(polys[i]);
+    s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
+    const PolygonStore::Polygon& P = store_.polygons[polys[i]];
+    VertexKind deepest = VertexKind::Input;
+    for (uint32_t k = 0; k < P.count; ++k) {
+      const uint32_t id = store_.vertex[P.first + k];
+      const VertexDef& d = defs_[id];
+      Sample::Vertex v;
+      v.kind = d.kind;
+      switch (d.kind) {
+        case VertexKind::Input:
+          v.a = v.b = index(d.a);
+          break;
+        case VertexKind::EdgePlane:
+          v.a = index(d.a), v.b = index(d.b), v.c = d.c, v.def = id;
+          v.cut = kernel_->edge_cut(d);
+          break;
+        case VertexKind::ThreePlane:
+          v.def = id;
+          v.box = kernel_->enclosure(d);
+          break;
+      }
+      deepest = std::max(deepest, d.kind);
+      s.vertices.push_back(v);
+    }
+    s.deepest.push_back(deepest);
+  }
+  s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
+  for (Sample::Vertex& v : s.vertices)
+    if (v.kind == VertexKind::ThreePlane) v.a = v.b = static_cast<uint32_t>(ids.size());
+  for (uint32_t p : ids) slot[p] = kNone;
+  kernel_->gather(s.points);
+  s.signs.assign(ids.size() + 1, 0);
+}
+
+// classify() with Kernel::side for sample polygon k, its input points' signs already in s.signs: what
+// the points leave open goes to constructed(v). `plane` is the candidate's id, kNone for a probe.
+template <class Constructed>
+Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t plane,
+                                     const detail::PlaneFilter& filter, Constructed&& constructed) const {
+  // The input points alone decide unless a cut vertex's edge ends lie strictly on both sides (the
+  // points' signs then include both) or a vertex is ThreePlane.
+  unsigned seen = 0;  // 1: a point in front, 2: one behind
+  for (uint32_t j = s.first[k]; j < s.first[k + 1]; ++j) {
+    const int sa = s.signs[s.vertices[j].a], sb = s.signs[s.vertices[j].b];
+    seen |= unsigned(sa > 0) | unsigned(sb > 0) | unsigned(sa < 0) << 1 | unsigned(sb < 0) << 1;
+  }
+  const VertexKind deepest = s.deepest[k];
+  if (deepest == VertexKind::Input || (deepest == VertexKind::EdgePlane && seen != 3)) {
+    // A table, not placement_of's branches: front and back alternate unpredictably from polygon to polygon.
+    constexpr Placement kBySeen[4] = {placement_of(false, false), placement_of(true, false),
+                                      placement_of(false, true), placement_of(true, true)};
+    return kBySeen[seen];
+  }
+  bool pos = false, neg = false;
+  for (uint32_t j = s.first[k]; j < s.first[k + 1]; ++j) {
+    const Sample::Vertex& v = s.vertices[j];
+    int side;
+    if (v.kind == VertexKind::Input) {
+      side = s.signs[v.a];
+    } else if (v.kind == VertexKind::EdgePlane) {
+      side = v.c == plane ? 0 : exact::Kernel::side_from_edge_ends(s.signs[v.a], s.signs[v.b]);
+      if (side == 2) {
+        // The edge crosses the plane: the filter on the cut, else intervals and rationals.
+        const exact::Kernel::PointBatch& p = s.points;
+        const double pa[3] = {p.x[v.a], p.y[v.a], p.z[v.a]}, pb[3] = {p.x[v.b], p.y[v.b], p.z[v.b]};
+        side = exact::Kernel::filtered_cut_side(filter, pa, pb, v.cut);
+        if (side == 2) side = constructed(defs_[v.def]);
+      }
+    } else {
+      const VertexDef& d = defs_[v.def];
+      if (d.a == plane || d.b == plane || d.c == plane) {
+        side = 0;
+      } else {
+        side = exact::Kernel::filtered_enclosure_side(filter, v.box);
+        if (side == 2) side = constructed(d);
+      }
+    }
+    pos |= side > 0;
+    neg |= side < 0;
+  }
+  return placement_of(pos, neg);
+}
+
+// The splitter of a node, from two families of candidates scored alike on an evenly strided sample
+// of options.score_sample polygons, split_weight * spanning + |front - back| - kOnWeight * on, less
+// options.free_cut for a candidate that spans no sampled polygon (a free cut: taken even when unbalanced, it
+// peels polygons off that a balanced cut would have split later; README, "How the splitter chooses"):
+//  - support planes of the node's polygons (all distinct ones up to options.candidates, else a seeded
+//    sample), which consume the polygons on them;
+//  - options.point_candidates planes through an edge or diagonal of a sampled polygon (two of its
+//    input points) and an input point of another. Such a plane cuts the first polygon through its own
+//    vertices, adding no vertex and no T-junction, where a support plane cuts across (README,
+//    "How the splitter chooses", has what it does to growth). It must have sampled polygons on both sides
+//    (front or spanning, and back or spanning), so every such node makes progress.
+// When the winner is a free cut, the other free cuts scored (up to options.free_cut_inherit, best
+// first) go to `free_cuts`, for the children: a node tries those it `inherited` first, on its own
+// sample, and takes the first still free (polygons on both sides, or on it) unscored, handing the rest
+// on. Large nodes otherwise score all candidates anew at every level of a run of free cuts, each of
+// which peels off only a few polygons (README, "How the splitter chooses").
+// Returns the support plane, or kNone with `points` set to the three input points of the winner.
+uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
+                                  std::array<uint32_t, 3>& points, const std::vector<PlaneChoice>& inherited,
+                                  std::vector<PlaneChoice>& free_cuts) const {
+  constexpr double kOnWeight = 4.0;
+  struct Counts {
+    std::size_t front = 0, back = 0, spans = 0, on = 0;
+    void add(Placement p) {
+      front += p == Placement::Front;
+      back += p == Placement::Back;
+      spans += p == Placement::Spanning;
+      on += p == Placement::Coplanar;
+    }
+    double score(const BuildOptions& o) const {
+      return o.split_weight * double(spans) + std::fabs(double(front) - double(back)) -
+             kOnWeight * double(on) - (spans == 0 ? o.free_cut : 0.0);
+    }
+  };
+  const std::size_t n = polys.size();
+  const std::size_t stride = std::max<std::size_t>(1, n / std::max<uint32_t>(1, options_.score_sample));
+  auto plane_of = [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; };
+  // Counts on a sample for the unregistered plane through three input points.
+  auto count_point_plane = [&](Sample& on, const std::array<uint32_t, 3>& through) {
+    const detail::PlaneFilter filter =
+        kernel_->sides_of_points(through, on.points, on.signs.data(), local.stats);
+    std::optional<Kernel::Probe> probe;  // its interval plane, made when a cut vertex first needs it
+    auto constructed = [&](const VertexDef& v) {
+      if (!probe) probe = kernel_->probe(through[0], through[1], through[2]);
+      return kernel_->side_of_constructed(*probe, v, local.stats);
+    };
+    Counts counts;
+    for (std::size_t k = 0; k < on.polys.size(); ++k)
+      counts.add(sampled_placement(on, k, kNone, filter, constructed));
+    return counts;
+  };
+
+  // Counts on a sample for a support plane.
+  auto count_support_plane = [&](Sample& on, uint32_t plane) {
+    const detail::PlaneFilter filter =
+        kernel_->sides_of_points(plane, on.points, on.signs.data(), local.stats);
+    auto constructed = [&](const VertexDef& v) {
+      return kernel_->side_of_constructed(plane, v, local.stats);
+    };
+    Counts counts;
+    for (std::size_t k = 0; k < on.polys.size(); ++k)
+      counts.add(plane_of(on.polys[k]) == plane ? Placement::Coplanar
+                                                : sampled_placement(on, k, plane, filter, constructed));
+    return counts;
+  };
+  // A free cut that is sure progress: sampled polygons on both sides, or (support planes) on it.
+  auto free_progress = [](const Counts& c, bool support) {
+    return c.spans == 0 && ((c.front > 0 && c.back > 0) || (support && c.on > 0));
+  };
+  free_cuts.clear();
+  Sample& full = local.full;
+  bool full_gathered = false;  // `full` holds this node's sample
+  // The parent's other free cuts first: the first still free here is taken unscored.
+  if (!inherited.empty() && n > 1) {
+    sample(polys, stride, local.slot, full);
+    full_gathered = true;
+    for (std::size_t i = 0; i < inherited.size(); ++i) {
+      const PlaneChoice& c = inherited[i];
+      const bool support = c.plane != kNone;
+      if (free_progress(support ? count_support_plane(full, c.plane) : count_point_plane(full, c.points),
+                        support)) {
+        free_cuts.assign(inherited.begin() + std::ptrdiff_t(i) + 1, inherited.end());
+        points = c.points;
+        return c.plane;
+      }
+    }
+  }
+  local.free_found.clear();
+  const bool inherit = options_.free_cut > 0.0 && options_.free_cut_inherit > 0;
+  auto found_free = [&](const Counts& counts, double score, const PlaneChoice& c) {
+    if (inherit && free_progress(counts, c.plane != kNone)) local.free_found.push_back({score, c});
+  };
+
+  std::vector<uint32_t>& candidates = local.candidates;
+  uint64_t s = detail::sample_support_planes(polys, seed, options_, plane_of, candidates);
+  uint32_t best = candidates[0];
+  double best_score = 0.0;
+  bool best_free = false;
+  const bool score_faces = candidates.size() > 1 || (options_.point_candidates > 0 && n > 1);
+  if (score_faces) {
+    if (!full_gathered) sample(polys, stride, local.slot, full);
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      const uint32_t plane = candidates[c];
+      const Counts counts = count_support_plane(full, plane);
+      const double score = counts.score(options_);
+      found_free(counts, score, {plane, {kNone, kNone, kNone}});
+      if (c == 0 || score < best_score) best = plane, best_score = score, best_free = counts.spans == 0;
+    }
+  }
+  // The free cuts besides the winner, best first (ties in scoring order), when the winner is one.
+  auto hand_down = [&](const PlaneChoice& winner) {
+    if (!best_free) return;
+    std::stable_sort(local.free_found.begin(), local.free_found.end(),
+                     [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (const auto& [score, c] : local.free_found) {
+      if (free_cuts.size() == options_.free_cut_inherit) break;
+      if (!(c == winner)) free_cuts.push_back(c);
+    }
+  };
+  if (n < 2 || options_.point_candidates == 0) {
+    hand_down({best, {kNone, kNone, kNone}});
+    return best;
+  }
+
+  // An input point among a polygon's vertices, drawn at random (a few tries: cut vertices are not).
+  auto input_point = [&](const PolygonStore::Polygon& P, uint32_t other) {
+    for (int tries = 0; tries < 8; ++tries) {
+      s = mix(s);
+      const VertexDef& d = defs_[store_.vertex[P.first + (s >> 20) % P.count]];
+      if (d.kind == VertexKind::Input && d.a != other) return d.a;
+    }
+    return kNone;
+  };
+  local.tried.clear();
+  local.shortlist.clear();
+  Sample& coarse = local.coarse;
+  sample(polys, 8 * stride, local.slot, coarse);
+  bool point_plane = false;
+  // A small node has few distinct such planes: a few draws per polygon find most of them.
+  const std::size_t attempts = std::min<std::size_t>(options_.point_candidates, 8 * n);
+  for (std::size_t attempt = 0; attempt < attempts; ++attempt) {
+    s = mix(s);
+    const PolygonStore::Polygon& A = store_.polygons[polys[s % n]];
+    const uint32_t a = input_point(A, kNone);
+    if (a == kNone) continue;
+    const uint32_t b = input_point(A, a);
+    if (b == kNone) continue;
+    s = mix(s);
+    const uint32_t c = input_point(store_.polygons[polys[s % n]], kNone);
+    if (c == kNone || c == a || c == b) continue;
+    // On A's support plane: that is a support plane (a candidate of the other family), with its id.
+    if (kernel_->side_of_point(tris_[A.tri].plane, c, local.stats) == 0) continue;
+    std::array<uint32_t, 3> key{a, b, c};
+    std::sort(key.begin(), key.end());
+    const auto at = std::lower_bound(local.tried.begin(), local.tried.end(), key);  // kept sorted
+    if (at != local.tried.end() && *at == key) continue;
+    local.tried.insert(at, key);
+    int cross[3];
+    detail::cross_signs(&points_[a][0], &points_[b][0], &points_[c][0], cross);
+    if (cross[0] == 0 && cross[1] == 0 && cross[2] == 0) continue;  // collinear
+    // First on a coarse sample (every eighth of the scoring sample); the best few get the full one.
+    const std::array<uint32_t, 3> through{a, b, c};
+    local.shortlist.push_back({count_point_plane(coarse, through).score(options_) * 8.0, key, through});
+  }
+  constexpr std::size_t kShortlist = 16;
+  if (local.shortlist.size() > kShortlist) {
+    std::partial_sort(local.shortlist.begin(), local.shortlist.begin() + kShortlist, local.shortlist.end(),
+                      [](const auto& x, const auto& y) {
+                        return x.score < y.score || (x.score == y.score && x.key < y.key);
+                      });
+    local.shortlist.resize(kShortlist);
+  }
+  for (const auto& entry : local.shortlist) {
+    const Counts counts = count_point_plane(full, entry.points);
+    if (counts.front + counts.spans == 0 || counts.back + counts.spans == 0) continue;  // no progress
+    const double score = counts.score(options_);
+    found_free(counts, score, {kNone, entry.points});
+    if (score < best_score) {
+      best_score = score;
+      best_free = counts.spans == 0;
+      points = entry.points;
+      point_plane = true;
+    }
+  }
+  hand_down(point_plane ? PlaneChoice{kNone, points} : PlaneChoice{best, {kNone, kNone, kNone}});
+  return point_plane ? kNone : best;
+}
+
+}  // namespace lucent::bsp
