@@ -121,7 +121,7 @@ Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t pl
 // first) go to `free_cuts`, for the children: a node tries those it `inherited` first, on its own
 // sample, and takes the first still free (polygons on both sides, or on it) unscored, handing the rest
 // on. Large nodes otherwise score all candidates anew at every level of a run of free cuts, each of
-// which peels off only a few polygons (README, "How the splitter chooses").
+// which peels off only a few polygons (docs/performance.md, "Free cuts" and "Inherited free cuts").
 // Returns the support plane, or kNone with `points` set to the three input points of the winner.
 uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                                   std::array<uint32_t, 3>& points, const std::vector<PlaneChoice>& inherited,

@@ -167,8 +167,8 @@ TEST(BspBuild, SplitsByNodeSizeAccountForEverySplit) {
   }
 }
 
-// Free cuts (BuildOptions::free_cut) take the planes that split nothing first: fewer fragments on the
-// meshes where README measures it for every seed (pig, teapot_npm). Inherited ones
+// Free cuts (BuildOptions::free_cut) take the planes that split nothing first: fewer fragments on pig
+// and teapot_npm (docs/performance.md, "Free cuts", has the measurements). Inherited ones
 // (BuildOptions::free_cut_inherit) spare the children of a free cut their scoring: fewer of the side
 // tests spent scoring (about half on these two: `lucent build MESH --json --free-cut-inherit 0`, and
 // without the option, gives scoring_side_tests 5.88M and 2.98M on pig, 1.57M and 0.77M on teapot_npm).
