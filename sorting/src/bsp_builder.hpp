@@ -228,14 +228,25 @@ class Builder {
     std::vector<uint32_t> polys, first;  // vertices of polys[k]: first[k] to first[k + 1]
     std::vector<VertexKind> deepest;     // per polygon, the highest kind of its vertices
     std::vector<Vertex> vertices;
+    // The vertices' indices in `signs` again, for count_sample: a and b of kGroup vertices per group
+    // (the extra 0 after a polygon's last vertex), polygon after polygon, each polygon in as few groups
+    // as hold it; last_group: the group ends its polygon. Every candidate reads all of them, and a loop
+    // of fixed length per group is faster than one over each polygon's 3 to 8 vertices.
+    static constexpr std::size_t kGroup = 4;
+    std::vector<std::array<uint32_t, 2 * kGroup>> groups;
+    std::vector<uint8_t> last_group;
     exact::Kernel::PointBatch points;
     std::vector<int8_t> signs;  // of `points` for the candidate being scored, then a 0
+    std::vector<uint8_t> sides;  // `signs` as bits (1 in front, 2 behind, 0 on), made by count_sample
   };
   void sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,
               Sample& s) const;
   template <class Constructed>
-  Placement sampled_placement(const Sample& s, std::size_t k, uint32_t plane,
-                              const detail::PlaneFilter& filter, Constructed&& constructed) const;
+  unsigned constructed_sides(const Sample& s, std::size_t k, uint32_t plane,
+                             const detail::PlaneFilter& filter, Constructed&& constructed) const;
+  template <class Counts, class Constructed, class Coplanar>
+  Counts count_sample(Sample& s, uint32_t plane, const detail::PlaneFilter& filter, Constructed&& constructed,
+                      Coplanar&& coplanar) const;
   // Per thread: what scoring needs to write.
   struct Scratch {
     exact::KernelStats stats;

@@ -13,7 +13,8 @@ namespace lucent::bsp {
 // met; `slot` maps a point to its index while the sample is gathered and is all kNone again after).
 void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,
                      Sample& s) const {
-  s.polys.clear(), s.first.clear(), s.deepest.clear(), s.vertices.clear();
+  s.polys.clear(), s.first.clear(), s.deepest.clear(), s.vertices.clear(), s.groups.clear();
+  s.last_group.clear();
   std::vector<uint32_t>& ids = s.points.ids;
   ids.clear();
   slot.resize(points_.size(), kNone);
@@ -50,32 +51,31 @@ void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, std::
     s.deepest.push_back(deepest);
   }
   s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
+  const auto zero = static_cast<uint32_t>(ids.size());  // the extra 0 at the end of signs
   for (Sample::Vertex& v : s.vertices)
-    if (v.kind == VertexKind::ThreePlane) v.a = v.b = static_cast<uint32_t>(ids.size());
+    if (v.kind == VertexKind::ThreePlane) v.a = v.b = zero;
+  for (std::size_t k = 0; k + 1 < s.first.size(); ++k) {
+    for (uint32_t j = s.first[k]; j < s.first[k + 1]; j += Sample::kGroup) {
+      std::array<uint32_t, 2 * Sample::kGroup> g;
+      g.fill(zero);
+      for (uint32_t i = 0; i < Sample::kGroup && j + i < s.first[k + 1]; ++i)
+        g[2 * i] = s.vertices[j + i].a, g[2 * i + 1] = s.vertices[j + i].b;
+      s.groups.push_back(g);
+      s.last_group.push_back(j + Sample::kGroup >= s.first[k + 1]);
+    }
+  }
   for (uint32_t p : ids) slot[p] = kNone;
   kernel_->gather(s.points);
   s.signs.assign(ids.size() + 1, 0);
+  s.sides.assign(ids.size() + 1, 0);
 }
 
-// classify() with Kernel::side for sample polygon k, its input points' signs already in s.signs: what
-// the points leave open goes to constructed(v). `plane` is the candidate's id, kNone for a probe.
+// classify() with Kernel::side for sample polygon k where its input points' signs (in s.signs) leave
+// it open: what the points leave open goes to constructed(v). `plane` is the candidate's id, kNone for
+// a probe. Returns bit 0 if a vertex is in front, bit 1 if one is behind.
 template <class Constructed>
-Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t plane,
-                                     const detail::PlaneFilter& filter, Constructed&& constructed) const {
-  // The input points alone decide unless a cut vertex's edge ends lie strictly on both sides (the
-  // points' signs then include both) or a vertex is ThreePlane.
-  unsigned seen = 0;  // 1: a point in front, 2: one behind
-  for (uint32_t j = s.first[k]; j < s.first[k + 1]; ++j) {
-    const int sa = s.signs[s.vertices[j].a], sb = s.signs[s.vertices[j].b];
-    seen |= unsigned(sa > 0) | unsigned(sb > 0) | unsigned(sa < 0) << 1 | unsigned(sb < 0) << 1;
-  }
-  const VertexKind deepest = s.deepest[k];
-  if (deepest == VertexKind::Input || (deepest == VertexKind::EdgePlane && seen != 3)) {
-    // A table, not placement_of's branches: front and back alternate unpredictably from polygon to polygon.
-    constexpr Placement kBySeen[4] = {placement_of(false, false), placement_of(true, false),
-                                      placement_of(false, true), placement_of(true, true)};
-    return kBySeen[seen];
-  }
+unsigned Builder::constructed_sides(const Sample& s, std::size_t k, uint32_t plane,
+                                    const detail::PlaneFilter& filter, Constructed&& constructed) const {
   bool pos = false, neg = false;
   for (uint32_t j = s.first[k]; j < s.first[k + 1]; ++j) {
     const Sample::Vertex& v = s.vertices[j];
@@ -103,7 +103,42 @@ Placement Builder::sampled_placement(const Sample& s, std::size_t k, uint32_t pl
     pos |= side > 0;
     neg |= side < 0;
   }
-  return placement_of(pos, neg);
+  return unsigned(pos) | unsigned(neg) << 1;
+}
+
+// The placements of the sample's polygons against the candidate whose signs are in s.signs, counted
+// by Counts::add_sides. coplanar(k): sample polygon k lies on the candidate (a support plane), known
+// without a test. The same decisions as classify(), polygon by polygon.
+template <class Counts, class Constructed, class Coplanar>
+Counts Builder::count_sample(Sample& s, uint32_t plane, const detail::PlaneFilter& filter,
+                             Constructed&& constructed, Coplanar&& coplanar) const {
+  // The points' signs as side bits, once per point, so that a vertex costs a load and an or.
+  const int8_t* signs = s.signs.data();
+  uint8_t* point_sides = s.sides.data();
+  for (std::size_t i = 0; i < s.signs.size(); ++i)
+    point_sides[i] = static_cast<uint8_t>(uint8_t(signs[i] > 0) | uint8_t(signs[i] < 0) << 1);
+  Counts counts;
+  std::size_t k = 0;
+  unsigned seen = 0;
+  for (std::size_t g = 0; g < s.groups.size(); ++g) {
+    const uint32_t* at = s.groups[g].data();
+#pragma GCC unroll 8
+    for (std::size_t i = 0; i < 2 * Sample::kGroup; ++i) seen |= point_sides[at[i]];
+    if (s.last_group[g]) {
+      // The input points alone decide unless a cut vertex's edge ends lie strictly on both sides (the
+      // points' signs then include both) or a vertex is ThreePlane.
+      const VertexKind deepest = s.deepest[k];
+      unsigned sides = seen;
+      if (coplanar(k))
+        sides = 0;
+      else if (deepest == VertexKind::ThreePlane || (deepest == VertexKind::EdgePlane && seen == 3))
+        sides = constructed_sides(s, k, plane, filter, constructed);
+      counts.add_sides(sides);
+      seen = 0;
+      ++k;
+    }
+  }
+  return counts;
 }
 
 // The splitter of a node, from two families of candidates scored alike on an evenly strided sample
@@ -129,11 +164,13 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
   constexpr double kOnWeight = 4.0;
   struct Counts {
     std::size_t front = 0, back = 0, spans = 0, on = 0;
-    void add(Placement p) {
-      front += p == Placement::Front;
-      back += p == Placement::Back;
-      spans += p == Placement::Spanning;
-      on += p == Placement::Coplanar;
+    // sides: bit 0 a vertex in front, bit 1 one behind (compares, not a branch or a table: front and
+    // back alternate unpredictably from polygon to polygon).
+    void add_sides(unsigned sides) {
+      front += sides == 1;
+      back += sides == 2;
+      spans += sides == 3;
+      on += sides == 0;
     }
     double score(const BuildOptions& o) const {
       return o.split_weight * double(spans) + std::fabs(double(front) - double(back)) -
@@ -152,10 +189,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
       if (!probe) probe = kernel_->probe(through[0], through[1], through[2]);
       return kernel_->side_of_constructed(*probe, v, local.stats);
     };
-    Counts counts;
-    for (std::size_t k = 0; k < on.polys.size(); ++k)
-      counts.add(sampled_placement(on, k, kNone, filter, constructed));
-    return counts;
+    return count_sample<Counts>(on, kNone, filter, constructed, [](std::size_t) { return false; });
   };
 
   // Counts on a sample for a support plane.
@@ -165,11 +199,8 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     auto constructed = [&](const VertexDef& v) {
       return kernel_->side_of_constructed(plane, v, local.stats);
     };
-    Counts counts;
-    for (std::size_t k = 0; k < on.polys.size(); ++k)
-      counts.add(plane_of(on.polys[k]) == plane ? Placement::Coplanar
-                                                : sampled_placement(on, k, plane, filter, constructed));
-    return counts;
+    return count_sample<Counts>(on, plane, filter, constructed,
+                                [&](std::size_t k) { return plane_of(on.polys[k]) == plane; });
   };
   // A free cut that is sure progress: sampled polygons on both sides, or (support planes) on it.
   auto free_progress = [](const Counts& c, bool support) {
