@@ -426,6 +426,7 @@ void Builder::build_tree() {
     uint32_t plane;              // kNone: the plane through `points`, registered when the node is made
     std::array<uint32_t, 3> points;
     std::vector<PlaneChoice> free_cuts;  // for the children to try first (choose_splitter)
+    std::optional<PlaneCounts> whole;    // the winner's counts, scored on every polygon (choose_splitter)
   };
   std::vector<Item> items;
   std::vector<uint32_t> to_score;
@@ -446,7 +447,7 @@ void Builder::build_tree() {
         continue;
       }
       const uint32_t separating = touched_.size() > 1 ? separating_plane() : kNone;
-      items.push_back({std::move(w), separating, {kNone, kNone, kNone}, {}});
+      items.push_back({std::move(w), separating, {kNone, kNone, kNone}, {}, {}});
     }
     level.clear();
     level.shrink_to_fit();
@@ -458,7 +459,7 @@ void Builder::build_tree() {
       const Work& w = items[i].work;
       const uint64_t place = uint64_t(int64_t(w.parent) + 1) * 2 + (w.front_side ? 1 : 0);
       items[i].plane = choose_splitter(w.polys, mix(options_.seed ^ mix(place)), local, items[i].points,
-                                       w.free_cuts, items[i].free_cuts);
+                                       w.free_cuts, items[i].free_cuts, items[i].whole);
     };
     // Worth threads (and starting TBB's) only when the level has some scoring to share out.
     std::size_t level_work = 0;
@@ -503,7 +504,7 @@ void Builder::build_tree() {
         moves |= component_side_[c] != 0;
       }
       std::vector<uint32_t> front, back;
-      const std::size_t splits_before = stats_.splits;
+      const std::size_t splits_before = stats_.splits, on_before = nodes_[id].count;
       for (uint32_t p : w.polys) {
         if (moves) {
           const int8_t whole = component_side_[component_of_[store_.polygons[p].tri]];
@@ -531,7 +532,18 @@ void Builder::build_tree() {
           }
         }
       }
-      stats_.add_node_splits(w.polys.size(), stats_.splits - splits_before);
+      const std::size_t spans = stats_.splits - splits_before;
+      stats_.add_node_splits(w.polys.size(), spans);
+      if (item.whole) {
+        // Scored on every polygon: the sampled tests must have decided as classification did.
+        PlaneCounts exact;
+        exact.spans = spans;
+        exact.on = nodes_[id].count - on_before;
+        exact.front = front.size() - spans;
+        exact.back = back.size() - spans;
+        ++stats_.scoring_checked;
+        stats_.scoring_mismatches += !(exact == *item.whole);
+      }
       placed_ += nodes_[id].count;
       check_limits();
       if (placed_ >= next_report) {

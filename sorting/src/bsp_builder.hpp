@@ -5,9 +5,11 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "build_common.hpp"
@@ -170,6 +172,28 @@ struct ConvexShell {
   std::vector<uint32_t> adj_first, adj;  // edges of K's triangulated boundary, CSR over local ids
 };
 
+// A candidate plane's placements of a node's fragments (a sample's, when scoring), and its score.
+struct PlaneCounts {
+  std::size_t front = 0, back = 0, spans = 0, on = 0;
+  // sides: bit 0 a vertex in front, bit 1 one behind (compares, not a branch or a table: front and
+  // back alternate unpredictably from polygon to polygon).
+  void add_sides(unsigned sides) {
+    front += sides == 1;
+    back += sides == 2;
+    spans += sides == 3;
+    on += sides == 0;
+  }
+  // The splitter's score (Builder::choose_splitter), lower is better.
+  double score(const BuildOptions& o) const {
+    constexpr double kOnWeight = 4.0;
+    return o.split_weight * double(spans) + std::fabs(double(front) - double(back)) - kOnWeight * double(on) -
+           (spans == 0 ? o.free_cut : 0.0);
+  }
+  bool operator==(const PlaneCounts& o) const {
+    return front == o.front && back == o.back && spans == o.spans && on == o.on;
+  }
+};
+
 // A plane a node may take: a support plane, or (plane == kNone) the plane through three input points.
 struct PlaneChoice {
   uint32_t plane = kNone;
@@ -244,9 +268,9 @@ class Builder {
   template <class Constructed>
   unsigned constructed_sides(const Sample& s, std::size_t k, uint32_t plane,
                              const detail::PlaneFilter& filter, Constructed&& constructed) const;
-  template <class Counts, class Constructed, class Coplanar>
-  Counts count_sample(Sample& s, uint32_t plane, const detail::PlaneFilter& filter, Constructed&& constructed,
-                      Coplanar&& coplanar) const;
+  template <class Constructed, class Coplanar>
+  PlaneCounts count_sample(Sample& s, uint32_t plane, const detail::PlaneFilter& filter,
+                           Constructed&& constructed, Coplanar&& coplanar) const;
   // Per thread: what scoring needs to write.
   struct Scratch {
     exact::KernelStats stats;
@@ -263,7 +287,7 @@ class Builder {
   };
   uint32_t choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                            std::array<uint32_t, 3>& points, const std::vector<PlaneChoice>& inherited,
-                           std::vector<PlaneChoice>& free_cuts) const;
+                           std::vector<PlaneChoice>& free_cuts, std::optional<PlaneCounts>& whole) const;
   const uint32_t* points_at(int axis, double c);
   Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
   void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);

@@ -107,17 +107,17 @@ unsigned Builder::constructed_sides(const Sample& s, std::size_t k, uint32_t pla
 }
 
 // The placements of the sample's polygons against the candidate whose signs are in s.signs, counted
-// by Counts::add_sides. coplanar(k): sample polygon k lies on the candidate (a support plane), known
+// by PlaneCounts::add_sides. coplanar(k): sample polygon k lies on the candidate (a support plane), known
 // without a test. The same decisions as classify(), polygon by polygon.
-template <class Counts, class Constructed, class Coplanar>
-Counts Builder::count_sample(Sample& s, uint32_t plane, const detail::PlaneFilter& filter,
-                             Constructed&& constructed, Coplanar&& coplanar) const {
+template <class Constructed, class Coplanar>
+PlaneCounts Builder::count_sample(Sample& s, uint32_t plane, const detail::PlaneFilter& filter,
+                                  Constructed&& constructed, Coplanar&& coplanar) const {
   // The points' signs as side bits, once per point, so that a vertex costs a load and an or.
   const int8_t* signs = s.signs.data();
   uint8_t* point_sides = s.sides.data();
   for (std::size_t i = 0; i < s.signs.size(); ++i)
     point_sides[i] = static_cast<uint8_t>(uint8_t(signs[i] > 0) | uint8_t(signs[i] < 0) << 1);
-  Counts counts;
+  PlaneCounts counts;
   std::size_t k = 0;
   unsigned seen = 0;
   for (std::size_t g = 0; g < s.groups.size(); ++g) {
@@ -158,25 +158,13 @@ Counts Builder::count_sample(Sample& s, uint32_t plane, const detail::PlaneFilte
 // on. Large nodes otherwise score all candidates anew at every level of a run of free cuts, each of
 // which peels off only a few polygons (docs/performance.md, "Free cuts" and "Inherited free cuts").
 // Returns the support plane, or kNone with `points` set to the three input points of the winner.
+// `whole`: the winner's counts when it was scored on a sample of every polygon (for build_tree's check
+// against the classification), else empty.
 uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                                   std::array<uint32_t, 3>& points, const std::vector<PlaneChoice>& inherited,
-                                  std::vector<PlaneChoice>& free_cuts) const {
-  constexpr double kOnWeight = 4.0;
-  struct Counts {
-    std::size_t front = 0, back = 0, spans = 0, on = 0;
-    // sides: bit 0 a vertex in front, bit 1 one behind (compares, not a branch or a table: front and
-    // back alternate unpredictably from polygon to polygon).
-    void add_sides(unsigned sides) {
-      front += sides == 1;
-      back += sides == 2;
-      spans += sides == 3;
-      on += sides == 0;
-    }
-    double score(const BuildOptions& o) const {
-      return o.split_weight * double(spans) + std::fabs(double(front) - double(back)) -
-             kOnWeight * double(on) - (spans == 0 ? o.free_cut : 0.0);
-    }
-  };
+                                  std::vector<PlaneChoice>& free_cuts,
+                                  std::optional<PlaneCounts>& whole) const {
+  using Counts = PlaneCounts;
   const std::size_t n = polys.size();
   const std::size_t stride = std::max<std::size_t>(1, n / std::max<uint32_t>(1, options_.score_sample));
   auto plane_of = [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; };
@@ -189,7 +177,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
       if (!probe) probe = kernel_->probe(through[0], through[1], through[2]);
       return kernel_->side_of_constructed(*probe, v, local.stats);
     };
-    return count_sample<Counts>(on, kNone, filter, constructed, [](std::size_t) { return false; });
+    return count_sample(on, kNone, filter, constructed, [](std::size_t) { return false; });
   };
 
   // Counts on a sample for a support plane.
@@ -199,14 +187,15 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     auto constructed = [&](const VertexDef& v) {
       return kernel_->side_of_constructed(plane, v, local.stats);
     };
-    return count_sample<Counts>(on, plane, filter, constructed,
-                                [&](std::size_t k) { return plane_of(on.polys[k]) == plane; });
+    return count_sample(on, plane, filter, constructed,
+                        [&](std::size_t k) { return plane_of(on.polys[k]) == plane; });
   };
   // A free cut that is sure progress: sampled polygons on both sides, or (support planes) on it.
   auto free_progress = [](const Counts& c, bool support) {
     return c.spans == 0 && ((c.front > 0 && c.back > 0) || (support && c.on > 0));
   };
   free_cuts.clear();
+  whole.reset();
   Sample& full = local.full;
   bool full_gathered = false;  // `full` holds this node's sample
   // The parent's other free cuts first: the first still free here is taken unscored.
@@ -216,10 +205,11 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     for (std::size_t i = 0; i < inherited.size(); ++i) {
       const PlaneChoice& c = inherited[i];
       const bool support = c.plane != kNone;
-      if (free_progress(support ? count_support_plane(full, c.plane) : count_point_plane(full, c.points),
-                        support)) {
+      const Counts counts = support ? count_support_plane(full, c.plane) : count_point_plane(full, c.points);
+      if (free_progress(counts, support)) {
         free_cuts.assign(inherited.begin() + std::ptrdiff_t(i) + 1, inherited.end());
         points = c.points;
+        if (stride == 1) whole = counts;
         return c.plane;
       }
     }
@@ -234,7 +224,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
   uint64_t s = detail::sample_support_planes(polys, seed, options_, plane_of, candidates);
   uint32_t best = candidates[0];
   double best_score = 0.0;
-  bool best_free = false;
+  std::optional<Counts> best_counts;  // the winner's, when scored
   const bool score_faces = candidates.size() > 1 || (options_.point_candidates > 0 && n > 1);
   if (score_faces) {
     if (!full_gathered) sample(polys, stride, local.slot, full);
@@ -243,12 +233,14 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
       const Counts counts = count_support_plane(full, plane);
       const double score = counts.score(options_);
       found_free(counts, score, {plane, {kNone, kNone, kNone}});
-      if (c == 0 || score < best_score) best = plane, best_score = score, best_free = counts.spans == 0;
+      if (c == 0 || score < best_score) best = plane, best_score = score, best_counts = counts;
     }
   }
   // The free cuts besides the winner, best first (ties in scoring order), when the winner is one.
-  auto hand_down = [&](const PlaneChoice& winner) {
-    if (!best_free) return;
+  // The winner's counts for build_tree's check, and its free cuts for the children.
+  auto finish = [&](const PlaneChoice& winner) {
+    if (stride == 1) whole = best_counts;
+    if (!best_counts || best_counts->spans != 0) return;
     std::stable_sort(local.free_found.begin(), local.free_found.end(),
                      [](const auto& x, const auto& y) { return x.first < y.first; });
     for (const auto& [score, c] : local.free_found) {
@@ -257,7 +249,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     }
   };
   if (n < 2 || options_.point_candidates == 0) {
-    hand_down({best, {kNone, kNone, kNone}});
+    finish({best, {kNone, kNone, kNone}});
     return best;
   }
 
@@ -316,12 +308,12 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     found_free(counts, score, {kNone, entry.points});
     if (score < best_score) {
       best_score = score;
-      best_free = counts.spans == 0;
+      best_counts = counts;
       points = entry.points;
       point_plane = true;
     }
   }
-  hand_down(point_plane ? PlaneChoice{kNone, points} : PlaneChoice{best, {kNone, kNone, kNone}});
+  finish(point_plane ? PlaneChoice{kNone, points} : PlaneChoice{best, {kNone, kNone, kNone}});
   return point_plane ? kNone : best;
 }
 

@@ -152,6 +152,19 @@ TEST(BspBuild, OpaqueObjectsStayOutOfTheTree) {
   for (uint32_t t = 0; t < r.model.translucent_triangles; ++t) EXPECT_EQ(r.model.triangle_object[t], 0u);
 }
 
+// Scoring decides each sampled fragment's side with batched filters (count_sample in bsp_splitter.cpp),
+// classification one fragment at a time; both must decide alike. Where a node's scoring sample held
+// every fragment, the builder checks the winner's counts against the classification
+// (BuildStats::scoring_checked, scoring_mismatches). Meshes with cut and three-plane vertices, support
+// and point planes, and inherited free cuts.
+TEST(BspBuild, ScoredCountsMatchClassification) {
+  for (const char* name : {"pig.off", "bones.off", "elephant.off", "mask_cone.off"}) {
+    const BuildResult r = build_bsp(load_scene(mesh_path(name)));
+    EXPECT_GT(r.stats.scoring_checked, r.stats.nodes / 4) << name;
+    EXPECT_EQ(r.stats.scoring_mismatches, 0u) << name;
+  }
+}
+
 // BuildStats::splits_by_node_size accounts for every split, at the size of the node that made it: the
 // root gets all of elephant's 5,558 triangles (bucket 12: 4096..8191), and it has to cut some.
 TEST(BspBuild, SplitsByNodeSizeAccountForEverySplit) {

@@ -90,6 +90,10 @@ struct BuildStats {
   std::size_t depth = 0;
   std::size_t side_tests = 0;       ///< exact side-of-plane predicates evaluated
   std::size_t scoring_side_tests = 0;  ///< of those, scoring candidate splitters (the parallel part)
+  /// Nodes whose scoring sample held every fragment, where the winner's sampled counts (front, back,
+  /// spanning, on the plane) were checked against the node's exact classification, and how many of
+  /// them differed (a bug if any: the sampled tests make the decisions classification makes).
+  std::size_t scoring_checked = 0, scoring_mismatches = 0;
   /// Predicates on constructed vertices (and comparisons) that the interval filter could not decide, so
   /// rationals decided them. Sides of input points go to an adaptive exact orient3d (Shewchuk) whose
   /// own fallbacks are not counted here.
