@@ -164,7 +164,6 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
                                   std::array<uint32_t, 3>& points, const std::vector<PlaneChoice>& inherited,
                                   std::vector<PlaneChoice>& free_cuts,
                                   std::optional<PlaneCounts>& whole) const {
-  using Counts = PlaneCounts;
   const std::size_t n = polys.size();
   const std::size_t stride = std::max<std::size_t>(1, n / std::max<uint32_t>(1, options_.score_sample));
   auto plane_of = [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; };
@@ -191,7 +190,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
                         [&](std::size_t k) { return plane_of(on.polys[k]) == plane; });
   };
   // A free cut that is sure progress: sampled polygons on both sides, or (support planes) on it.
-  auto free_progress = [](const Counts& c, bool support) {
+  auto free_progress = [](const PlaneCounts& c, bool support) {
     return c.spans == 0 && ((c.front > 0 && c.back > 0) || (support && c.on > 0));
   };
   free_cuts.clear();
@@ -205,7 +204,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     for (std::size_t i = 0; i < inherited.size(); ++i) {
       const PlaneChoice& c = inherited[i];
       const bool support = c.plane != kNone;
-      const Counts counts = support ? count_support_plane(full, c.plane) : count_point_plane(full, c.points);
+      const PlaneCounts counts = support ? count_support_plane(full, c.plane) : count_point_plane(full, c.points);
       if (free_progress(counts, support)) {
         free_cuts.assign(inherited.begin() + std::ptrdiff_t(i) + 1, inherited.end());
         points = c.points;
@@ -216,7 +215,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
   }
   local.free_found.clear();
   const bool inherit = options_.free_cut > 0.0 && options_.free_cut_inherit > 0;
-  auto found_free = [&](const Counts& counts, double score, const PlaneChoice& c) {
+  auto found_free = [&](const PlaneCounts& counts, double score, const PlaneChoice& c) {
     if (inherit && free_progress(counts, c.plane != kNone)) local.free_found.push_back({score, c});
   };
 
@@ -224,20 +223,20 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
   uint64_t s = detail::sample_support_planes(polys, seed, options_, plane_of, candidates);
   uint32_t best = candidates[0];
   double best_score = 0.0;
-  std::optional<Counts> best_counts;  // the winner's, when scored
+  std::optional<PlaneCounts> best_counts;  // the winner's, when scored
   const bool score_faces = candidates.size() > 1 || (options_.point_candidates > 0 && n > 1);
   if (score_faces) {
     if (!full_gathered) sample(polys, stride, local.slot, full);
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       const uint32_t plane = candidates[c];
-      const Counts counts = count_support_plane(full, plane);
+      const PlaneCounts counts = count_support_plane(full, plane);
       const double score = counts.score(options_);
       found_free(counts, score, {plane, {kNone, kNone, kNone}});
       if (c == 0 || score < best_score) best = plane, best_score = score, best_counts = counts;
     }
   }
-  // The free cuts besides the winner, best first (ties in scoring order), when the winner is one.
-  // The winner's counts for build_tree's check, and its free cuts for the children.
+  // The winner's counts for build_tree's check; when it is a free cut, the other free cuts for the
+  // children, best first (ties in scoring order).
   auto finish = [&](const PlaneChoice& winner) {
     if (stride == 1) whole = best_counts;
     if (!best_counts || best_counts->spans != 0) return;
@@ -302,7 +301,7 @@ uint32_t Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t s
     local.shortlist.resize(kShortlist);
   }
   for (const auto& entry : local.shortlist) {
-    const Counts counts = count_point_plane(full, entry.points);
+    const PlaneCounts counts = count_point_plane(full, entry.points);
     if (counts.front + counts.spans == 0 || counts.back + counts.spans == 0) continue;  // no progress
     const double score = counts.score(options_);
     found_free(counts, score, {kNone, entry.points});
