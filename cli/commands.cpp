@@ -144,6 +144,8 @@ void apply_splitter(const SplitterArgs& args, BuildOptions& options) {
   options.split_weight = args.split_weight;
   options.free_cut = args.free_cut;
   options.free_cut_inherit = args.free_cut_inherit;
+  options.free_search = args.free_search;
+  options.free_search_budget = args.free_search_budget;
   options.seed = args.seed;
 }
 
@@ -191,6 +193,8 @@ int run_build(const BuildCommand& c) {
             {"point_planes", s.point_planes},
             {"inherited_free_cuts", s.inherited_free_cuts},
             {"inherited_free_cuts_tried", s.inherited_free_cuts_tried},
+            {"free_search_tests", s.free_search_tests},
+            {"searched_free_cuts", s.searched_free_cuts},
             {"scoring_checked", s.scoring_checked},
             {"scoring_mismatches", s.scoring_mismatches},
             {"side_tests", s.side_tests},
@@ -224,6 +228,8 @@ int run_build(const BuildCommand& c) {
   std::printf("point_planes: %zu\n", s.point_planes);
   std::printf("inherited_free_cuts: %zu (of %zu tried)\n", s.inherited_free_cuts,
               s.inherited_free_cuts_tried);
+  std::printf("searched_free_cuts: %zu (free-search tests: %zu)\n", s.searched_free_cuts,
+              s.free_search_tests);
   std::printf("scoring_checked: %zu (mismatches: %zu)\n", s.scoring_checked, s.scoring_mismatches);
   std::printf("side_tests: %zu (scoring splitters: %zu)\n", s.side_tests, s.scoring_side_tests);
   std::printf("growth: %.4f\n", s.growth());

@@ -47,7 +47,8 @@ struct KernelArgs {
 };
 
 /// The splitter's sampling and score (`--candidates`, `--point-candidates`, `--score-sample`,
-/// `--split-weight`, `--free-cut`, `--free-cut-inherit`, `--seed`), shared by every command that builds.
+/// `--split-weight`, `--free-cut`, `--free-cut-inherit`, `--free-search`, `--free-search-budget`, `--seed`),
+/// shared by every command that builds.
 struct SplitterArgs {
   uint32_t candidates = lucent::BuildOptions{}.candidates;
   uint32_t point_candidates = lucent::BuildOptions{}.point_candidates;
@@ -55,6 +56,8 @@ struct SplitterArgs {
   double split_weight = lucent::BuildOptions{}.split_weight;
   double free_cut = lucent::BuildOptions{}.free_cut;
   uint32_t free_cut_inherit = lucent::BuildOptions{}.free_cut_inherit;
+  uint32_t free_search = lucent::BuildOptions{}.free_search;
+  uint32_t free_search_budget = lucent::BuildOptions{}.free_search_budget;
   uint64_t seed = lucent::BuildOptions{}.seed;
 };
 

@@ -59,6 +59,14 @@ void add_splitter_options(CLI::App* sub, SplitterArgs& s) {
                   "BSP splitter (exact kernel): a node's other free cuts handed to its children, which take "
                   "the first still free without scoring (faster build; 0: every node scores)")
       ->capture_default_str();
+  sub->add_option("--free-search", s.free_search,
+                  "BSP splitter (exact kernel): support planes that split no fragment of the node (tested on "
+                  "every fragment) added to the candidates (lower growth; 0: off)")
+      ->capture_default_str();
+  sub->add_option(
+         "--free-search-budget", s.free_search_budget,
+         "BSP splitter (exact kernel): the free-plane search's fragment tests per fragment of a node")
+      ->capture_default_str();
   sub->add_option("--seed", s.seed, "BSP splitter: seed of the deterministic sampling")
       ->capture_default_str();
 }

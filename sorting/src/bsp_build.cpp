@@ -288,7 +288,14 @@ std::size_t Builder::memory_estimate() const {
   // cache, the polygon ids of the levels still to build (each live fragment once, its node's front and
   // back lists once more), the components and their per-triangle tables.
   const std::size_t planes = kernel_ ? kernel_->plane_count() * 160 : 0;
-  const std::size_t pending = 2 * live_ * sizeof(uint32_t) + positions_.capacity() * sizeof(glm::dvec3);
+  // The free-plane search: at most a witness per fragment of the levels still to build, and a stamp
+  // per polygon for each thread.
+  const std::size_t search =
+      options_.free_search == 0 ? 0
+                                : live_ * sizeof(Witness) + store_.polygons.capacity() * sizeof(uint32_t) *
+                                                                std::size_t(tbb::info::default_concurrency());
+  const std::size_t pending =
+      2 * live_ * sizeof(uint32_t) + positions_.capacity() * sizeof(glm::dvec3) + search;
   const std::size_t components =
       components_.capacity() * sizeof(Component) +
       (component_of_.capacity() + component_tris_.capacity() + tri_poly_.capacity()) * sizeof(uint32_t);
@@ -413,7 +420,7 @@ void Builder::build_tree() {
 
   std::vector<uint32_t> all(tris_.size());
   std::iota(all.begin(), all.end(), 0u);
-  stack_.push_back({kNoChild, false, std::move(all), 1, {}});
+  stack_.push_back({kNoChild, false, std::move(all), 1, {}, {}});
   std::vector<int> sides;
   live_ = tris_.size();
   std::size_t next_report = 0;
@@ -458,7 +465,7 @@ void Builder::build_tree() {
     auto score = [&](uint32_t i, Scratch& local) {
       const Work& w = items[i].work;
       const uint64_t place = uint64_t(int64_t(w.parent) + 1) * 2 + (w.front_side ? 1 : 0);
-      choose_splitter(w.polys, mix(options_.seed ^ mix(place)), local, w.free_cuts, items[i].choice);
+      choose_splitter(w.polys, mix(options_.seed ^ mix(place)), local, w, items[i].choice);
     };
     // Worth threads (and starting TBB's) only when the level has some scoring to share out.
     std::size_t level_work = 0;
@@ -491,6 +498,9 @@ void Builder::build_tree() {
       }
       stats_.inherited_free_cuts_tried += choice.inherited_tried;
       stats_.inherited_free_cuts += choice.inherited ? 1 : 0;
+      stats_.free_search_tests += choice.search_tests;
+      stats_.searched_free_cuts += choice.searched ? 1 : 0;
+      if (choice.witnesses.empty()) choice.witnesses = std::move(w.witnesses);  // not searched here
       const int32_t id = add_node(w.parent, w.front_side, w.depth, choice.plane);
       const uint32_t plane = choice.plane;
       // A component whose ball is proven strictly on one side moves there whole, unclassified.
@@ -536,6 +546,12 @@ void Builder::build_tree() {
       }
       const std::size_t spans = stats_.splits - splits_before;
       stats_.add_node_splits(w.polys.size(), spans);
+      if (choice.searched && !choice.whole) {
+        // The search tested the plane against every polygon of the node: it must split none (with a
+        // sample of every polygon, the check below has it).
+        ++stats_.scoring_checked;
+        stats_.scoring_mismatches += spans != 0;
+      }
       if (choice.whole) {
         // Scored on every polygon: the sampled tests must have decided as classification did.
         PlaneCounts exact;
@@ -554,9 +570,11 @@ void Builder::build_tree() {
       }
       w.polys.clear();
       w.polys.shrink_to_fit();
-      if (!front.empty()) stack_.push_back({id, true, std::move(front), w.depth + 1, choice.free_cuts});
+      if (!front.empty())
+        stack_.push_back({id, true, std::move(front), w.depth + 1, choice.free_cuts, choice.witnesses});
       if (!back.empty())
-        stack_.push_back({id, false, std::move(back), w.depth + 1, std::move(choice.free_cuts)});
+        stack_.push_back({id, false, std::move(back), w.depth + 1, std::move(choice.free_cuts),
+                          std::move(choice.witnesses)});
     }
   }
   kernel_->add_stats(own.stats);

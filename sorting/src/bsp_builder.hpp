@@ -201,6 +201,15 @@ struct PlaneChoice {
   bool operator==(const PlaneChoice& o) const { return plane == o.plane && points == o.points; }
 };
 
+// What the free-plane search knows of a support plane at a node: `poly` spans it (so it is not free
+// while poly is in the node), or poly == kNone: no fragment of the node spans it (nor, then, of any node
+// below: a piece of a fragment that does not span a plane does not span it either).
+struct Witness {
+  uint32_t plane = kNone;
+  uint32_t poly = kNone;
+  bool operator<(const Witness& o) const { return plane < o.plane; }
+};
+
 // What Builder::choose_splitter decided for a node.
 struct SplitterChoice {
   uint32_t plane = kNone;  // a support plane, or kNone: the plane through `points` (three input points)
@@ -212,6 +221,11 @@ struct SplitterChoice {
   std::optional<PlaneCounts> whole;
   uint32_t inherited_tried = 0;  // the parent's free cuts tested here (one pass over the sample each)
   bool inherited = false;        // the winner is one of them, taken unscored
+  // The free-plane search: what the node knows of its support planes, ascending by plane, for the
+  // children; the fragments it tested; whether the winner is a free plane only the search proposed.
+  std::vector<Witness> witnesses;
+  std::size_t search_tests = 0;
+  bool searched = false;
 };
 
 // A node still to build: the polygons that reach it and where it hangs.
@@ -222,6 +236,7 @@ struct Work {
   std::size_t depth;
   // Free cuts its parent's scoring found besides the one it took, best first: tried before scoring.
   std::vector<PlaneChoice> free_cuts;
+  std::vector<Witness> witnesses;  // the parent's (SplitterChoice::witnesses)
 };
 
 class Builder {
@@ -297,9 +312,19 @@ class Builder {
     std::vector<std::pair<double, PlaneChoice>> free_found;  // free cuts scored, in scoring order
     Sample full, coarse;                                     // the scoring samples (see sample())
     std::vector<uint32_t> slot;  // per input point: its index in the sample being gathered, else kNone
+    // The free-plane search: per polygon and per plane, the stamp of the last node it was in.
+    std::vector<uint32_t> in_node, plane_mark;
+    uint32_t stamp = 0;
+    std::vector<std::pair<uint32_t, uint32_t>> planes;  // (plane, place of its first polygon)
+    std::vector<uint32_t> free_planes;
   };
-  void choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
-                       const std::vector<PlaneChoice>& inherited, SplitterChoice& out) const;
+  void search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
+                          const std::vector<Witness>& inherited, SplitterChoice& out) const;
+  void keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local,
+                      const std::vector<Witness>& inherited, std::vector<Witness>& kept) const;
+  bool spans(uint32_t poly, uint32_t plane, exact::KernelStats& stats) const;
+  void choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local, const Work& work,
+                       SplitterChoice& out) const;
   const uint32_t* points_at(int axis, double c);
   Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
   void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);

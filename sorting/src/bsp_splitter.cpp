@@ -141,6 +141,111 @@ PlaneCounts Builder::count_sample(Sample& s, uint32_t plane, const detail::Plane
   return counts;
 }
 
+// Whether some vertex of the polygon is strictly in front of the plane and another strictly behind.
+bool Builder::spans(uint32_t poly, uint32_t plane, exact::KernelStats& stats) const {
+  const PolygonStore::Polygon& P = store_.polygons[poly];
+  if (tris_[P.tri].plane == plane) return false;
+  bool pos = false, neg = false;
+  for (uint32_t i = 0; i < P.count; ++i) {
+    const int s = kernel_->side(plane, defs_[store_.vertex[P.first + i]], stats);
+    pos |= s > 0;
+    neg |= s < 0;
+    if (pos && neg) return true;
+  }
+  return false;
+}
+
+// The free-plane search (BuildOptions::free_search): the node's support planes that none of its
+// polygons spans, into local.free_planes (up to options.free_search, a seeded choice), and what the
+// node knows of each of its planes into out.witnesses. A plane free at the parent is free here; one
+// whose spanning polygon (its witness) is still here is not; the others are tested against the node's
+// polygons, from a seeded place on, until one spans it, within options.free_search_budget tests per
+// polygon of the node (planes left untested are left out of out.witnesses, so a child tests them).
+void Builder::search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
+                                 const std::vector<Witness>& inherited, SplitterChoice& out) const {
+  constexpr uint32_t kUntested = kNone - 1;
+  const std::size_t n = polys.size();
+  local.in_node.resize(store_.polygons.size(), 0);
+  if (++local.stamp == 0)
+    std::fill(local.in_node.begin(), local.in_node.end(), 0u),
+        std::fill(local.plane_mark.begin(), local.plane_mark.end(), 0u), local.stamp = 1;
+  // The node's planes, each with the place in `polys` of its first polygon (the scan for a spanning
+  // polygon starts there: one nearby is likelier to stay in the same child as the plane's polygons).
+  std::vector<std::pair<uint32_t, uint32_t>>& planes = local.planes;
+  planes.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    local.in_node[polys[i]] = local.stamp;
+    planes.push_back({tris_[store_.polygons[polys[i]].tri].plane, uint32_t(i)});
+  }
+  std::sort(planes.begin(), planes.end());
+  planes.erase(std::unique(planes.begin(), planes.end(),
+                           [](const auto& x, const auto& y) { return x.first == y.first; }),
+               planes.end());
+  std::vector<Witness>& known = out.witnesses;
+  known.clear();
+  auto parent = inherited.begin();
+  for (const auto& [plane, at] : planes) {
+    while (parent != inherited.end() && parent->plane < plane) ++parent;
+    uint32_t poly = kUntested;
+    if (parent != inherited.end() && parent->plane == plane &&
+        (parent->poly == kNone || local.in_node[parent->poly] == local.stamp))
+      poly = parent->poly;
+    known.push_back({plane, poly});
+  }
+  const std::size_t budget = std::size_t(options_.free_search_budget) * n;
+  std::size_t tests = 0;
+  const std::size_t start = mix(seed) % known.size();
+  for (std::size_t j = 0; j < known.size() && tests < budget; ++j) {
+    const std::size_t k = (start + j) % known.size();
+    Witness& w = known[k];
+    if (w.poly != kUntested) continue;
+    // Outward from the plane's first polygon: from, from + 1, from - 1, from + 2, ...
+    const std::size_t from = planes[k].second;
+    std::size_t i = 0;
+    for (; i < n && tests < budget; ++i, ++tests) {
+      const std::size_t step = (i + 1) / 2;
+      const std::size_t at = i % 2 ? (from + step) % n : (from + n - step % n) % n;
+      const uint32_t p = polys[at];
+      if (spans(p, w.plane, local.stats)) {
+        w.poly = p;
+        ++tests;
+        break;
+      }
+    }
+    if (w.poly == kUntested && i == n) w.poly = kNone;
+  }
+  out.search_tests = tests;
+  local.free_planes.clear();
+  for (const Witness& w : known)
+    if (w.poly == kNone) local.free_planes.push_back(w.plane);
+  known.erase(
+      std::remove_if(known.begin(), known.end(), [](const Witness& w) { return w.poly == kUntested; }),
+      known.end());
+  // A seeded choice of options.free_search of the free planes (a partial Fisher-Yates shuffle).
+  std::vector<uint32_t>& free = local.free_planes;
+  const std::size_t k = std::min<std::size_t>(options_.free_search, free.size());
+  for (std::size_t i = 0; i < k; ++i) {
+    seed = mix(seed);
+    std::swap(free[i], free[i + seed % (free.size() - i)]);
+  }
+  free.resize(k);
+}
+
+// The entries of `inherited` for planes of the node's polygons (a node that searched nothing hands on
+// what its parent knew, without the planes it lost, so that the lists do not outgrow the nodes).
+void Builder::keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local,
+                             const std::vector<Witness>& inherited, std::vector<Witness>& kept) const {
+  kept.clear();
+  if (inherited.empty()) return;
+  local.plane_mark.resize(kernel_->plane_count(), 0);
+  if (++local.stamp == 0)
+    std::fill(local.in_node.begin(), local.in_node.end(), 0u),
+        std::fill(local.plane_mark.begin(), local.plane_mark.end(), 0u), local.stamp = 1;
+  for (uint32_t p : polys) local.plane_mark[tris_[store_.polygons[p].tri].plane] = local.stamp;
+  for (const Witness& w : inherited)
+    if (local.plane_mark[w.plane] == local.stamp) kept.push_back(w);
+}
+
 // The splitter of a node, from two families of candidates scored alike on an evenly strided sample
 // of options.score_sample polygons, split_weight * spanning + |front - back| - kOnWeight * on, less
 // options.free_cut for a candidate that spans no sampled polygon (a free cut: taken even when unbalanced, it
@@ -159,7 +264,8 @@ PlaneCounts Builder::count_sample(Sample& s, uint32_t plane, const detail::Plane
 // which peels off only a few polygons (docs/performance.md, "Free cuts" and "Inherited free cuts").
 // The winner goes to `out` (see SplitterChoice).
 void Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
-                              const std::vector<PlaneChoice>& inherited, SplitterChoice& out) const {
+                              const Work& work, SplitterChoice& out) const {
+  const std::vector<PlaneChoice>& inherited = work.free_cuts;
   const std::size_t n = polys.size();
   const std::size_t stride = std::max<std::size_t>(1, n / std::max<uint32_t>(1, options_.score_sample));
   auto plane_of = [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; };
@@ -209,6 +315,7 @@ void Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed,
         points = c.points;
         out.inherited = true;
         if (stride == 1) out.whole = counts;
+        keep_witnesses(polys, local, work.witnesses, out.witnesses);
         return;
       }
     }
@@ -221,6 +328,14 @@ void Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed,
 
   std::vector<uint32_t>& candidates = local.candidates;
   uint64_t s = detail::sample_support_planes(polys, seed, options_, plane_of, candidates);
+  const std::size_t sampled = candidates.size();  // the candidates after these are the search's
+  if (options_.free_search > 0 && n > 1) {
+    search_free_planes(polys, mix(seed ^ 0x5eedu), local, work.witnesses, out);
+    for (uint32_t plane : local.free_planes)
+      if (std::find(candidates.begin(), candidates.begin() + std::ptrdiff_t(sampled), plane) ==
+          candidates.begin() + std::ptrdiff_t(sampled))
+        candidates.push_back(plane);
+  }
   uint32_t best = candidates[0];
   double best_score = 0.0;
   std::optional<PlaneCounts> best_counts;  // the winner's, when scored
@@ -232,7 +347,8 @@ void Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed,
       const PlaneCounts counts = count_support_plane(full, plane);
       const double score = counts.score(options_);
       found_free(counts, score, {plane, {kNone, kNone, kNone}});
-      if (c == 0 || score < best_score) best = plane, best_score = score, best_counts = counts;
+      if (c == 0 || score < best_score)
+        best = plane, best_score = score, best_counts = counts, out.searched = c >= sampled;
     }
   }
   // The winner's counts for build_tree's check; when it is a free cut, the other free cuts for the
@@ -314,6 +430,7 @@ void Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed,
     }
   }
   out.plane = point_plane ? kNone : best;
+  out.searched &= !point_plane;
   finish({out.plane, points});
 }
 

@@ -181,12 +181,12 @@ TEST(BspBuild, SplitsByNodeSizeAccountForEverySplit) {
 }
 
 // Free cuts (BuildOptions::free_cut) take the planes that split nothing first: fewer fragments on pig
-// and teapot_npm (1,562 against 1,669 and 1,314 against 1,318, `lucent build MESH --json` and with
+// and teapot_npm (1,554 against 1,681 and 1,308 against 1,342, `lucent build MESH --json` and with
 // `--free-cut 0`; docs/performance.md, "Free cuts", has the measurements). Inherited ones
 // (BuildOptions::free_cut_inherit) spare the children of a free cut their scoring: fewer of the side
-// tests spent scoring (`--free-cut-inherit 0`, and without the option, gives scoring_side_tests 6.65M
-// and 2.99M on pig, 1.71M and 0.97M on teapot_npm). The orders stay correct either way. The stats count
-// the inherited cuts: on pig 486 nodes took one, of 820 tested (none without inheritance).
+// tests spent scoring (`--free-cut-inherit 0`, and without the option, gives scoring_side_tests 8.88M
+// and 2.19M on pig, 2.20M and 0.97M on teapot_npm). The orders stay correct either way. The stats count
+// the inherited cuts: on pig 562 nodes took one, of 880 tested (none without inheritance).
 TEST(BspBuild, FreeCutsLowerGrowthAndInheritedOnesSaveScoring) {
   for (const char* name : {"pig.off", "teapot_npm.off"}) {
     Scene scene = load_scene(mesh_path(name));
@@ -203,6 +203,27 @@ TEST(BspBuild, FreeCutsLowerGrowthAndInheritedOnesSaveScoring) {
     EXPECT_EQ(scored.stats.inherited_free_cuts_tried, 0u) << name;
     expect_zero_violations(scene, without, 8);
     expect_zero_violations(scene, scored, 8);
+  }
+}
+
+// The free-plane search (BuildOptions::free_search) adds to a node's sampled candidates support planes
+// that split none of its fragments, found by testing them against every fragment: fewer fragments on
+// the closed meshes (seed 1, `lucent build MESH --json` and with `--free-search 0`: bones 11,012
+// against 11,562, elephant 10,334 against 10,646, spot 9,886 against 10,258). Each node that takes such
+// a plane checks that it split nothing (BuildStats::scoring_mismatches), and the orders stay correct.
+TEST(BspBuild, FreePlaneSearchLowersGrowthAndItsPlanesSplitNothing) {
+  for (const char* name : {"bones.off", "elephant.off", "spot.obj"}) {
+    Scene scene = load_scene(mesh_path(name));
+    BuildOptions off;
+    off.free_search = 0;
+    const BuildResult with = build_bsp(scene), without = build_bsp(scene, off);
+    EXPECT_LT(double(with.stats.fragments), 0.98 * double(without.stats.fragments)) << name;
+    EXPECT_GT(with.stats.searched_free_cuts, with.stats.nodes / 100) << name;
+    EXPECT_GT(with.stats.free_search_tests, 0u) << name;
+    EXPECT_EQ(with.stats.scoring_mismatches, 0u) << name;
+    EXPECT_EQ(without.stats.searched_free_cuts, 0u) << name;
+    EXPECT_EQ(without.stats.free_search_tests, 0u) << name;
+    expect_zero_violations(scene, with, 8);
   }
 }
 

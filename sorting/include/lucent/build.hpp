@@ -64,6 +64,12 @@ struct BuildOptions {
   /// Exact kernel: how many of a node's other free cuts its children inherit. A child takes the first
   /// one still free on its own sample without scoring candidates (a faster build); 0: every node scores.
   uint32_t free_cut_inherit = 16;
+  /// Exact kernel: how many of a node's exactly free support planes (planes of its fragments that
+  /// split none of them, every fragment tested) join the sampled candidates; 0 turns the search off.
+  /// Nodes keep, per plane, a fragment known to span it, so a child tests again only the planes whose
+  /// spanning fragment it lost, within a budget of free_search_budget tests per fragment of the node.
+  uint32_t free_search = 8;
+  uint32_t free_search_budget = 16;
   std::size_t max_fragments = 0; ///< stop with BuildError past this many; 0 = 16 * input + 10^6
   std::size_t max_memory_bytes = 0;  ///< stop with BuildError when the build's arrays would pass this;
                                      ///< 0 = three quarters of the machine's physical memory
@@ -92,7 +98,8 @@ struct BuildStats {
   std::size_t scoring_side_tests = 0;  ///< of those, scoring candidate splitters (the parallel part)
   /// Nodes whose scoring sample held every fragment, where the winner's sampled counts (front, back,
   /// spanning, on the plane) were checked against the node's exact classification, and how many of
-  /// them differed (a bug if any: the sampled tests make the decisions classification makes).
+  /// them differed (a bug if any: the sampled tests make the decisions classification makes); also
+  /// the nodes that took a plane the free-plane search proposed, which must split nothing.
   std::size_t scoring_checked = 0, scoring_mismatches = 0;
   /// Predicates on constructed vertices (and comparisons) that the interval filter could not decide, so
   /// rationals decided them. Sides of input points go to an adaptive exact orient3d (Shewchuk) whose
@@ -105,6 +112,9 @@ struct BuildStats {
   /// Free cuts handed down from a parent's scoring (BuildOptions::free_cut_inherit): how many a node
   /// tested on its sample (one pass each), and how many nodes took one unscored.
   std::size_t inherited_free_cuts_tried = 0, inherited_free_cuts = 0;
+  /// The free-plane search (BuildOptions::free_search): fragments tested against a plane, and nodes
+  /// whose winner was a free plane that only the search had proposed.
+  std::size_t free_search_tests = 0, searched_free_cuts = 0;
   /// splits_by_node_size[b]: the splits made at nodes that received [2^b, 2^(b+1)) fragments (where in
   /// the tree the growth comes from: near the root, cuts across everything; near the leaves, local).
   std::vector<std::size_t> splits_by_node_size;
