@@ -4,6 +4,7 @@
 // bsp_output.cpp (T-junction repair, triangulation, the model).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -315,6 +316,14 @@ class Builder {
     // The free-plane search: per polygon and per plane, the stamp of the last node it was in.
     std::vector<uint32_t> in_node, plane_mark;
     uint32_t stamp = 0;
+    uint32_t next_stamp() {  // a stamp no entry holds yet
+      if (++stamp == 0) {
+        std::fill(in_node.begin(), in_node.end(), 0u);
+        std::fill(plane_mark.begin(), plane_mark.end(), 0u);
+        stamp = 1;
+      }
+      return stamp;
+    }
     std::vector<std::pair<uint32_t, uint32_t>> planes;  // (plane, place of its first polygon)
     std::vector<uint32_t> free_planes;
   };

@@ -159,22 +159,21 @@ bool Builder::spans(uint32_t poly, uint32_t plane, exact::KernelStats& stats) co
 // polygons spans, into local.free_planes (up to options.free_search, a seeded choice), and what the
 // node knows of each of its planes into out.witnesses. A plane free at the parent is free here; one
 // whose spanning polygon (its witness) is still here is not; the others are tested against the node's
-// polygons, from a seeded place on, until one spans it, within options.free_search_budget tests per
-// polygon of the node (planes left untested are left out of out.witnesses, so a child tests them).
+// polygons, outward from the plane's own polygon, until one spans it, within
+// options.free_search_budget tests per polygon of the node (planes left untested are left out of
+// out.witnesses, so a child tests them).
 void Builder::search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                                  const std::vector<Witness>& inherited, SplitterChoice& out) const {
   constexpr uint32_t kUntested = kNone - 1;
   const std::size_t n = polys.size();
   local.in_node.resize(store_.polygons.size(), 0);
-  if (++local.stamp == 0)
-    std::fill(local.in_node.begin(), local.in_node.end(), 0u),
-        std::fill(local.plane_mark.begin(), local.plane_mark.end(), 0u), local.stamp = 1;
+  const uint32_t stamp = local.next_stamp();
   // The node's planes, each with the place in `polys` of its first polygon (the scan for a spanning
   // polygon starts there: one nearby is likelier to stay in the same child as the plane's polygons).
   std::vector<std::pair<uint32_t, uint32_t>>& planes = local.planes;
   planes.clear();
   for (std::size_t i = 0; i < n; ++i) {
-    local.in_node[polys[i]] = local.stamp;
+    local.in_node[polys[i]] = stamp;
     planes.push_back({tris_[store_.polygons[polys[i]].tri].plane, uint32_t(i)});
   }
   std::sort(planes.begin(), planes.end());
@@ -184,11 +183,12 @@ void Builder::search_free_planes(const std::vector<uint32_t>& polys, uint64_t se
   std::vector<Witness>& known = out.witnesses;
   known.clear();
   auto parent = inherited.begin();
-  for (const auto& [plane, at] : planes) {
+  for (const auto& entry : planes) {
+    const uint32_t plane = entry.first;
     while (parent != inherited.end() && parent->plane < plane) ++parent;
     uint32_t poly = kUntested;
     if (parent != inherited.end() && parent->plane == plane &&
-        (parent->poly == kNone || local.in_node[parent->poly] == local.stamp))
+        (parent->poly == kNone || local.in_node[parent->poly] == stamp))
       poly = parent->poly;
     known.push_back({plane, poly});
   }
@@ -238,12 +238,10 @@ void Builder::keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local,
   kept.clear();
   if (inherited.empty()) return;
   local.plane_mark.resize(kernel_->plane_count(), 0);
-  if (++local.stamp == 0)
-    std::fill(local.in_node.begin(), local.in_node.end(), 0u),
-        std::fill(local.plane_mark.begin(), local.plane_mark.end(), 0u), local.stamp = 1;
-  for (uint32_t p : polys) local.plane_mark[tris_[store_.polygons[p].tri].plane] = local.stamp;
+  const uint32_t stamp = local.next_stamp();
+  for (uint32_t p : polys) local.plane_mark[tris_[store_.polygons[p].tri].plane] = stamp;
   for (const Witness& w : inherited)
-    if (local.plane_mark[w.plane] == local.stamp) kept.push_back(w);
+    if (local.plane_mark[w.plane] == stamp) kept.push_back(w);
 }
 
 // The splitter of a node, from two families of candidates scored alike on an evenly strided sample
