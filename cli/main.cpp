@@ -60,8 +60,8 @@ void add_splitter_options(CLI::App* sub, SplitterArgs& s) {
                   "the first still free without scoring (faster build; 0: every node scores)")
       ->capture_default_str();
   sub->add_option("--free-search", s.free_search,
-                  "BSP splitter (exact kernel): support planes that split no fragment of the node (tested on "
-                  "every fragment) added to the candidates (lower growth; 0: off)")
+                  "BSP splitter (exact kernel): up to this many support planes that split no fragment of the "
+                  "node (every fragment tested) join the candidates (lower growth; 0: off)")
       ->capture_default_str();
   sub->add_option(
          "--free-search-budget", s.free_search_budget,
