@@ -465,7 +465,7 @@ void Builder::build_tree() {
     auto score = [&](uint32_t i, Scratch& local) {
       const Work& w = items[i].work;
       const uint64_t place = uint64_t(int64_t(w.parent) + 1) * 2 + (w.front_side ? 1 : 0);
-      choose_splitter(w.polys, mix(options_.seed ^ mix(place)), local, w, items[i].choice);
+      choose_splitter(w, mix(options_.seed ^ mix(place)), local, items[i].choice);
     };
     // Worth threads (and starting TBB's) only when the level has some scoring to share out.
     std::size_t level_work = 0;

@@ -208,7 +208,6 @@ struct PlaneChoice {
 struct Witness {
   uint32_t plane = kNone;
   uint32_t poly = kNone;
-  bool operator<(const Witness& o) const { return plane < o.plane; }
 };
 
 // What Builder::choose_splitter decided for a node.
@@ -332,8 +331,7 @@ class Builder {
   void keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local,
                       const std::vector<Witness>& inherited, std::vector<Witness>& kept) const;
   bool spans(uint32_t poly, uint32_t plane, exact::KernelStats& stats) const;
-  void choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local, const Work& work,
-                       SplitterChoice& out) const;
+  void choose_splitter(const Work& work, uint64_t seed, Scratch& local, SplitterChoice& out) const;
   const uint32_t* points_at(int axis, double c);
   Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
   void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);

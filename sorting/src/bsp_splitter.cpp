@@ -204,7 +204,7 @@ void Builder::search_free_planes(const std::vector<uint32_t>& polys, uint64_t se
     std::size_t i = 0;
     for (; i < n && tests < budget; ++i, ++tests) {
       const std::size_t step = (i + 1) / 2;
-      const std::size_t at = i % 2 ? (from + step) % n : (from + n - step % n) % n;
+      const std::size_t at = i % 2 ? (from + step) % n : (from + n - step) % n;  // step <= n / 2
       const uint32_t p = polys[at];
       if (spans(p, w.plane, local.stats)) {
         w.poly = p;
@@ -261,8 +261,8 @@ void Builder::keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local,
 // on. Large nodes otherwise score all candidates anew at every level of a run of free cuts, each of
 // which peels off only a few polygons (docs/performance.md, "Free cuts" and "Inherited free cuts").
 // The winner goes to `out` (see SplitterChoice).
-void Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
-                              const Work& work, SplitterChoice& out) const {
+void Builder::choose_splitter(const Work& work, uint64_t seed, Scratch& local, SplitterChoice& out) const {
+  const std::vector<uint32_t>& polys = work.polys;
   const std::vector<PlaneChoice>& inherited = work.free_cuts;
   const std::size_t n = polys.size();
   const std::size_t stride = std::max<std::size_t>(1, n / std::max<uint32_t>(1, options_.score_sample));
@@ -329,9 +329,8 @@ void Builder::choose_splitter(const std::vector<uint32_t>& polys, uint64_t seed,
   const std::size_t sampled = candidates.size();  // the candidates after these are the search's
   if (options_.free_search > 0 && n > 1) {
     search_free_planes(polys, mix(seed ^ 0x5eedu), local, work.witnesses, out);
-    for (uint32_t plane : local.free_planes)
-      if (std::find(candidates.begin(), candidates.begin() + std::ptrdiff_t(sampled), plane) ==
-          candidates.begin() + std::ptrdiff_t(sampled))
+    for (uint32_t plane : local.free_planes)  // distinct: only the sampled ones may repeat them
+      if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end())
         candidates.push_back(plane);
   }
   uint32_t best = candidates[0];
