@@ -13,6 +13,7 @@ option(LUCENT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(LUCENT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(LUCENT_BUILD_BENCH "Build the benchmarks" ON)
 option(LUCENT_FUZZ "Build the libFuzzer targets in fuzz/ (clang; see scripts/fuzz)" OFF)
+option(LUCENT_RUNTIME_ONLY "Build lucent_runtime alone (no CGAL, OpenMesh, GL or other dependency)" OFF)
 
 # Reproducible floating point: no fused multiply-add contraction, so results match across machines.
 add_compile_options(-Wall -Wextra -Wshadow -ffp-contract=off)
@@ -23,6 +24,11 @@ endif()
 if(LUCENT_FUZZ)
   # Coverage instrumentation for every library the targets reach; the targets link libFuzzer's main.
   add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
+if(LUCENT_RUNTIME_ONLY)
+  add_subdirectory(runtime)
+  return()
 endif()
 
 # OpenMesh before CGAL: CGAL ships a FindOpenMesh module that does not work with Debian's package.
@@ -37,10 +43,15 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 add_subdirectory(geometry)
-add_subdirectory(sorting)
+add_subdirectory(runtime)
+add_subdirectory(builder)
 add_subdirectory(render)
 add_subdirectory(cli)
 
+# Test support shared by the tests and the benchmarks: scenes, invariants, the robustness cases.
+if(LUCENT_BUILD_TESTS OR LUCENT_BUILD_BENCH)
+  add_subdirectory(tests/support)
+endif()
 if(LUCENT_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -1,31 +1,20 @@
 # Benchmarks: built by the normal build (scripts/test), run in full by scripts/bench (see README).
 # Each prints one line per case and writes CSV; speed claims are ratios within one run.
 
-# Fork, limits and wait of a case's child process, shared by the harnesses that run one case per child.
-add_library(lucent_bench_child STATIC child_process.cpp)
-target_include_directories(lucent_bench_child PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-
-# The robustness suite's cases and measurements (issue 4), shared by lucent_robustness_bench and
-# tests/sorting/kernel_robustness_test.cpp. Uses the tests' shared invariant helpers (header-only).
-add_library(lucent_robustness_cases STATIC robustness_cases.cpp)
-target_include_directories(lucent_robustness_cases PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-  PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_link_libraries(lucent_robustness_cases PUBLIC lucent_build lucent_render lucent_geometry lucent_bench_child)
-
 # The robustness sweep: every case x kernel in its own child; CSV and docs/robustness.md (scripts/robustness).
 add_executable(lucent_robustness_bench robustness_bench.cpp)
 target_link_libraries(lucent_robustness_bench PRIVATE lucent_robustness_cases)
 
 # The build harness: one child process per case, so peak RSS is per case.
 add_executable(lucent_build_bench build_bench.cpp)
-target_link_libraries(lucent_build_bench PRIVATE lucent_build lucent_geometry lucent_bench_child)
+target_link_libraries(lucent_build_bench PRIVATE lucent_build lucent_geometry lucent_child_process lucent_test_support)
 
 # Order emission (BSP traversal) against memcpy and a per-frame std::sort, in the same run.
 add_executable(lucent_order_bench order_bench.cpp)
 target_link_libraries(lucent_order_bench PRIVATE lucent_runtime lucent_build lucent_geometry benchmark::benchmark)
-target_include_directories(lucent_order_bench PRIVATE ${PROJECT_SOURCE_DIR}/sorting/src)  # order_kernels.hpp
+target_link_libraries(lucent_order_bench PRIVATE lucent_runtime_internal)  # order_kernels.hpp
 
-# CI smoke: both run briefly from the repository root (../shared/... resolves there), output to the
+# CI smoke: each runs briefly from the repository root (meshes from LUCENT_DATA_DIR), output to the
 # build folder so that a test run leaves out/ alone. The build harness's CSV files start afresh each
 # run (a file whose header has other columns is refused: bench_build_csv_old_header).
 set(LUCENT_SMOKE_DIR ${PROJECT_BINARY_DIR}/bench-smoke)

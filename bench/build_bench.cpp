@@ -14,7 +14,7 @@
 //
 // usage: lucent_build_bench [--quick] [--filter SUBSTR] [--csv FILE] [--max-seconds S] [--max-memory-mb M]
 //                           [--data DIR] [--threads N] [--tries K]
-// Run from the repository root (the meshes are looked up in ../shared/data/meshes by default).
+// The meshes are read from data/meshes by default (LUCENT_DATA_DIR, tests/support/data.hpp).
 
 #include <cerrno>
 #include <chrono>
@@ -36,6 +36,7 @@
 
 #include "child_process.hpp"
 #include "bench_args.hpp"
+#include "support/data.hpp"
 #include "lucent/build.hpp"
 #include "lucent/geometry.hpp"
 #include "lucent/runtime.hpp"
@@ -48,7 +49,7 @@ struct Options {
   std::string csv = "out/bench/build.csv";
   double max_seconds = 120.0;
   double max_memory_mb = 8192.0;
-  std::string data = "../shared/data/meshes";
+  std::string data = lucent::test::data_dir() + "/meshes";
   uint32_t threads = 0;  // BuildOptions::threads
   uint32_t tries = 1;    // BuildOptions::tries
 };
@@ -313,7 +314,7 @@ class CsvLog {
       "  --csv FILE       append one row per case (default out/bench/build.csv)\n"
       "  --max-seconds S  stop a case after S s and skip the larger ones of its family (default 120)\n"
       "  --max-memory-mb M  address-space limit of each case, 0 = none (default 8192)\n"
-      "  --data DIR       folder of the shared meshes (default ../shared/data/meshes)\n"
+      "  --data DIR       folder of the meshes (default: $LUCENT_DATA_DIR/meshes, else the build's data/meshes)\n"
       "  --threads N      worker threads of each build, 0 = one per core (default 0)\n"
       "  --tries K        build each small subtree K ways, the best kept (lucent build --tries; default "
       "1)\n");

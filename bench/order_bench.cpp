@@ -43,7 +43,7 @@
 #include "lucent/build.hpp"
 #include "lucent/geometry.hpp"
 #include "lucent/runtime.hpp"
-#include "order_kernels.hpp"  // sorting/src: the first-pass variants
+#include "order_kernels.hpp"  // runtime/internal: the first-pass variants
 
 namespace {
 

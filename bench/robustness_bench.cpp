@@ -1,4 +1,4 @@
-// robustness_bench.cpp — the robustness sweep of issue 4: every case of robustness_cases.cpp built with
+// robustness_bench.cpp — the robustness sweep: every case of robustness_cases.cpp built with
 // every arithmetic kernel, each build in its own child process (a crash or a hang is a result, not the
 // end of the run), checked with the exact order checker and for coverage defects. One line per case:
 //
@@ -11,7 +11,7 @@
 //
 // usage: lucent_robustness_bench [--quick] [--filter SUBSTR] [--kernels LIST] [--csv FILE] [--report FILE]
 //                                [--max-seconds S] [--max-memory-mb M] [--views N] [--size PX] [--data DIR]
-// Run from the repository root (the meshes are read from ../shared/data/meshes by default).
+// The meshes are read from data/meshes by default (LUCENT_DATA_DIR, tests/support/data.hpp).
 
 #include <algorithm>
 #include <chrono>
@@ -29,6 +29,7 @@
 #include <unistd.h>
 
 #include "bench_args.hpp"
+#include "support/data.hpp"
 #include "lucent/build.hpp"
 #include "robustness_cases.hpp"
 
@@ -49,7 +50,7 @@ struct Options {
   double max_memory_mb = 4096.0;
   std::size_t views = 12;
   int size = 256;
-  std::string data = "../shared/data/meshes";
+  std::string data = lucent::test::data_dir() + "/meshes";
   std::string command;  // how this run was started, for the report
 };
 
@@ -470,7 +471,7 @@ void write_text(const std::string& path, const std::string& text) {
       "  --max-memory-mb M  address-space limit of each child, 0 = none (default 4096)\n"
       "  --views N        views per case for the order check (default 12)\n"
       "  --size PX        coverage image edge (default 256)\n"
-      "  --data DIR       folder of the shared meshes (default ../shared/data/meshes)\n");
+      "  --data DIR       folder of the meshes (default: $LUCENT_DATA_DIR/meshes, else the build's data/meshes)\n");
   std::exit(code);
 }
 

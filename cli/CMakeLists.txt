@@ -11,8 +11,3 @@ add_executable(lucent
 target_link_libraries(lucent PRIVATE lucent_build lucent_render CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(lucent PRIVATE LUCENT_VERSION="${PROJECT_VERSION}")
 set_target_properties(lucent PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-if(LUCENT_SANITIZE)
-  # `lucent render` and `compare` load libOSMesa, which leaks on purpose: the same LeakSanitizer
-  # suppression as the render tests, so that the CLI tests pass in the sanitizer suite.
-  target_sources(lucent PRIVATE ${PROJECT_SOURCE_DIR}/tests/render/lsan_suppressions.cpp)
-endif()

@@ -1,4 +1,4 @@
-// cli/commands.cpp — `lucent build`, `info`, `order`, `check` and `export` (issue 2).
+// cli/commands.cpp — `lucent build`, `info`, `order`, `check` and `export`.
 //
 // Each command loads its input, calls the library, prints plain `key: value` lines (or one JSON object
 // with --json) on stdout, and writes its output file atomically. Errors are thrown and mapped to an exit

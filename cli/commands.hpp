@@ -102,7 +102,7 @@ struct ExportCommand {
   std::string output;
 };
 
-/// Camera and picture options shared by `render` and `compare` (issue 3).
+/// Camera and picture options shared by `render` and `compare`.
 struct ViewOptions {
   int camera = 0;      ///< index into the scene's cameras (or the default cameras)
   std::string eye;     ///< "X,Y,Z": replaces the camera's eye (and target, default the bounds' centre)

@@ -92,7 +92,7 @@ void add_kernel_options(CLI::App* sub, KernelArgs& k) {
 }
 
 // An option that the chosen kernel would ignore is refused, not dropped in silence: the rounded
-// kernels' splitter (sorting/src/build_common.hpp) reads only --candidates, --score-sample,
+// kernels' splitter (builder/src/build_common.hpp) reads only --candidates, --score-sample,
 // --split-weight and --seed, and only the double kernel has a tolerance.
 std::string kernel_mismatch(const CLI::App* sub, const KernelArgs& k) {
   if (k.kernel != "exact")

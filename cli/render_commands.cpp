@@ -1,4 +1,4 @@
-// cli/render_commands.cpp — `lucent render` and `lucent compare` (issue 3), on the render.hpp API.
+// cli/render_commands.cpp — `lucent render` and `lucent compare`, on the render.hpp API.
 //
 // INPUT is a scene or mesh (loaded, then built in memory when a method needs the BSP) or a .lbsp (read;
 // it then serves as the "original" too, so the baselines sort its fragments). Scenes without cameras

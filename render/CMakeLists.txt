@@ -18,3 +18,8 @@ target_include_directories(lucent_render PUBLIC include)
 # OSMesa's headers only: gl_context.cpp opens libOSMesa at run time (why: there).
 target_include_directories(lucent_render PRIVATE ${OSMESA_INCLUDE_DIRS})
 target_link_libraries(lucent_render PUBLIC lucent_runtime lucent_geometry PRIVATE PNG::PNG ${CMAKE_DL_LIBS})
+if(LUCENT_SANITIZE)
+  # libOSMesa leaks on purpose; every program that links the renderer (tests, the CLI) gets the
+  # LeakSanitizer suppression, compiled into the program itself so that the sanitizer runtime finds it.
+  target_sources(lucent_render INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src/lsan_suppressions.cpp)
+endif()

@@ -24,7 +24,7 @@
 #include <stdexcept>
 
 #include "huge_pages.hpp"
-#include "lucent/exact_points_impl.hpp"
+#include "exact_points_impl.hpp"
 #include "robust_orient3d.hpp"
 
 namespace lucent::exact {

@@ -1,5 +1,5 @@
-// Internal: the exact point set behind lucent::ExactPoints. Includes CGAL; only CGAL translation units
-// (geometry/src/exact_kernel.cpp, sorting/src/order_check.cpp, sorting/src/bsp_exact.cpp) include it.
+// Internal: the exact point set behind lucent::ExactPoints. Includes CGAL; only the builder's CGAL
+// translation units (exact_kernel.cpp, order_check.cpp) include it.
 #pragma once
 
 #include <vector>

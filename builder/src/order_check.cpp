@@ -42,7 +42,7 @@
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 
 #include "lucent/build.hpp"
-#include "lucent/exact_points_impl.hpp"
+#include "exact_points_impl.hpp"
 
 namespace lucent {
 

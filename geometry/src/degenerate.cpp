@@ -1,4 +1,5 @@
-// Exact predicates on double input (CGAL). Placeholder until the kernel lands.
+// Exact degeneracy test of a triangle on double input: CGAL's filtered collinearity predicate, so that
+// validation and the builder agree on which triangles have zero area (exactly, not within a tolerance).
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include "lucent/geometry.hpp"

@@ -1,4 +1,4 @@
-// Issue 4, termination and limits: trees 10^5 levels deep build, write, read and traverse without
+// Termination and limits: trees 10^5 levels deep build, write, read and traverse without
 // recursion (no stack overflow), and the order they give is right.
 //
 // A finely tessellated convex shell is the deep case: every face has the whole shell behind its plane,

@@ -1,4 +1,4 @@
-// The robustness suite of issue 4, the pass/fail part: one small case of each class (scale, far from
+// The robustness suite, the pass/fail part: one small case of each class (scale, far from
 // the origin, near-coplanar, coplanar, slivers, touching, planes through vertices, degenerate input,
 // eyes on / next to / far from splitting planes and orthographic, real meshes) built with each kernel
 // in a child process (bench/robustness_cases.hpp; the long sweep is bench/robustness_bench.cpp).
@@ -20,6 +20,7 @@
 #include "lucent/build.hpp"
 #include "lucent/render.hpp"
 #include "robustness_cases.hpp"
+#include "support/data.hpp"
 #include "support/scenes.hpp"
 
 namespace lucent {
@@ -57,7 +58,7 @@ const char* const kCases[] = {
 };
 
 const std::vector<robustness::Case>& cases() {
-  static const std::vector<robustness::Case> all = robustness::all_cases();
+  static const std::vector<robustness::Case> all = robustness::all_cases(test::data_dir() + "/meshes");
   return all;
 }
 

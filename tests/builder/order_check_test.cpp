@@ -1,4 +1,4 @@
-// Tests of the exact order checker (sorting/src/order_check.cpp): hand-made cases whose answer is known,
+// Tests of the exact order checker (builder/src/order_check.cpp): hand-made cases whose answer is known,
 // metamorphic relations, a cross-check against an independent ray-sampling checker, and a timing line.
 #include <algorithm>
 #include <array>

@@ -2,7 +2,7 @@
 lucent_test(cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(cli_test lucent)
 
-# ---- issue 5: SIGKILL during `lucent build` (atomic output) and determinism across processes --------
+# ---- SIGKILL during `lucent build` (atomic output) and determinism across processes --------
 lucent_test(cli_kill_test SOURCES kill_test.cpp)
 add_dependencies(cli_kill_test lucent)
 lucent_test(cli_determinism_test SOURCES determinism_test.cpp)

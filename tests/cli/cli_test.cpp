@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "cli_fixture.hpp"
+#include "support/data.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -67,7 +68,7 @@ class Cli : public lucent::test::LucentExeTest {
   }
 
   static std::string pinwheel() {
-    fs::path scene = fs::path(LUCENT_SOURCE_DIR) / "data/scenes/pinwheel.json";
+    fs::path scene = lucent::test::data_path("scenes/pinwheel.json");
     return fs::exists(scene) ? scene.string() : "gen:pinwheel";
   }
 

@@ -1,12 +1,11 @@
-// Determinism (issue 5): the same input and options give a byte-identical .lbsp in separate processes
-// and under different thread settings, and `lucent order` prints the same orders. The builder is
-// single-threaded today (nothing in sorting/ or geometry/ starts a thread; TBB is linked but unused), so
-// the thread variables below must change nothing; they are set so that this test notices the day a
-// parallel step (OpenMP or TBB, which has no environment variable, so the CPU affinity is narrowed too)
-// starts depending on them.
+// Determinism: the same input and options give a byte-identical .lbsp in separate processes and for
+// any number of build threads, and `lucent order` prints the same orders. The exact builder runs
+// subtrees in parallel on TBB, so each run below takes another `--threads` (and one is narrowed to a
+// single CPU, from which TBB sizes its default pool).
 #include <gtest/gtest.h>
 
 #include "cli_fixture.hpp"
+#include "support/data.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -40,33 +39,39 @@ class Determinism : public lucent::test::LucentExeTest {
 
 };
 
-const char* const kEnvs[] = {
-    "OMP_NUM_THREADS=1",
-    "OMP_NUM_THREADS=2",
-    "OMP_NUM_THREADS=8 taskset -c 0",  // one CPU: TBB sizes its pool from the affinity mask
+// How each run is started: a command prefix and the build's --threads.
+struct Run {
+  const char* prefix;
+  const char* threads;
+};
+const Run kRuns[] = {
+    {"", "1"},
+    {"", "2"},
+    {"", "8"},
+    {"taskset -c 0", "0"},  // 0: one thread per core TBB sees, here one
 };
 
 }  // namespace
 
 TEST_F(Determinism, SameLbspAndOrdersAcrossProcessesAndThreadSettings) {
   // Splits, T-junctions, several objects, and a mesh file with per-face colours.
-  const std::vector<std::string> inputs = {R"(gen:soup:{"n":400,"seed":5})", "data/scenes/pinwheel.json",
-                                           "../shared/data/meshes/tetra_intersected_by_triangle.off"};
-  const std::string root = LUCENT_SOURCE_DIR;
-  for (const std::string& raw : inputs) {
-    const std::string input = raw.rfind("gen:", 0) == 0 ? raw : root + "/" + raw;
-    if (raw.rfind("gen:", 0) != 0 && !fs::exists(input)) continue;  // ../shared is optional
+  const std::vector<std::string> inputs = {R"(gen:soup:{"n":400,"seed":5})",
+                                           lucent::test::data_path("scenes/pinwheel.json"),
+                                           lucent::test::mesh_path("tetra_intersected_by_triangle.off"),
+                                           lucent::test::mesh_path("bones.off")};
+  for (const std::string& input : inputs) {
     std::string first_file, first_orders;
-    for (std::size_t i = 0; i < std::size(kEnvs); ++i) {
+    for (std::size_t i = 0; i < std::size(kRuns); ++i) {
+      const char* env = kRuns[i].prefix;
       const std::string name = "run" + std::to_string(i) + ".lbsp";
-      lucent(kEnvs[i], {"build", input, "-o", name});
+      lucent(env, {"build", input, "-o", name, "--threads", kRuns[i].threads});
       std::string orders;
       // The order as a mesh in draw order (a PLY keeps every fragment's vertices and colour).
       for (const char* eye : {"3,2,5", "-4,0.5,-2", "0.01,-6,0.3"}) {
-        lucent(kEnvs[i], {"order", name, "--eye", eye, "-o", "order.ply"});
+        lucent(env, {"order", name, "--eye", eye, "-o", "order.ply"});
         orders += read_bytes(dir_ / "order.ply");
       }
-      lucent(kEnvs[i], {"order", name, "--ortho", "0,0,-1", "-o", "order.ply"});
+      lucent(env, {"order", name, "--ortho", "0,0,-1", "-o", "order.ply"});
       orders += read_bytes(dir_ / "order.ply");
       const std::string bytes = read_bytes(dir_ / name);
       ASSERT_FALSE(bytes.empty()) << input;
@@ -76,8 +81,8 @@ TEST_F(Determinism, SameLbspAndOrdersAcrossProcessesAndThreadSettings) {
         EXPECT_FALSE(orders.empty());
         continue;
       }
-      EXPECT_TRUE(bytes == first_file) << input << ": .lbsp differs under " << kEnvs[i];
-      EXPECT_TRUE(orders == first_orders) << input << ": orders differ under " << kEnvs[i];
+      EXPECT_TRUE(bytes == first_file) << input << ": .lbsp differs with --threads " << kRuns[i].threads << " " << env;
+      EXPECT_TRUE(orders == first_orders) << input << ": orders differ with --threads " << kRuns[i].threads << " " << env;
     }
   }
 }

@@ -1,5 +1,5 @@
 // `lucent build` killed with SIGKILL at any moment leaves either no output and no temporary, or the
-// previous output byte-identical (issue 5, "Atomic output"). SIGKILL runs no destructor and no handler,
+// previous output byte-identical (atomic output). SIGKILL runs no destructor and no handler,
 // so this holds only because the output is written to an unnamed temporary (O_TMPFILE) that is named
 // and renamed onto the target when complete (cli/output_file.cpp).
 #include <gtest/gtest.h>

@@ -14,11 +14,9 @@
 #include <gtest/gtest.h>
 
 #include "lucent/geometry.hpp"
+#include "support/data.hpp"
 
 namespace lucent::test {
-
-/// Repository-relative location of the shared meshes (tests run from the repository root).
-inline std::string shared_mesh(const std::string& name) { return "../shared/data/meshes/" + name; }
 
 /// A directory of its own per test (ctest runs tests in parallel), removed at the end.
 class TempDir {

@@ -8,10 +8,10 @@ namespace lucent {
 namespace {
 
 using test::expect_input_error;
-using test::shared_mesh;
+using test::mesh_path;
 using test::TempDir;
 
-// Triangle counts from ../shared/data/meshes/MANIFEST.md.
+// Triangle counts from data/meshes/MANIFEST.md.
 struct SharedMesh {
   const char* file;
   std::size_t triangles;
@@ -24,22 +24,22 @@ const SharedMesh kSharedMeshes[] = {
 
 TEST(MeshIo, SharedMeshesLoadWithManifestCounts) {
   for (const SharedMesh& s : kSharedMeshes) {
-    const Mesh m = load_mesh(shared_mesh(s.file));
+    const Mesh m = load_mesh(mesh_path(s.file));
     EXPECT_EQ(m.triangles.size(), s.triangles) << s.file;
-    const Scene scene = load_scene(shared_mesh(s.file));
+    const Scene scene = load_scene(mesh_path(s.file));
     EXPECT_EQ(scene.stats.input_triangles, s.triangles) << s.file;
     test::check_scene_invariants(scene);
   }
 }
 
 TEST(MeshIo, SpotHasUvs) {
-  const Mesh m = load_mesh(shared_mesh("spot.obj"));
+  const Mesh m = load_mesh(mesh_path("spot.obj"));
   EXPECT_EQ(m.uvs.size(), m.positions.size());
   EXPECT_FALSE(m.uvs.empty());
 }
 
 TEST(MeshIo, FlightHelmetLoadsWithGroups) {
-  const Mesh m = load_mesh(shared_mesh("FlightHelmet/FlightHelmet_world.obj"));
+  const Mesh m = load_mesh(mesh_path("FlightHelmet/FlightHelmet_world.obj"));
   EXPECT_EQ(m.triangles.size(), 94722u);
   ASSERT_EQ(m.triangle_group.size(), m.triangles.size());
   std::size_t lenses = 0;

@@ -7,7 +7,7 @@ namespace lucent {
 namespace {
 
 using test::expect_input_error;
-using test::shared_mesh;
+using test::mesh_path;
 using test::TempDir;
 
 const char* kQuadOff = "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n";
@@ -25,14 +25,14 @@ std::size_t distinct_colors(const Mesh& m) {
 TEST(SceneJson, RepositoryScenesLoad) {
   for (const char* name : {"pinwheel", "crossing", "nested-shells", "soup", "stack", "showcase"}) {
     SCOPED_TRACE(name);
-    const Scene scene = load_scene(std::string("data/scenes/") + name + ".json");
+    const Scene scene = load_scene(test::data_path("scenes/" + std::string(name) + ".json"));
     test::check_scene_invariants(scene);
     EXPECT_GT(scene.translucent_triangle_count(), 0u);
   }
 }
 
 TEST(SceneJson, ShowcaseHoldsThreeGeneratorsSideBySide) {
-  const Scene scene = load_scene("data/scenes/showcase.json");
+  const Scene scene = load_scene(test::data_path("scenes/showcase.json"));
   std::set<std::string> prefixes;
   for (const Object& o : scene.objects) prefixes.insert(o.name.substr(0, o.name.find('/')));
   EXPECT_EQ(prefixes, (std::set<std::string>{"pinwheel", "crossing", "shells"}));
@@ -160,7 +160,7 @@ TEST(SceneJson, GeneratorObjectsTakeTransformAndName) {
 
 // The repository's scene file for the helmet; the only test that loads the 94,722 triangles.
 TEST(SceneJson, FlightHelmetSplitsLensesFromOpaque) {
-  const Scene scene = load_scene("data/scenes/flight-helmet.json");
+  const Scene scene = load_scene(test::data_path("scenes/flight-helmet.json"));
   test::check_scene_invariants(scene);
   ASSERT_EQ(scene.objects.size(), 2u);
   EXPECT_EQ(scene.objects[0].name, "helmet");

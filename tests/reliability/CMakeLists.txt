@@ -1,4 +1,4 @@
-# Issue 5 (reliability): fuzz corpus regressions in the normal build, and size limits on hostile input.
+# Reliability: fuzz corpus regressions in the normal build, and size limits on hostile input.
 lucent_test(corpus_regression_test SOURCES corpus_regression_test.cpp
   LIBS lucent_build nlohmann_json::nlohmann_json)
 lucent_test(limits_test SOURCES limits_test.cpp LIBS lucent_geometry)

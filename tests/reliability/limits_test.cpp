@@ -1,5 +1,5 @@
 // Inputs whose headers or parameters claim huge sizes fail with a clear InputError before anything is
-// allocated for them (issue 5, "Limits"). Each case would otherwise ask for gigabytes.
+// allocated for them (docs/robustness.md, limits). Each case would otherwise ask for gigabytes.
 #include <cstring>
 #include <filesystem>
 #include <fstream>

@@ -1,5 +1,4 @@
-// BSP order against the depth-peeled reference on generated scenes and the shared meshes (issue 3,
-// "What it must show"): flat shading, over and transmit, three default cameras, 256x256. Also the
+// BSP order against the depth-peeled reference on generated scenes and the meshes of data/meshes: flat shading, over and transmit, three default cameras, 256x256. Also the
 // controls: cheap sorts fail visibly, additive is order independent, alpha = 1 equals the depth
 // buffer, peel passes equal the CPU depth complexity + 1 on stack scenes, and compare_methods' files.
 #include <gtest/gtest.h>
@@ -13,6 +12,7 @@
 
 #include "lucent/build.hpp"
 #include "lucent/render.hpp"
+#include "support/data.hpp"
 
 namespace lucent {
 namespace {
@@ -32,7 +32,7 @@ const Prepared& prepared(const std::string& name) {
   if (name.size() > 4 && name.compare(name.size() - 4, 4, ".off") == 0) {
     LoadOptions options;
     options.color_by = ColorBy::Face;
-    p.scene = load_scene("../shared/data/meshes/" + name, options);
+    p.scene = load_scene(test::mesh_path(name), options);
   } else {
     p.scene = generate_scene(name);
   }
@@ -363,7 +363,7 @@ TEST(Compare, WritesPicturesMetricsAndTable) {
   std::filesystem::remove_all(dir);
 }
 
-// Issue 4: far from the origin at render time. The same scene built at offset 0 and at 1e7 (cameras
+// Far from the origin at render time. The same scene built at offset 0 and at 1e7 (cameras
 // moved alike), both through a .lbsp file, renders within 2 per channel: positions are stored as floats
 // relative to the model's origin and the renderer draws relative to it. "The same scene": coordinates
 // are first put on a grid of 2^-28, so that adding 1e7 (< 2^24) is exact and the far scene is exactly

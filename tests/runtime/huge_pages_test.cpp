@@ -1,4 +1,4 @@
-// The builder's big-array allocator (sorting/src/huge_pages.hpp): blocks from 4 MiB up are mapped
+// The builder's big-array allocator (runtime/internal/huge_pages.hpp): blocks from 4 MiB up are mapped
 // 2 MiB-aligned, growth keeps the contents, small blocks and the advice on foreign memory are harmless.
 #include <gtest/gtest.h>
 

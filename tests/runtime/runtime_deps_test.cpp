@@ -23,10 +23,10 @@
 #include "lucent/runtime.hpp"
 
 #ifndef LUCENT_RUNTIME_LINK_CLOSURE
-#error "LUCENT_RUNTIME_LINK_CLOSURE must be defined by tests/sorting/CMakeLists.txt"
+#error "LUCENT_RUNTIME_LINK_CLOSURE must be defined by tests/runtime/CMakeLists.txt"
 #endif
 #ifndef LUCENT_RUNTIME_ARCHIVE
-#error "LUCENT_RUNTIME_ARCHIVE must be defined by tests/sorting/CMakeLists.txt"
+#error "LUCENT_RUNTIME_ARCHIVE must be defined by tests/runtime/CMakeLists.txt"
 #endif
 
 namespace {

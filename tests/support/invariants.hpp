@@ -14,10 +14,9 @@
 
 #include "lucent/build.hpp"
 #include "lucent/runtime.hpp"
+#include "support/data.hpp"
 
 namespace lucent::test {
-
-inline std::string mesh_path(const std::string& name) { return "../shared/data/meshes/" + name; }
 
 /// Translucent triangles of a model, in the given triangle-id order, as vertex index triples.
 inline std::vector<Triangle> triangles_in_order(const BspModel& m, const std::vector<uint32_t>& order) {

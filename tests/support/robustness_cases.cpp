@@ -1,4 +1,4 @@
-// robustness_cases.cpp — the cases of the robustness suite (issue 4) and the measurement of one build.
+// robustness_cases.cpp — the cases of the robustness suite and the measurement of one build.
 //
 // The configurations are the ones the literature on robust geometric computing keeps returning to
 // (Kettner et al., "Classroom examples of robustness problems in geometric computations", 2008; CGAL's

@@ -1,11 +1,11 @@
-// robustness_cases.hpp — the robustness suite of issue 4: named scenes that break common BSP builders
+// robustness_cases.hpp — the robustness suite: named scenes that break common BSP builders
 // (extreme scales, far from the origin, near-coplanar crossings, coplanar overlaps, slivers, planes
 // through vertices and along edges, degenerate input mixed into real meshes), the views each one is
 // checked from (eyes on, next to and far from splitting planes; orthographic directions), and the
 // measurement of one build: status, fragments, exact order violations, coverage defects, time.
 //
 // Shared by bench/robustness_bench.cpp (the sweep and docs/robustness.md) and
-// tests/sorting/kernel_robustness_test.cpp (the pass/fail part in CTest). Every case is deterministic.
+// tests/builder/kernel_robustness_test.cpp (the pass/fail part in CTest). Every case is deterministic.
 #pragma once
 
 #include <cstdint>
@@ -41,13 +41,13 @@ struct Case {
   bool quick = false;           ///< part of --quick and of the CTest suite (small and fast)
   uint32_t views = kAllViews;   ///< ViewKind bits
   std::size_t view_count = 0;   ///< views to check; 0 = MeasureOptions::view_count
-  std::string required_file;    ///< the shared mesh it reads; empty for synthetic scenes
+  std::string required_file;    ///< the mesh file it reads; empty for synthetic scenes
   std::function<Scene()> make;  ///< throws InputError when required_file is unreadable
 };
 
-/// Every case, cheapest family first. Meshes are read from `mesh_dir` (relative to the working
-/// directory; the repository root's ../shared/data/meshes by default) when a case is made.
-std::vector<Case> all_cases(const std::string& mesh_dir = "../shared/data/meshes");
+/// Every case, cheapest family first. Meshes are read from `mesh_dir` (a folder such as the repository's
+/// data/meshes, see support/data.hpp) when a case is made.
+std::vector<Case> all_cases(const std::string& mesh_dir);
 
 /// The views of `kinds` for a scene, deterministic, about `count` of them: at least one of each kind
 /// named, the rest spread over those kinds.

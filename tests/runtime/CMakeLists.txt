@@ -1,0 +1,83 @@
+# Tests of lucent_runtime: .lbsp I/O, traversal, baseline orders, the predicate (lucent_test(), see
+# tests/CMakeLists.txt).
+# Linked to lucent_runtime only. runtime_alloc_counter.cpp replaces the global operator new of this
+# binary to count allocations (steady-state traversal, decoding huge counts).
+lucent_test(runtime_test
+  SOURCES runtime_lbsp_io_test.cpp runtime_lbsp_write_test.cpp runtime_traversal_test.cpp
+          runtime_baseline_test.cpp runtime_orient3d_test.cpp runtime_prepared_order_test.cpp
+          runtime_alloc_counter.cpp
+  LIBS lucent_runtime)
+# runtime_orient3d_test.cpp tests the internal predicate header.
+target_link_libraries(runtime_test PRIVATE lucent_runtime_internal)
+
+# runtime_deps_test fails if lucent_runtime links CGAL, OpenMesh, GMP/MPFR or GL. It gets the built
+# archive (checked with nm at run time) and the target's transitive link closure (computed when the
+# whole project has been configured, so links added anywhere later are seen too).
+lucent_test(runtime_deps_test SOURCES runtime_deps_test.cpp LIBS lucent_runtime)
+target_compile_definitions(runtime_deps_test PRIVATE LUCENT_RUNTIME_ARCHIVE="$<TARGET_FILE:lucent_runtime>")
+
+# Every item target `root` links, directly or through other targets: names, paths, flags, and
+# generator expressions (kept as text).
+function(lucent_link_closure root out_var)
+  set(queue ${root})
+  set(seen "")
+  set(items "")
+  while(queue)
+    list(POP_FRONT queue target)
+    get_target_property(aliased ${target} ALIASED_TARGET)
+    if(aliased)
+      set(target ${aliased})
+    endif()
+    if(target IN_LIST seen)
+      continue()
+    endif()
+    list(APPEND seen ${target})
+    get_target_property(imported ${target} IMPORTED)
+    set(properties INTERFACE_LINK_LIBRARIES)
+    if(imported)
+      list(APPEND properties IMPORTED_LOCATION IMPORTED_LINK_INTERFACE_LIBRARIES)
+      get_target_property(configs ${target} IMPORTED_CONFIGURATIONS)
+      if(configs)
+        foreach(config ${configs})
+          list(APPEND properties IMPORTED_LOCATION_${config} IMPORTED_LINK_INTERFACE_LIBRARIES_${config})
+        endforeach()
+      endif()
+    else()
+      get_target_property(type ${target} TYPE)
+      if(NOT type STREQUAL "INTERFACE_LIBRARY")
+        list(APPEND properties LINK_LIBRARIES)
+      endif()
+    endif()
+    foreach(property ${properties})
+      get_target_property(libs ${target} ${property})
+      if(NOT libs)
+        continue()
+      endif()
+      foreach(lib ${libs})
+        if(lib MATCHES "^::@")
+          continue()  # CMake's marker for links made from another directory (holds an address)
+        endif()
+        list(APPEND items "${lib}")
+        string(REGEX REPLACE "^\\$<LINK_ONLY:(.+)>$" "\\1" name "${lib}")
+        if(TARGET "${name}")
+          list(APPEND queue "${name}")
+        endif()
+      endforeach()
+    endforeach()
+  endwhile()
+  set(${out_var} "${items}" PARENT_SCOPE)
+endfunction()
+
+function(lucent_define_runtime_link_closure)
+  lucent_link_closure(lucent_runtime closure)
+  # As text for the test: '|' between items, and $<...> disarmed so that CMake does not evaluate it.
+  string(REPLACE "$<" "$[" closure "${closure}")
+  string(REPLACE ">" "]" closure "${closure}")
+  string(REPLACE "\"" "'" closure "${closure}")
+  string(REPLACE ";" "|" closure "${closure}")
+  set_property(TARGET runtime_deps_test APPEND PROPERTY
+    COMPILE_DEFINITIONS "LUCENT_RUNTIME_LINK_CLOSURE=\"${closure}\"")
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL lucent_define_runtime_link_closure)
+# The huge-page allocation helper of runtime/internal.
+lucent_test(huge_pages_test SOURCES huge_pages_test.cpp LIBS lucent_runtime_internal)
