@@ -34,12 +34,12 @@
 #include <string>
 #include <vector>
 
-#include "child_process.hpp"
 #include "bench_args.hpp"
-#include "support/data.hpp"
+#include "child_process.hpp"
 #include "lucent/build.hpp"
 #include "lucent/geometry.hpp"
 #include "lucent/runtime.hpp"
+#include "support/data.hpp"
 
 namespace {
 
@@ -314,7 +314,8 @@ class CsvLog {
       "  --csv FILE       append one row per case (default out/bench/build.csv)\n"
       "  --max-seconds S  stop a case after S s and skip the larger ones of its family (default 120)\n"
       "  --max-memory-mb M  address-space limit of each case, 0 = none (default 8192)\n"
-      "  --data DIR       folder of the meshes (default: $LUCENT_DATA_DIR/meshes, else the build's data/meshes)\n"
+      "  --data DIR       folder of the meshes (default: $LUCENT_DATA_DIR/meshes, else the build's "
+      "data/meshes)\n"
       "  --threads N      worker threads of each build, 0 = one per core (default 0)\n"
       "  --tries K        build each small subtree K ways, the best kept (lucent build --tries; default "
       "1)\n");

@@ -50,9 +50,9 @@ namespace {
 struct OrderCase {
   lucent::BspModel model;
   lucent::View view;
-  lucent::BackToFrontOrder order;  // prepared once, as an engine would at load
+  lucent::BackToFrontOrder order;                              // prepared once, as an engine would at load
   std::unique_ptr<lucent::BackToFrontOrder> order_noprefetch;  // without the output prefetch (on first use)
-  std::size_t traffic_bytes = 0;   // nodes read + index bytes written by one traversal
+  std::size_t traffic_bytes = 0;  // nodes read + index bytes written by one traversal
 };
 
 // Balanced k-d BSP over the box [lo, hi]: this node's plane halves the box along `axis`, its triangles
@@ -158,9 +158,12 @@ OrderCase& get_case(const std::string& name) {
       slot = built_shells(10, 100);  // 98,000
     else if (name == "shells-1M")
       slot = built_shells(64, 128);  // 1,032,192
-    else if (name == "synthetic-1k") slot = synthetic(1000);
-    else if (name == "synthetic-100k") slot = synthetic(100000);
-    else slot = synthetic(1000000);
+    else if (name == "synthetic-1k")
+      slot = synthetic(1000);
+    else if (name == "synthetic-100k")
+      slot = synthetic(100000);
+    else
+      slot = synthetic(1000000);
   }
   return *slot;
 }
@@ -293,7 +296,8 @@ class SummaryReporter : public benchmark::ConsoleReporter {
   // Median over repetitions if there were any, else the mean of the runs; negative when not run.
   double seconds(const std::string& name) const {
     if (auto m = median_.find(name); m != median_.end()) return m->second;
-    if (auto it = iterations_.find(name); it != iterations_.end()) return it->second.first / it->second.second;
+    if (auto it = iterations_.find(name); it != iterations_.end())
+      return it->second.first / it->second.second;
     return -1.0;
   }
   double fragments(const std::string& name) const {
@@ -315,8 +319,10 @@ int main(int argc, char** argv) {
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a.rfind("--summary-csv=", 0) == 0) summary_csv = a.substr(14);
-    else args.push_back(argv[i]);
+    if (a.rfind("--summary-csv=", 0) == 0)
+      summary_csv = a.substr(14);
+    else
+      args.push_back(argv[i]);
   }
   int count = int(args.size());
   benchmark::Initialize(&count, args.data());
@@ -358,9 +364,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "lucent_order_bench: %s: cannot open for writing\n", summary_csv.c_str());
       return 4;
     }
-    std::fprintf(csv,
-                 "model,fragments,bsp_ms,bsp_noprefetch_ms,bsp_model_ms,memcpy_ms,triangle_sort_ms,engine_sort_ms,"
-                 "bsp_ns_per_fragment,bsp_over_memcpy,triangle_sort_over_bsp,engine_sort_over_bsp\n");
+    std::fprintf(
+        csv,
+        "model,fragments,bsp_ms,bsp_noprefetch_ms,bsp_model_ms,memcpy_ms,triangle_sort_ms,engine_sort_ms,"
+        "bsp_ns_per_fragment,bsp_over_memcpy,triangle_sort_over_bsp,engine_sort_over_bsp\n");
   }
   // Optional rows (filtered out): "not run" on the console, an empty CSV field.
   const auto console_ms = [](double seconds) {
@@ -379,19 +386,20 @@ int main(int argc, char** argv) {
   for (const std::string& model : models) {
     const double bsp = reporter.seconds(model + "/bsp"), plain = reporter.seconds(model + "/bsp-noprefetch"),
                  walk = reporter.seconds(model + "/bsp-model"), mem = reporter.seconds(model + "/memcpy"),
-                 sort = reporter.seconds(model + "/triangle-sort"), engine = reporter.seconds(model + "/engine-sort");
+                 sort = reporter.seconds(model + "/triangle-sort"),
+                 engine = reporter.seconds(model + "/engine-sort");
     if (bsp <= 0 || mem <= 0 || sort <= 0 || engine <= 0) continue;  // filtered out
     const double n = reporter.fragments(model + "/bsp");
     std::printf(
         "%s: %.0f fragments -> bsp order %.3f ms (%.2f ns/fragment; without the prefetch %s, on the model's "
         "nodes %s), memcpy %.3f ms, triangle sort %.3f ms, engine sort %.3f ms: bsp/memcpy %.2f, "
         "triangle-sort/bsp %.1f, engine-sort/bsp %.1f\n",
-        model.c_str(), n, 1e3 * bsp, 1e9 * bsp / n, console_ms(plain).c_str(), console_ms(walk).c_str(), 1e3 * mem,
-        1e3 * sort, 1e3 * engine, bsp / mem, sort / bsp, engine / bsp);
+        model.c_str(), n, 1e3 * bsp, 1e9 * bsp / n, console_ms(plain).c_str(), console_ms(walk).c_str(),
+        1e3 * mem, 1e3 * sort, 1e3 * engine, bsp / mem, sort / bsp, engine / bsp);
     if (csv)
-      std::fprintf(csv, "%s,%.0f,%.6g,%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", model.c_str(), n, 1e3 * bsp,
-                   csv_ms(plain).c_str(), csv_ms(walk).c_str(), 1e3 * mem, 1e3 * sort, 1e3 * engine, 1e9 * bsp / n,
-                   bsp / mem, sort / bsp, engine / bsp);
+      std::fprintf(csv, "%s,%.0f,%.6g,%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", model.c_str(), n,
+                   1e3 * bsp, csv_ms(plain).c_str(), csv_ms(walk).c_str(), 1e3 * mem, 1e3 * sort,
+                   1e3 * engine, 1e9 * bsp / n, bsp / mem, sort / bsp, engine / bsp);
   }
   if (csv) std::fclose(csv);
   return 0;

@@ -29,9 +29,9 @@
 #include <unistd.h>
 
 #include "bench_args.hpp"
-#include "support/data.hpp"
 #include "lucent/build.hpp"
 #include "robustness_cases.hpp"
+#include "support/data.hpp"
 
 namespace {
 
@@ -471,7 +471,8 @@ void write_text(const std::string& path, const std::string& text) {
       "  --max-memory-mb M  address-space limit of each child, 0 = none (default 4096)\n"
       "  --views N        views per case for the order check (default 12)\n"
       "  --size PX        coverage image edge (default 256)\n"
-      "  --data DIR       folder of the meshes (default: $LUCENT_DATA_DIR/meshes, else the build's data/meshes)\n");
+      "  --data DIR       folder of the meshes (default: $LUCENT_DATA_DIR/meshes, else the build's "
+      "data/meshes)\n");
   std::exit(code);
 }
 

@@ -79,11 +79,16 @@ void apply_kernel(const KernelArgs& k, BuildOptions& options) {
 
 const char* blend_name(uint8_t blend) {
   switch (blend) {
-    case 0: return "over";
-    case 1: return "premultiplied";
-    case 2: return "transmit";
-    case 3: return "additive";
-    default: return "unknown";
+    case 0:
+      return "over";
+    case 1:
+      return "premultiplied";
+    case 2:
+      return "transmit";
+    case 3:
+      return "additive";
+    default:
+      return "unknown";
   }
 }
 
@@ -112,7 +117,8 @@ OutputMesh model_triangles(const BspModel& model, const std::vector<uint32_t>& i
     double p[3];
     world_position(model, v, p);
     out.positions.emplace_back(p[0], p[1], p[2]);
-    const float* base = vertex_object[v] < model.objects.size() ? model.objects[vertex_object[v]].base_rgba : nullptr;
+    const float* base =
+        vertex_object[v] < model.objects.size() ? model.objects[vertex_object[v]].base_rgba : nullptr;
     if (!colors && !base) continue;
     std::array<uint8_t, 4> rgba{};
     for (int k = 0; k < 4; ++k) {
@@ -165,7 +171,8 @@ int run_build(const BuildCommand& c) {
   // A status line on a terminal only, so that scripts see nothing on stderr but errors.
   const bool status = isatty(STDERR_FILENO) != 0;
   if (status) {
-    std::fprintf(stderr, "lucent: building the BSP of %zu translucent triangles", scene.translucent_triangle_count());
+    std::fprintf(stderr, "lucent: building the BSP of %zu translucent triangles",
+                 scene.translucent_triangle_count());
     std::fflush(stderr);
     options.progress = [](const char* phase, double fraction) {
       std::fprintf(stderr, "\r\033[Klucent: %s %3.0f%%", phase, 100.0 * fraction);
@@ -339,7 +346,8 @@ int run_info(const InfoCommand& c) {
 // ---------------------------------------------------------------------------------------------- order
 
 int run_order(const OrderCommand& c) {
-  if (c.eye.empty() == c.ortho.empty()) throw CliError(kExitUsage, "order needs exactly one of --eye and --ortho");
+  if (c.eye.empty() == c.ortho.empty())
+    throw CliError(kExitUsage, "order needs exactly one of --eye and --ortho");
   const OrderMethod method = parse_method(c.method);
   if (!c.output.empty()) {
     mesh_format_for(c.output);
@@ -467,7 +475,8 @@ int run_check(const CheckCommand& c) {
     input = exact_input(scene);
     if (input.triangles.size() != flat.translucent_triangles) {
       throw CliError(kExitBuild, "flat_model has " + std::to_string(flat.translucent_triangles) +
-                                     " translucent triangles, the scene " + std::to_string(input.triangles.size()));
+                                     " translucent triangles, the scene " +
+                                     std::to_string(input.triangles.size()));
     }
     input_points = ExactPoints::from_doubles(input.positions);
   }
@@ -491,8 +500,9 @@ int run_check(const CheckCommand& c) {
         for (uint32_t t : ids) draw.push_back(input.triangles[t]);
         s = count_order_violations(input_points, draw, eye);
       }
-      std::printf("%s eye %s: %zu violations in %zu triangles (%zu pairs tested)\n", order_method_name(method),
-                  format_vec3(eye).c_str(), s.violations, ids.size(), s.pairs_tested);
+      std::printf("%s eye %s: %zu violations in %zu triangles (%zu pairs tested)\n",
+                  order_method_name(method), format_vec3(eye).c_str(), s.violations, ids.size(),
+                  s.pairs_tested);
       std::fflush(stdout);
       method_total += s.violations;
     }
@@ -521,7 +531,8 @@ int run_export(const ExportCommand& c) {
               "faces [0, " + std::to_string(model.translucent_triangles) + ")" +
                   " are the BSP fragments in node order, the rest opaque"});
   std::printf("output: %s (%zu vertices, %zu faces, %u fragments, %zu opaque)\n", c.output.c_str(),
-              mesh.positions.size(), mesh.triangles.size(), model.translucent_triangles, model.opaque_triangles());
+              mesh.positions.size(), mesh.triangles.size(), model.translucent_triangles,
+              model.opaque_triangles());
   return kExitOk;
 }
 

@@ -112,7 +112,7 @@ struct ViewOptions {
   bool ortho = false;
   std::string size = "256x256";
   std::string shading = "flat";
-  std::string blend;   ///< empty = each object's own mode
+  std::string blend;  ///< empty = each object's own mode
   std::string background = "0,0,0,1";
   std::string color_by = "part";
   SplitterArgs splitter;

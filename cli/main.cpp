@@ -119,7 +119,8 @@ void add_view_options(CLI::App* sub, ViewOptions& v) {
   sub->add_option("--shading", v.shading, "flat (material colour, unlit) or lit")
       ->check(CLI::IsMember({"flat", "lit"}))
       ->capture_default_str();
-  sub->add_option("--blend", v.blend, "over, premultiplied, transmit or additive (default: each object's own)")
+  sub->add_option("--blend", v.blend,
+                  "over, premultiplied, transmit or additive (default: each object's own)")
       ->check(CLI::IsMember({"over", "premultiplied", "transmit", "additive"}));
   sub->add_option("--background", v.background, "background colour R,G,B,A in [0,1]")->capture_default_str();
   sub->add_option("--color-by", v.color_by, "colours of a bare mesh without its own: part, face or none")
@@ -146,17 +147,20 @@ int main(int argc, char** argv) {
       ->add_option("--threads", build.threads,
                    "worker threads of the exact build (0: one per core); the output is the same for any")
       ->capture_default_str();
-  build_cmd->add_option("--max-fragments", build.max_fragments,
-                        "fail past this many fragments (0: 16 x input + 10^6)")
+  build_cmd
+      ->add_option("--max-fragments", build.max_fragments,
+                   "fail past this many fragments (0: 16 x input + 10^6)")
       ->capture_default_str();
-  build_cmd->add_option("--max-memory-mb", build.max_memory_mb,
-                        "fail before the build's arrays pass this many MB (0: 3/4 of physical memory)")
+  build_cmd
+      ->add_option("--max-memory-mb", build.max_memory_mb,
+                   "fail before the build's arrays pass this many MB (0: 3/4 of physical memory)")
       ->capture_default_str();
   add_kernel_options(build_cmd, build.arithmetic);
   build_cmd->add_flag("--json", build.json, "print the statistics as one JSON object");
 
   InfoCommand info;
-  auto* info_cmd = app.add_subcommand("info", "show the header, counts, bounds, build options and objects of a .lbsp");
+  auto* info_cmd =
+      app.add_subcommand("info", "show the header, counts, bounds, build options and objects of a .lbsp");
   info_cmd->add_option("FILE", info.input, ".lbsp file")->required();
   info_cmd->add_flag("--json", info.json, "print as one JSON object");
 
@@ -173,9 +177,11 @@ int main(int argc, char** argv) {
 
   CheckCommand check;
   auto* check_cmd = app.add_subcommand(
-      "check", "build in memory and count pairs drawn in the wrong order, exactly (baselines sort the unsplit input)");
+      "check",
+      "build in memory and count pairs drawn in the wrong order, exactly (baselines sort the unsplit input)");
   check_cmd->add_option("INPUT", check.input, kInputHelp)->required();
-  check_cmd->add_option("--eye", check.eyes, "eye point X,Y,Z; repeat for several (default: the scene's cameras)")
+  check_cmd
+      ->add_option("--eye", check.eyes, "eye point X,Y,Z; repeat for several (default: the scene's cameras)")
       ->allow_extra_args(false);
   check_cmd->add_option("--method", check.method, "bsp, unsorted, object, triangle, or a comma list")
       ->capture_default_str();
@@ -198,11 +204,14 @@ int main(int argc, char** argv) {
 
   CompareCommand compare;
   auto* compare_cmd = app.add_subcommand(
-      "compare", "render every method, compare each with the reference, write PNGs, diffs, sheet, metrics.json");
+      "compare",
+      "render every method, compare each with the reference, write PNGs, diffs, sheet, metrics.json");
   compare_cmd->add_option("INPUT", compare.input, std::string(kInputHelp) + ", or .lbsp")->required();
-  compare_cmd->add_option("--methods", compare.methods, "comma list (default: bsp,unsorted,object,triangle,peel-front:4)");
+  compare_cmd->add_option("--methods", compare.methods,
+                          "comma list (default: bsp,unsorted,object,triangle,peel-front:4)");
   compare_cmd->add_option("--reference", compare.reference, "reference method")->capture_default_str();
-  compare_cmd->add_option("--runs", compare.runs, "timed draws per method after a warm-up; the fastest is reported")
+  compare_cmd
+      ->add_option("--runs", compare.runs, "timed draws per method after a warm-up; the fastest is reported")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   compare_cmd->add_option("-o,--output", compare.output_dir, "output folder (created)")->required();

@@ -82,9 +82,15 @@ void write_mesh(const OutputMesh& mesh, const std::string& path, const std::vect
   MeshFormat format = mesh_format_for(path);
   OutputFile out(path);
   switch (format) {
-    case MeshFormat::Ply: write_ply(mesh, out.stream(), comments); break;
-    case MeshFormat::Off: write_off(mesh, out.stream(), comments); break;
-    case MeshFormat::Obj: write_obj(mesh, out.stream(), comments); break;
+    case MeshFormat::Ply:
+      write_ply(mesh, out.stream(), comments);
+      break;
+    case MeshFormat::Off:
+      write_off(mesh, out.stream(), comments);
+      break;
+    case MeshFormat::Obj:
+      write_obj(mesh, out.stream(), comments);
+      break;
   }
   out.commit();
 }

@@ -39,11 +39,14 @@ OutputFile::OutputFile(const std::string& path) : path_(path) {
   // while writing (SIGKILL runs no destructor) then leaves no stray temporary behind. File systems
   // without O_TMPFILE (or without /proc, which naming it needs) get the named temporary from the start.
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
-  const int fd = access("/proc/self/fd", X_OK) == 0 ? open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666) : -1;
+  const int fd =
+      access("/proc/self/fd", X_OK) == 0 ? open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666) : -1;
   if (fd >= 0) {
     file_ = fdopen(fd, "wb");
-    if (file_) unnamed_ = true;
-    else close(fd);
+    if (file_)
+      unnamed_ = true;
+    else
+      close(fd);
   }
   if (!file_) file_ = std::fopen(temp_.c_str(), "wb");
   if (!file_) io_error(path, std::strerror(errno));

@@ -39,7 +39,8 @@ RenderSettings parse_settings(const ViewOptions& v) {
   RenderSettings s;
   int w = 0, h = 0;
   char tail = 0;
-  if (std::sscanf(v.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w <= 0 || h <= 0 || w > 16384 || h > 16384)
+  if (std::sscanf(v.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w <= 0 || h <= 0 || w > 16384 ||
+      h > 16384)
     throw CliError(kExitUsage, "--size must be WxH with 1..16384 pixels each, got '" + v.size + "'");
   s.width = w;
   s.height = h;
@@ -142,8 +143,8 @@ Camera choose_camera(const Models& m, const ViewOptions& v) {
 std::string describe(const Camera& c) {
   char buf[256];
   std::snprintf(buf, sizeof buf, "%s%seye %.6g,%.6g,%.6g target %.6g,%.6g,%.6g fov %.4g%s", c.name.c_str(),
-                c.name.empty() ? "" : ": ", c.eye.x, c.eye.y, c.eye.z, c.target.x, c.target.y, c.target.z, c.fov_deg,
-                c.orthographic ? " (orthographic)" : "");
+                c.name.empty() ? "" : ": ", c.eye.x, c.eye.y, c.eye.z, c.target.x, c.target.y, c.target.z,
+                c.fov_deg, c.orthographic ? " (orthographic)" : "");
   return buf;
 }
 
@@ -157,8 +158,8 @@ int run_render(const RenderCommand& c) {
   Camera camera = choose_camera(m, c.view);
 
   Renderer renderer;
-  MethodResult r = render_method(renderer, c.method, m.original, m.has_bsp ? &m.bsp : nullptr, camera, settings,
-                                 c.view.max_layers);
+  MethodResult r = render_method(renderer, c.method, m.original, m.has_bsp ? &m.bsp : nullptr, camera,
+                                 settings, c.view.max_layers);
   try {
     write_png(c.output, r.image);
   } catch (const std::exception& e) {
@@ -213,13 +214,15 @@ int run_compare(const CompareCommand& c) {
     throw CliError(kExitIo, e.what());  // a PNG or metrics.json that could not be written
   }
 
-  std::printf("input: %s%s\n", c.input.c_str(), m.from_lbsp ? " (.lbsp: the baselines sort its fragments)" : "");
+  std::printf("input: %s%s\n", c.input.c_str(),
+              m.from_lbsp ? " (.lbsp: the baselines sort its fragments)" : "");
   std::printf("camera: %s\n", describe(options.camera).c_str());
   std::printf("size: %dx%d, reference: %s\n", options.settings.width, options.settings.height,
               options.reference.c_str());
   std::fputs(format_compare_table(rows).c_str(), stdout);
   fs::path out(c.output_dir);
-  std::printf("images: %s/<method>.png, diffs: %s/diff-<method>.png\n", out.string().c_str(), out.string().c_str());
+  std::printf("images: %s/<method>.png, diffs: %s/diff-<method>.png\n", out.string().c_str(),
+              out.string().c_str());
   std::printf("sheet: %s\n", (out / "sheet.png").string().c_str());
   std::printf("metrics: %s\n", (out / "metrics.json").string().c_str());
   return kExitOk;

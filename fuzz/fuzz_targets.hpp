@@ -89,7 +89,8 @@ inline void run_lbsp(const uint8_t* data, std::size_t size) {
       if (v >= model.vertex_count()) throw OracleFailure("index buffer refers past the vertices");
     for (OrderMethod m : {OrderMethod::Unsorted, OrderMethod::Object, OrderMethod::Triangle}) {
       back_to_front_triangles(model, view, m, order);
-      if (order.size() != model.translucent_triangles) throw OracleFailure("baseline order has the wrong length");
+      if (order.size() != model.translucent_triangles)
+        throw OracleFailure("baseline order has the wrong length");
     }
   }
   // A model that was accepted encodes again, to the same bytes when the input was canonical.
@@ -101,7 +102,8 @@ inline void run_lbsp(const uint8_t* data, std::size_t size) {
 /// number small so that the fuzzer spends its time in the parser and the loader. Returns false to skip.
 inline bool generator_sizes_small(const std::string& text) {
   const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
-  if (doc.is_discarded() || !doc.is_object() || !doc.contains("objects") || !doc["objects"].is_array()) return true;
+  if (doc.is_discarded() || !doc.is_object() || !doc.contains("objects") || !doc["objects"].is_array())
+    return true;
   for (const auto& object : doc["objects"]) {
     if (!object.is_object() || !object.contains("params") || !object["params"].is_object()) continue;
     for (const auto& [key, value] : object["params"].items())
@@ -208,8 +210,9 @@ inline void run_build(const uint8_t* data, std::size_t size) {
     for (uint32_t t : order) draw.push_back({m.indices[3 * t], m.indices[3 * t + 1], m.indices[3 * t + 2]});
     const OrderCheckStats s = count_order_violations(result.exact_vertices, draw, eye);
     if (s.violations != 0)
-      throw OracleFailure(std::to_string(s.violations) + " order violations from eye (" + std::to_string(eye.x) +
-                          ", " + std::to_string(eye.y) + ", " + std::to_string(eye.z) + ")");
+      throw OracleFailure(std::to_string(s.violations) + " order violations from eye (" +
+                          std::to_string(eye.x) + ", " + std::to_string(eye.y) + ", " +
+                          std::to_string(eye.z) + ")");
   }
   // What the builder writes, the runtime reads back.
   std::vector<uint8_t> bytes;

@@ -125,7 +125,7 @@ void Builder::merge_coplanar_planes() {
       n /= len;
       // One orientation for both facings of a plane.
       int k = std::fabs(n.x) >= std::fabs(n.y) ? (std::fabs(n.x) >= std::fabs(n.z) ? 0 : 2)
-                                                : (std::fabs(n.y) >= std::fabs(n.z) ? 1 : 2);
+                                               : (std::fabs(n.y) >= std::fabs(n.z) ? 1 : 2);
       if (n[k] < 0) n = -n;
       double d = glm::dot(n, a - center) / scale;
       const double q = 1e8;
@@ -745,9 +745,12 @@ BuildResult build_tried(const Scene& scene, const BuildOptions& options) {
 
 const char* kernel_name(ArithmeticKernel kernel) {
   switch (kernel) {
-    case ArithmeticKernel::Exact: return "exact";
-    case ArithmeticKernel::Filtered: return "filtered";
-    case ArithmeticKernel::Double: return "double";
+    case ArithmeticKernel::Exact:
+      return "exact";
+    case ArithmeticKernel::Filtered:
+      return "filtered";
+    case ArithmeticKernel::Double:
+      return "double";
   }
   return "unknown";
 }

@@ -349,7 +349,7 @@ class Builder {
     std::vector<std::array<uint32_t, 2 * kGroup>> groups;
     std::vector<uint8_t> last_group;
     exact::Kernel::PointBatch points;
-    std::vector<int8_t> signs;  // of `points` for the candidate being scored, then a 0
+    std::vector<int8_t> signs;   // of `points` for the candidate being scored, then a 0
     std::vector<uint8_t> sides;  // `signs` as bits (1 in front, 2 behind, 0 on), made by count_sample
   };
   void sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,

@@ -315,7 +315,8 @@ void Builder::choose_splitter(const Work& work, uint64_t seed, Scratch& local, S
     for (std::size_t i = 0; i < inherited.size(); ++i) {
       const PlaneChoice& c = inherited[i];
       const bool support = c.plane != kNone;
-      const PlaneCounts counts = support ? count_support_plane(full, c.plane) : count_point_plane(full, c.points);
+      const PlaneCounts counts =
+          support ? count_support_plane(full, c.plane) : count_point_plane(full, c.points);
       ++out.inherited_tried;
       if (free_progress(counts, support)) {
         free_cuts.assign(inherited.begin() + std::ptrdiff_t(i) + 1, inherited.end());

@@ -23,8 +23,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "huge_pages.hpp"
 #include "exact_points_impl.hpp"
+#include "huge_pages.hpp"
 #include "robust_orient3d.hpp"
 
 namespace lucent::exact {
@@ -148,7 +148,9 @@ int certain_sign(const Interval& x) {
   return 2;
 }
 
-int rational_sign(const Rational& x) { return CGAL::sign(x); }
+int rational_sign(const Rational& x) {
+  return CGAL::sign(x);
+}
 
 }  // namespace
 
@@ -208,7 +210,9 @@ uint32_t Kernel::add_plane(uint32_t a, uint32_t b, uint32_t c) {
   return static_cast<uint32_t>(impl_->plane_points.size() - 1);
 }
 
-std::size_t Kernel::plane_count() const { return impl_->plane_points.size(); }
+std::size_t Kernel::plane_count() const {
+  return impl_->plane_points.size();
+}
 
 const std::array<uint32_t, 3>& Kernel::plane_points(uint32_t plane) const {
   return impl_->plane_points[plane];
@@ -270,8 +274,8 @@ int Kernel::side(uint32_t plane, const VertexDef& v, KernelStats& stats) const {
 }
 
 int Kernel::side_of_constructed(uint32_t plane, const VertexDef& v, KernelStats& stats) const {
-  return constructed_side(*impl_, impl_->interval_planes[plane], [&] { return impl_->rational_plane(plane); }, v,
-                          stats);
+  return constructed_side(
+      *impl_, impl_->interval_planes[plane], [&] { return impl_->rational_plane(plane); }, v, stats);
 }
 
 Kernel::Probe Kernel::probe(uint32_t a, uint32_t b, uint32_t c) const {
@@ -311,8 +315,8 @@ int Kernel::side_of_constructed(const Probe& plane, const VertexDef& v, KernelSt
   const auto& t = plane.points;
   auto in = [&](int k) { return Interval(plane.interval[2 * k], plane.interval[2 * k + 1]); };
   const Plane<Interval> P{{in(0), in(1), in(2)}, {in(3), in(4), in(5)}, in(6)};
-  return constructed_side(*impl_, P, [&] { return make_plane<Rational>(pts[t[0]], pts[t[1]], pts[t[2]]); }, v,
-                          stats);
+  return constructed_side(
+      *impl_, P, [&] { return make_plane<Rational>(pts[t[0]], pts[t[1]], pts[t[2]]); }, v, stats);
 }
 
 void Kernel::gather(PointBatch& batch) const {
@@ -491,7 +495,8 @@ glm::dvec3 Kernel::position(const VertexDef& v) {
   // the exact value. Either way the result depends on the definition only.
   const double scale = std::max(impl_->extent, 1e-300);
   auto tight = [scale](const Interval& x) {
-    return std::isfinite(x.inf()) && std::isfinite(x.sup()) && x.sup() - x.inf() <= std::ldexp(1.0, -40) * scale;
+    return std::isfinite(x.inf()) && std::isfinite(x.sup()) &&
+           x.sup() - x.inf() <= std::ldexp(1.0, -40) * scale;
   };
   if (tight(c.x) && tight(c.y) && tight(c.z))
     return {0.5 * (c.x.inf() + c.x.sup()), 0.5 * (c.y.inf() + c.y.sup()), 0.5 * (c.z.inf() + c.z.sup())};

@@ -35,7 +35,7 @@ struct VertexDef {
 };
 
 struct KernelStats {
-  std::size_t side_tests = 0;      ///< side-of-plane predicates evaluated
+  std::size_t side_tests = 0;       ///< side-of-plane predicates evaluated
   std::size_t exact_fallbacks = 0;  ///< of those on constructed vertices (and of comparisons), decided by
                                     ///< rational arithmetic
 };

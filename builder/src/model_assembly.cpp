@@ -96,8 +96,8 @@ uint32_t ModelAssembler::add_vertex(const glm::dvec3& world, const VertexAttribu
   auto index = static_cast<uint32_t>(model_.positions.size() / 3);
   for (int k = 0; k < 3; ++k) model_.positions.push_back(static_cast<float>(world[k] - model_.origin[k]));
   model_.normals.insert(model_.normals.end(), {a.normal.x, a.normal.y, a.normal.z});
-  model_.colors.insert(model_.colors.end(),
-                       {to_unorm8(a.color.r), to_unorm8(a.color.g), to_unorm8(a.color.b), to_unorm8(a.color.a)});
+  model_.colors.insert(model_.colors.end(), {to_unorm8(a.color.r), to_unorm8(a.color.g), to_unorm8(a.color.b),
+                                             to_unorm8(a.color.a)});
   model_.uvs.insert(model_.uvs.end(), {a.uv.x, a.uv.y});
   return index;
 }
@@ -115,7 +115,8 @@ void ModelAssembler::append_opaque_objects(const Scene& scene) {
     if (o.translucent) continue;
     std::vector<VertexAttributes> attrs = object_attributes(o.mesh);
     std::vector<uint32_t> remap(o.mesh.positions.size());
-    for (std::size_t v = 0; v < o.mesh.positions.size(); ++v) remap[v] = add_vertex(o.mesh.positions[v], attrs[v]);
+    for (std::size_t v = 0; v < o.mesh.positions.size(); ++v)
+      remap[v] = add_vertex(o.mesh.positions[v], attrs[v]);
     for (const auto& t : o.mesh.triangles)
       add_triangle(remap[t[0]], remap[t[1]], remap[t[2]], static_cast<uint32_t>(oi), source++);
   }

@@ -41,8 +41,8 @@
 
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 
-#include "lucent/build.hpp"
 #include "exact_points_impl.hpp"
+#include "lucent/build.hpp"
 
 namespace lucent {
 

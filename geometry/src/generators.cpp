@@ -105,7 +105,8 @@ Object make_object(const std::string& name, uint64_t color_index) {
 }
 
 // A planar quad as two triangles with the face normal at every corner; corners counter-clockwise.
-void add_quad(Mesh& mesh, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c, const glm::dvec3& d) {
+void add_quad(Mesh& mesh, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
+              const glm::dvec3& d) {
   const uint32_t base = uint32_t(mesh.positions.size());
   const glm::vec3 n(glm::normalize(glm::cross(b - a, c - a)));
   for (const glm::dvec3& p : {a, b, c, d}) {
@@ -137,7 +138,8 @@ Scene pinwheel(Params& p) {
   const double width = p.number("width", 0.6 * r, 1e-9, 1e6);
   const double tilt = p.number("tilt", 0.25, 1e-3, 10.0);
   p.reject_unknown();
-  if (width >= 1.5 * r) p.fail("width", "must be less than 1.5 * radius, or the strips stop overlapping cyclically");
+  if (width >= 1.5 * r)
+    p.fail("width", "must be less than 1.5 * radius, or the strips stop overlapping cyclically");
   const double a = r * std::sqrt(3.0);  // half the side length of the triangle
   const double half_length = a + width;
   Scene scene;
@@ -154,7 +156,8 @@ Scene pinwheel(Params& p) {
   }
   const double extent = half_length + r;
   scene.cameras.push_back(camera("top", {0.0, 0.0, 3.0 * extent}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}));
-  scene.cameras.push_back(camera("oblique", {1.1 * extent, -1.7 * extent, 2.1 * extent}, {0, 0, 0}, {0, 0, 1}));
+  scene.cameras.push_back(
+      camera("oblique", {1.1 * extent, -1.7 * extent, 2.1 * extent}, {0, 0, 0}, {0, 0, 1}));
   return scene;
 }
 
@@ -241,21 +244,23 @@ Scene nested_shells(Params& p) {
         m.triangles.push_back({d, c, b});
         m.triangles.push_back({d, b, a});
       }
-    for (int64_t k = 0; k < segments; ++k) m.triangles.push_back({south, vid(rings - 1, k + 1), vid(rings - 1, k)});
+    for (int64_t k = 0; k < segments; ++k)
+      m.triangles.push_back({south, vid(rings - 1, k + 1), vid(rings - 1, k)});
     scene.objects.push_back(std::move(o));
   }
   Bounds b{glm::dvec3(-radius), glm::dvec3(radius)};
   scene.cameras = default_cameras(b);
   // Inside the innermost shell, off centre: every shell surrounds the eye.
   const double inner = radius / double(shells);
-  scene.cameras.push_back(camera("inside", {0.21 * inner, -0.13 * inner, 0.17 * inner}, {radius, 0.3 * radius, 0.0},
-                                 {0, 0, 1}, 90.0));
+  scene.cameras.push_back(camera("inside", {0.21 * inner, -0.13 * inner, 0.17 * inner},
+                                 {radius, 0.3 * radius, 0.0}, {0, 0, 1}, 90.0));
   return scene;
 }
 
 Scene soup(Params& p) {
   const int64_t n = p.integer("n", 100, 1, 10000000);
-  const int64_t seed = p.integer("seed", 1, std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::max());
+  const int64_t seed =
+      p.integer("seed", 1, std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::max());
   const double size = p.number("size", 1.0, 1e-6, 1e6);
   const double triangle_size = p.number("triangle_size", 0.25, 1e-6, 10.0);
   p.reject_unknown();
@@ -268,7 +273,8 @@ Scene soup(Params& p) {
   m.colors.reserve(std::size_t(3 * n));
   const double spread = triangle_size * size;
   for (int64_t t = 0; t < n; ++t) {
-    const glm::dvec3 center(size * (rng.uniform() - 0.5), size * (rng.uniform() - 0.5), size * (rng.uniform() - 0.5));
+    const glm::dvec3 center(size * (rng.uniform() - 0.5), size * (rng.uniform() - 0.5),
+                            size * (rng.uniform() - 0.5));
     const uint32_t base = uint32_t(m.positions.size());
     const glm::vec4 color = detail::palette_color(uint64_t(t), 0.5f);
     for (int k = 0; k < 3; ++k) {
@@ -299,7 +305,8 @@ Scene stack(Params& p) {
     scene.objects.push_back(std::move(o));
   }
   const double depth = double(layers - 1) * spacing;
-  scene.cameras.push_back(camera("top", {0.07 * size, 0.05 * size, 0.5 * depth + 2.5 * size}, {0, 0, 0}, {0, 1, 0}));
+  scene.cameras.push_back(
+      camera("top", {0.07 * size, 0.05 * size, 0.5 * depth + 2.5 * size}, {0, 0, 0}, {0, 1, 0}));
   const double zh = 0.5 * depth;
   std::vector<Camera> more = default_cameras(Bounds{glm::dvec3(-h, -h, -zh), glm::dvec3(h, h, zh)});
   scene.cameras.insert(scene.cameras.end(), more.begin(), more.end());
@@ -311,13 +318,19 @@ Scene stack(Params& p) {
 Scene generate_scene(const std::string& generator, const std::string& params_json) {
   Params params(generator, params_json);
   Scene scene;
-  if (generator == "pinwheel") scene = pinwheel(params);
-  else if (generator == "crossing") scene = crossing(params);
-  else if (generator == "nested-shells") scene = nested_shells(params);
-  else if (generator == "soup") scene = soup(params);
-  else if (generator == "stack") scene = stack(params);
+  if (generator == "pinwheel")
+    scene = pinwheel(params);
+  else if (generator == "crossing")
+    scene = crossing(params);
+  else if (generator == "nested-shells")
+    scene = nested_shells(params);
+  else if (generator == "soup")
+    scene = soup(params);
+  else if (generator == "stack")
+    scene = stack(params);
   else
-    throw InputError(generator + ": unknown generator (expected pinwheel, crossing, nested-shells, soup, stack)");
+    throw InputError(generator +
+                     ": unknown generator (expected pinwheel, crossing, nested-shells, soup, stack)");
   scene.source = generator;
   validate_scene(scene);
   return scene;

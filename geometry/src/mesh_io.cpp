@@ -86,7 +86,8 @@ LoadedMesh read_with_openmesh(const std::string& path) {
     for (const auto vh : om.fv_range(fh)) polygon.push_back(uint32_t(vh.idx()));
     const std::size_t before = mesh.triangles.size();
     add_polygon(out, polygon, face++);
-    if (opt.face_has_color()) face_colors.insert(face_colors.end(), mesh.triangles.size() - before, to_rgba(om.color(fh)));
+    if (opt.face_has_color())
+      face_colors.insert(face_colors.end(), mesh.triangles.size() - before, to_rgba(om.color(fh)));
   }
   if (opt.face_has_color() && !opt.vertex_has_color()) {
     unweld_with_triangle_colors(mesh, face_colors);
@@ -145,8 +146,8 @@ LoadedMesh read_off_binary(const std::string& path, std::string_view bytes) {
   int32("edge count");
   // A vertex takes 12 bytes and a face at least 8: larger counts cannot be in the file.
   if (12 * nv + 8 * nf > bytes.size() - pos)
-    fail("header claims " + std::to_string(nv) + " vertices and " + std::to_string(nf) + " faces, more than the file's " +
-         std::to_string(bytes.size()) + " bytes can hold");
+    fail("header claims " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+         " faces, more than the file's " + std::to_string(bytes.size()) + " bytes can hold");
   LoadedMesh out;
   out.mesh.positions.reserve(nv);
   for (uint64_t v = 0; v < nv; ++v) {
@@ -159,7 +160,8 @@ LoadedMesh read_off_binary(const std::string& path, std::string_view bytes) {
   for (uint64_t f = 0; f < nf; ++f) {
     const std::string face = "face " + std::to_string(f);
     const uint64_t n = int32((face + " corner count").c_str());
-    if (n > (bytes.size() - pos) / 4) fail(face + " claims " + std::to_string(n) + " corners past the end of the file");
+    if (n > (bytes.size() - pos) / 4)
+      fail(face + " claims " + std::to_string(n) + " corners past the end of the file");
     polygon.clear();
     for (uint64_t k = 0; k < n; ++k) {
       const uint64_t index = int32((face + " index").c_str());
@@ -167,7 +169,8 @@ LoadedMesh read_off_binary(const std::string& path, std::string_view bytes) {
       polygon.push_back(uint32_t(index));
     }
     const uint64_t colors = int32((face + " colour count").c_str());
-    if (colors > 4 || 4 * colors > bytes.size() - pos) fail(face + ": bad colour count " + std::to_string(colors));
+    if (colors > 4 || 4 * colors > bytes.size() - pos)
+      fail(face + ": bad colour count " + std::to_string(colors));
     pos += 4 * colors;
     add_polygon(out, polygon, uint32_t(f));
   }
@@ -228,6 +231,8 @@ LoadedMesh load_mesh_detailed(const std::string& path) {
 
 }  // namespace detail
 
-Mesh load_mesh(const std::string& path) { return detail::load_mesh_detailed(path).mesh; }
+Mesh load_mesh(const std::string& path) {
+  return detail::load_mesh_detailed(path).mesh;
+}
 
 }  // namespace lucent

@@ -66,18 +66,24 @@ class ObjParser {
   double number(std::size_t i) const {
     double v = 0.0;
     if (!parse_double(tokens_[i], v)) fail("'" + std::string(tokens_[i]) + "' is not a number");
-    if (!std::isfinite(v)) fail(std::string(tokens_[0]) + " " + std::to_string(element_index()) + " has a non-finite value");
+    if (!std::isfinite(v))
+      fail(std::string(tokens_[0]) + " " + std::to_string(element_index()) + " has a non-finite value");
     return v;
   }
 
   std::size_t element_index() const {
     const std::string_view key = tokens_[0];
-    return key == "v" ? positions_.size() : key == "vt" ? uvs_.size() : key == "vn" ? normals_.size() : faces_;
+    return key == "v"    ? positions_.size()
+           : key == "vt" ? uvs_.size()
+           : key == "vn" ? normals_.size()
+                         : faces_;
   }
 
   void read_position() {
     const std::size_t n = tokens_.size() - 1;
-    if (n < 3) fail("vertex " + std::to_string(positions_.size()) + " has " + std::to_string(n) + " coordinates, expected 3");
+    if (n < 3)
+      fail("vertex " + std::to_string(positions_.size()) + " has " + std::to_string(n) +
+           " coordinates, expected 3");
     glm::dvec3 p(number(1), number(2), number(3));
     if (n == 4) {
       // Homogeneous weight: only w = 1 keeps the coordinates exact, which is what files write.
@@ -119,11 +125,12 @@ class ObjParser {
   // OBJ indices are 1-based; negative ones count back from the end of what has been read so far.
   int64_t resolve(std::string_view token, std::size_t count, const char* what) const {
     int64_t i = 0;
-    if (!parse_int(token, i)) fail("face " + std::to_string(faces_) + ": '" + std::string(token) + "' is not an index");
+    if (!parse_int(token, i))
+      fail("face " + std::to_string(faces_) + ": '" + std::string(token) + "' is not an index");
     const int64_t resolved = i > 0 ? i - 1 : int64_t(count) + i;
     if (i == 0 || resolved < 0 || resolved >= int64_t(count))
-      fail("face " + std::to_string(faces_) + ": " + what + " index " + std::to_string(i) + " is out of range (" +
-           std::to_string(count) + " defined)");
+      fail("face " + std::to_string(faces_) + ": " + what + " index " + std::to_string(i) +
+           " is out of range (" + std::to_string(count) + " defined)");
     return resolved;
   }
 
@@ -203,6 +210,8 @@ class ObjParser {
 
 }  // namespace
 
-LoadedMesh read_obj(const std::string& path, std::string_view text) { return ObjParser(path, text).parse(); }
+LoadedMesh read_obj(const std::string& path, std::string_view text) {
+  return ObjParser(path, text).parse();
+}
 
 }  // namespace lucent::detail

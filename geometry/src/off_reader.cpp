@@ -15,7 +15,8 @@ namespace {
 
 class OffParser {
  public:
-  OffParser(const std::string& path, std::string_view text) : path_(path), lines_(text), text_size_(text.size()) {}
+  OffParser(const std::string& path, std::string_view text)
+      : path_(path), lines_(text), text_size_(text.size()) {}
 
   LoadedMesh parse() {
     read_header();
@@ -45,8 +46,10 @@ class OffParser {
   double number(std::size_t i, const char* element, std::size_t index) const {
     double v = 0.0;
     if (!parse_double(tokens_[i], v))
-      fail(std::string(element) + " " + std::to_string(index) + ": '" + std::string(tokens_[i]) + "' is not a number");
-    if (!std::isfinite(v)) fail(std::string(element) + " " + std::to_string(index) + " has a non-finite value");
+      fail(std::string(element) + " " + std::to_string(index) + ": '" + std::string(tokens_[i]) +
+           "' is not a number");
+    if (!std::isfinite(v))
+      fail(std::string(element) + " " + std::to_string(index) + " has a non-finite value");
     return v;
   }
 
@@ -87,12 +90,12 @@ class OffParser {
     const std::size_t expected = 3 + (has_normal_ ? 3 : 0) + (has_st_ ? 2 : 0);
     for (std::size_t v = 0; v < vertex_count_; ++v) {
       if (!next_tokens())
-        throw InputError(path_ + ": file ends after " + std::to_string(v) + " of " + std::to_string(vertex_count_) +
-                         " vertices (truncated?)");
+        throw InputError(path_ + ": file ends after " + std::to_string(v) + " of " +
+                         std::to_string(vertex_count_) + " vertices (truncated?)");
       const std::size_t color_values = tokens_.size() >= expected ? tokens_.size() - expected : 0;
       if (tokens_.size() < expected || (has_color_ && color_values < 3))
-        fail("vertex " + std::to_string(v) + " has " + std::to_string(tokens_.size()) + " values, expected at least " +
-             std::to_string(expected + (has_color_ ? 3 : 0)));
+        fail("vertex " + std::to_string(v) + " has " + std::to_string(tokens_.size()) +
+             " values, expected at least " + std::to_string(expected + (has_color_ ? 3 : 0)));
       std::size_t i = 0;
       glm::dvec3 p;
       for (int k = 0; k < 3; ++k) p[k] = number(i++, "vertex", v);
@@ -122,22 +125,23 @@ class OffParser {
     std::vector<uint32_t> polygon;
     for (std::size_t f = 0; f < face_count_; ++f) {
       if (!next_tokens())
-        throw InputError(path_ + ": file ends after " + std::to_string(f) + " of " + std::to_string(face_count_) +
-                         " faces (truncated?)");
+        throw InputError(path_ + ": file ends after " + std::to_string(f) + " of " +
+                         std::to_string(face_count_) + " faces (truncated?)");
       int64_t n = 0;
       if (!parse_int(tokens_[0], n) || n < 3)
         fail("face " + std::to_string(f) + ": bad vertex count '" + std::string(tokens_[0]) + "'");
       if (int64_t(tokens_.size()) < 1 + n)
-        fail("face " + std::to_string(f) + " has " + std::to_string(tokens_.size() - 1) + " indices, expected " +
-             std::to_string(n));
+        fail("face " + std::to_string(f) + " has " + std::to_string(tokens_.size() - 1) +
+             " indices, expected " + std::to_string(n));
       polygon.clear();
       for (int64_t k = 0; k < n; ++k) {
         int64_t index = 0;
         if (!parse_int(tokens_[std::size_t(1 + k)], index))
-          fail("face " + std::to_string(f) + ": '" + std::string(tokens_[std::size_t(1 + k)]) + "' is not an index");
+          fail("face " + std::to_string(f) + ": '" + std::string(tokens_[std::size_t(1 + k)]) +
+               "' is not an index");
         if (index < 0 || index >= int64_t(vertex_count_))
-          fail("face " + std::to_string(f) + ": vertex index " + std::to_string(index) + " is out of range (" +
-               std::to_string(vertex_count_) + " vertices)");
+          fail("face " + std::to_string(f) + ": vertex index " + std::to_string(index) +
+               " is out of range (" + std::to_string(vertex_count_) + " vertices)");
         polygon.push_back(uint32_t(index));
       }
       const std::size_t before = out_.mesh.triangles.size();

@@ -20,6 +20,8 @@ inline glm::vec4 palette_color(uint64_t k, float alpha) {
   const double p = value * (1.0 - saturation), q = value * (1.0 - saturation * f),
                t = value * (1.0 - saturation * (1.0 - f));
   double r = value, g = t, b = p;
+  // One line per sector reads as the table it is.
+  // clang-format off
   switch (sector % 6) {
     case 0: r = value; g = t; b = p; break;
     case 1: r = q; g = value; b = p; break;
@@ -28,6 +30,7 @@ inline glm::vec4 palette_color(uint64_t k, float alpha) {
     case 4: r = t; g = p; b = value; break;
     default: r = value; g = p; b = q; break;
   }
+  // clang-format on
   return glm::vec4(float(r), float(g), float(b), alpha);
 }
 

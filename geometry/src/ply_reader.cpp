@@ -23,11 +23,11 @@ bool parse_type(std::string_view name, PlyType& type) {
   static const struct {
     const char* name;
     PlyType type;
-  } kTypes[] = {{"char", PlyType::Int8},     {"int8", PlyType::Int8},      {"uchar", PlyType::UInt8},
-                {"uint8", PlyType::UInt8},   {"short", PlyType::Int16},    {"int16", PlyType::Int16},
-                {"ushort", PlyType::UInt16}, {"uint16", PlyType::UInt16},  {"int", PlyType::Int32},
-                {"int32", PlyType::Int32},   {"uint", PlyType::UInt32},    {"uint32", PlyType::UInt32},
-                {"float", PlyType::Float32}, {"float32", PlyType::Float32}, {"double", PlyType::Float64},
+  } kTypes[] = {{"char", PlyType::Int8},      {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
+                {"uint8", PlyType::UInt8},    {"short", PlyType::Int16},     {"int16", PlyType::Int16},
+                {"ushort", PlyType::UInt16},  {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
+                {"int32", PlyType::Int32},    {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
+                {"float", PlyType::Float32},  {"float32", PlyType::Float32}, {"double", PlyType::Float64},
                 {"float64", PlyType::Float64}};
   for (const auto& t : kTypes)
     if (name == t.name) {
@@ -39,10 +39,18 @@ bool parse_type(std::string_view name, PlyType& type) {
 
 std::size_t type_size(PlyType t) {
   switch (t) {
-    case PlyType::Int8: case PlyType::UInt8: return 1;
-    case PlyType::Int16: case PlyType::UInt16: return 2;
-    case PlyType::Int32: case PlyType::UInt32: case PlyType::Float32: return 4;
-    case PlyType::Float64: return 8;
+    case PlyType::Int8:
+    case PlyType::UInt8:
+      return 1;
+    case PlyType::Int16:
+    case PlyType::UInt16:
+      return 2;
+    case PlyType::Int32:
+    case PlyType::UInt32:
+    case PlyType::Float32:
+      return 4;
+    case PlyType::Float64:
+      return 8;
   }
   return 0;
 }
@@ -54,7 +62,9 @@ bool host_is_little_endian() {
   return first == 1;
 }
 
-bool is_integer(PlyType t) { return t != PlyType::Float32 && t != PlyType::Float64; }
+bool is_integer(PlyType t) {
+  return t != PlyType::Float32 && t != PlyType::Float64;
+}
 
 struct PlyProperty {
   std::string name;
@@ -76,9 +86,12 @@ class PlyParser {
   LoadedMesh parse() {
     read_header();
     for (const PlyElement& e : elements_) {
-      if (e.name == "vertex") read_vertices(e);
-      else if (e.name == "face") read_faces(e);
-      else skip_element(e);
+      if (e.name == "vertex")
+        read_vertices(e);
+      else if (e.name == "face")
+        read_faces(e);
+      else
+        skip_element(e);
     }
     if (!face_colors_.empty() && out_.mesh.colors.empty()) {
       normalize_face_colors();
@@ -107,27 +120,34 @@ class PlyParser {
       if (tokens[0] == "end_header") break;
       if (tokens[0] == "format") {
         if (tokens.size() < 2) fail(where + "format line without a format");
-        if (tokens[1] == "ascii") format_ = PlyFormat::Ascii;
-        else if (tokens[1] == "binary_little_endian") format_ = PlyFormat::BinaryLittle;
-        else if (tokens[1] == "binary_big_endian") format_ = PlyFormat::BinaryBig;
-        else fail(where + "unknown format '" + std::string(tokens[1]) + "'");
+        if (tokens[1] == "ascii")
+          format_ = PlyFormat::Ascii;
+        else if (tokens[1] == "binary_little_endian")
+          format_ = PlyFormat::BinaryLittle;
+        else if (tokens[1] == "binary_big_endian")
+          format_ = PlyFormat::BinaryBig;
+        else
+          fail(where + "unknown format '" + std::string(tokens[1]) + "'");
         have_format = true;
       } else if (tokens[0] == "element") {
         int64_t count = 0;
         if (tokens.size() < 3 || !parse_int(tokens[2], count) || count < 0) fail(where + "bad element line");
         // Every element takes at least one byte: larger counts cannot be in the file.
-        if (uint64_t(count) > bytes_.size()) fail(where + "element count " + std::to_string(count) + " exceeds the file size");
+        if (uint64_t(count) > bytes_.size())
+          fail(where + "element count " + std::to_string(count) + " exceeds the file size");
         elements_.push_back({std::string(tokens[1]), std::size_t(count), {}});
       } else if (tokens[0] == "property") {
         if (elements_.empty()) fail(where + "property before any element");
         PlyProperty p;
         if (tokens.size() == 5 && tokens[1] == "list") {
           p.is_list = true;
-          if (!parse_type(tokens[2], p.count_type) || !parse_type(tokens[3], p.type) || !is_integer(p.count_type))
+          if (!parse_type(tokens[2], p.count_type) || !parse_type(tokens[3], p.type) ||
+              !is_integer(p.count_type))
             fail(where + "bad list property types");
           p.name = std::string(tokens[4]);
         } else if (tokens.size() == 3) {
-          if (!parse_type(tokens[1], p.type)) fail(where + "unknown property type '" + std::string(tokens[1]) + "'");
+          if (!parse_type(tokens[1], p.type))
+            fail(where + "unknown property type '" + std::string(tokens[1]) + "'");
           p.name = std::string(tokens[2]);
         } else {
           fail(where + "bad property line");
@@ -157,14 +177,40 @@ class PlyParser {
     pos_ += size;
     if ((format_ == PlyFormat::BinaryBig) == host_is_little_endian()) std::reverse(raw, raw + size);
     switch (type) {
-      case PlyType::Int8: return double(int8_t(raw[0]));
-      case PlyType::UInt8: return double(raw[0]);
-      case PlyType::Int16: { int16_t v; std::memcpy(&v, raw, 2); return double(v); }
-      case PlyType::UInt16: { uint16_t v; std::memcpy(&v, raw, 2); return double(v); }
-      case PlyType::Int32: { int32_t v; std::memcpy(&v, raw, 4); return double(v); }
-      case PlyType::UInt32: { uint32_t v; std::memcpy(&v, raw, 4); return double(v); }
-      case PlyType::Float32: { float v; std::memcpy(&v, raw, 4); return double(v); }
-      case PlyType::Float64: { double v; std::memcpy(&v, raw, 8); return v; }
+      case PlyType::Int8:
+        return double(int8_t(raw[0]));
+      case PlyType::UInt8:
+        return double(raw[0]);
+      case PlyType::Int16: {
+        int16_t v;
+        std::memcpy(&v, raw, 2);
+        return double(v);
+      }
+      case PlyType::UInt16: {
+        uint16_t v;
+        std::memcpy(&v, raw, 2);
+        return double(v);
+      }
+      case PlyType::Int32: {
+        int32_t v;
+        std::memcpy(&v, raw, 4);
+        return double(v);
+      }
+      case PlyType::UInt32: {
+        uint32_t v;
+        std::memcpy(&v, raw, 4);
+        return double(v);
+      }
+      case PlyType::Float32: {
+        float v;
+        std::memcpy(&v, raw, 4);
+        return double(v);
+      }
+      case PlyType::Float64: {
+        double v;
+        std::memcpy(&v, raw, 8);
+        return v;
+      }
     }
     return 0.0;
   }
@@ -208,10 +254,10 @@ class PlyParser {
 
   static int slot_of(const std::string& name) {
     static const char* const kSlots[][3] = {
-        {"x", nullptr, nullptr},         {"y", nullptr, nullptr},          {"z", nullptr, nullptr},
-        {"nx", nullptr, nullptr},        {"ny", nullptr, nullptr},         {"nz", nullptr, nullptr},
-        {"red", "diffuse_red", "r"},     {"green", "diffuse_green", "g"},  {"blue", "diffuse_blue", "b"},
-        {"alpha", "diffuse_alpha", "a"}, {"s", "u", "texture_u"},          {"t", "v", "texture_v"}};
+        {"x", nullptr, nullptr},         {"y", nullptr, nullptr},         {"z", nullptr, nullptr},
+        {"nx", nullptr, nullptr},        {"ny", nullptr, nullptr},        {"nz", nullptr, nullptr},
+        {"red", "diffuse_red", "r"},     {"green", "diffuse_green", "g"}, {"blue", "diffuse_blue", "b"},
+        {"alpha", "diffuse_alpha", "a"}, {"s", "u", "texture_u"},         {"t", "v", "texture_v"}};
     for (int slot = 0; slot < 12; ++slot)
       for (const char* alias : kSlots[slot])
         if (alias && name == alias) return slot;
@@ -306,7 +352,8 @@ class PlyParser {
       if (polygon.size() < 3) fail(element + " has fewer than 3 vertices");
       const std::size_t before = out_.mesh.triangles.size();
       add_polygon(out_, polygon, uint32_t(f));
-      if (has_face_color_) face_colors_.insert(face_colors_.end(), out_.mesh.triangles.size() - before, color);
+      if (has_face_color_)
+        face_colors_.insert(face_colors_.end(), out_.mesh.triangles.size() - before, color);
     }
   }
 
@@ -330,6 +377,8 @@ class PlyParser {
 
 }  // namespace
 
-LoadedMesh read_ply(const std::string& path, std::string_view bytes) { return PlyParser(path, bytes).parse(); }
+LoadedMesh read_ply(const std::string& path, std::string_view bytes) {
+  return PlyParser(path, bytes).parse();
+}
 
 }  // namespace lucent::detail

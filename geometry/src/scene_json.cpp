@@ -50,7 +50,8 @@ class SceneFileReader {
 
     scene_.source = path_;
     const json& objects = root["objects"];
-    for (std::size_t i = 0; i < objects.size(); ++i) read_object(objects[i], "objects[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < objects.size(); ++i)
+      read_object(objects[i], "objects[" + std::to_string(i) + "]");
     if (root.contains("cameras")) {
       const json& cameras = root["cameras"];
       if (!cameras.is_array()) fail("cameras", "expected an array");
@@ -172,7 +173,8 @@ class SceneFileReader {
       if (!a.is_array() || a.size() != 16) fail(element + ".matrix", "expected 16 numbers (row-major)");
       for (int row = 0; row < 4; ++row)
         for (int col = 0; col < 4; ++col)
-          m[col][row] = number(a[std::size_t(row * 4 + col)], element + ".matrix[" + std::to_string(row * 4 + col) + "]");
+          m[col][row] = number(a[std::size_t(row * 4 + col)],
+                               element + ".matrix[" + std::to_string(row * 4 + col) + "]");
       if (m[0][3] != 0.0 || m[1][3] != 0.0 || m[2][3] != 0.0 || m[3][3] != 1.0)
         fail(element + ".matrix", "last row must be 0 0 0 1 (affine transforms only)");
     } else {
@@ -188,7 +190,8 @@ class SceneFileReader {
           if (axis == glm::dvec3(0.0)) fail(e, "rotation axis is zero");
           rotate = rotation(axis, number(r[3], e + "[3]"));
         } else if (item.key() == "scale") {
-          const glm::dvec3 s = item.value().is_array() ? vec3(item.value(), e) : glm::dvec3(number(item.value(), e));
+          const glm::dvec3 s =
+              item.value().is_array() ? vec3(item.value(), e) : glm::dvec3(number(item.value(), e));
           scale = glm::dmat4(glm::dmat3(s.x, 0.0, 0.0, 0.0, s.y, 0.0, 0.0, 0.0, s.z));
         } else {
           fail(e, "unknown key (expected translate, rotate, scale or matrix)");
@@ -206,13 +209,20 @@ class SceneFileReader {
     cam.name = "camera" + std::to_string(index);
     for (const auto& item : j.items()) {
       const std::string e = element + "." + item.key();
-      if (item.key() == "name") cam.name = string(item.value(), e);
-      else if (item.key() == "eye") cam.eye = vec3(item.value(), e);
-      else if (item.key() == "target") cam.target = vec3(item.value(), e);
-      else if (item.key() == "up") cam.up = vec3(item.value(), e);
-      else if (item.key() == "fov") cam.fov_deg = number(item.value(), e);
-      else if (item.key() == "orthographic") cam.orthographic = boolean(item.value(), e);
-      else fail(e, "unknown key (expected name, eye, target, up, fov, orthographic)");
+      if (item.key() == "name")
+        cam.name = string(item.value(), e);
+      else if (item.key() == "eye")
+        cam.eye = vec3(item.value(), e);
+      else if (item.key() == "target")
+        cam.target = vec3(item.value(), e);
+      else if (item.key() == "up")
+        cam.up = vec3(item.value(), e);
+      else if (item.key() == "fov")
+        cam.fov_deg = number(item.value(), e);
+      else if (item.key() == "orthographic")
+        cam.orthographic = boolean(item.value(), e);
+      else
+        fail(e, "unknown key (expected name, eye, target, up, fov, orthographic)");
     }
     return cam;
   }
@@ -228,26 +238,35 @@ class SceneFileReader {
       const std::string& key = item.key();
       const json& v = item.value();
       const std::string e = element + "." + key;
-      if (key == "name") settings.name = string(v, e);
-      else if (key == "mesh") mesh_path = string(v, e);
-      else if (key == "generator") generator = string(v, e);
+      if (key == "name")
+        settings.name = string(v, e);
+      else if (key == "mesh")
+        mesh_path = string(v, e);
+      else if (key == "generator")
+        generator = string(v, e);
       else if (key == "params") {
         if (!v.is_object()) fail(e, "expected an object");
         params = v;
-      } else if (key == "transform") settings.transform = transform(v, e);
-      else if (key == "color") settings.color = color(v, e);
-      else if (key == "translucent") settings.translucent = boolean(v, e);
+      } else if (key == "transform")
+        settings.transform = transform(v, e);
+      else if (key == "color")
+        settings.color = color(v, e);
+      else if (key == "translucent")
+        settings.translucent = boolean(v, e);
       else if (key == "texture") {
         settings.texture = resolve(string(v, e));
         if (!std::ifstream(settings.texture)) fail(e, "cannot open '" + settings.texture + "'");
-      } else if (key == "blend") settings.blend = blend(v, e);
-      else if (key == "color_by") settings.color_by = color_by(v, e);
+      } else if (key == "blend")
+        settings.blend = blend(v, e);
+      else if (key == "color_by")
+        settings.color_by = color_by(v, e);
       else if (key == "translucent_groups") {
         settings.translucent_groups = string(v, e);
         if (settings.translucent_groups.empty()) fail(e, "expected a non-empty group-name suffix");
       } else {
-        fail(e, "unknown key (expected name, mesh, generator, params, transform, color, translucent, texture, "
-                "blend, color_by, translucent_groups)");
+        fail(e,
+             "unknown key (expected name, mesh, generator, params, transform, color, translucent, texture, "
+             "blend, color_by, translucent_groups)");
       }
     }
     if (mesh_path.empty() == generator.empty()) fail(element, "needs exactly one of mesh and generator");
@@ -289,8 +308,9 @@ class SceneFileReader {
         loaded.mesh.colors.clear();
         next_color_ += detail::color_mesh(loaded, *settings.color_by, alpha, next_color_);
         o.mesh = std::move(loaded.mesh);
-        const glm::vec4 fallback =
-            *settings.color_by == ColorBy::None ? detail::palette_color(next_color_++, alpha) : glm::vec4(1.0f);
+        const glm::vec4 fallback = *settings.color_by == ColorBy::None
+                                       ? detail::palette_color(next_color_++, alpha)
+                                       : glm::vec4(1.0f);
         o.material.base_rgba = settings.color.value_or(fallback);
       } else if (settings.color) {
         o.mesh.colors.clear();
@@ -330,7 +350,8 @@ class SceneFileReader {
     bool any = false;
     for (std::size_t g = 0; g < mesh.group_names.size(); ++g) {
       const std::string& n = mesh.group_names[g];
-      group_matches[g] = n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0;
+      group_matches[g] =
+          n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0;
       any = any || group_matches[g];
     }
     if (!any) fail(e, "no group name ends with '" + suffix + "'");
@@ -342,7 +363,8 @@ class SceneFileReader {
     detail::LoadedMesh translucent = detail::extract_triangles(loaded, keep);
     detail::LoadedMesh opaque = detail::extract_triangles(loaded, keep_opaque);
     finish_object(std::move(translucent), settings.name, true, settings);
-    if (!opaque.mesh.triangles.empty()) finish_object(std::move(opaque), settings.name + "/opaque", false, settings);
+    if (!opaque.mesh.triangles.empty())
+      finish_object(std::move(opaque), settings.name + "/opaque", false, settings);
   }
 
   Scene take_scene() { return std::move(scene_); }
@@ -358,7 +380,8 @@ class SceneFileReader {
     o.material.texture = settings.texture;
     const float alpha = translucent ? options_.default_alpha : 1.0f;
     if (!loaded.mesh.colors.empty()) {
-      o.material.base_rgba = settings.color.value_or(glm::vec4(1.0f, 1.0f, 1.0f, loaded.colors_have_alpha ? 1.0f : alpha));
+      o.material.base_rgba =
+          settings.color.value_or(glm::vec4(1.0f, 1.0f, 1.0f, loaded.colors_have_alpha ? 1.0f : alpha));
     } else if (settings.color && !settings.color_by) {
       o.material.base_rgba = *settings.color;
     } else {

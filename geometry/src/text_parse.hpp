@@ -25,7 +25,9 @@ inline bool parse_int(std::string_view token, int64_t& value) {
   return ec == std::errc() && ptr == end;
 }
 
-inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
+inline bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
+}
 
 /// Splits a line into whitespace-separated tokens (into `tokens`, reused to avoid allocations).
 inline void split_tokens(std::string_view line, std::vector<std::string_view>& tokens) {

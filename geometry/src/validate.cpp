@@ -17,7 +17,9 @@ constexpr std::size_t kMaxTriangles = std::size_t(1) << 30;
 constexpr double kMaxCoordinate = 1e30;
 const double kMinCoordinate = std::ldexp(1.0, -300);
 
-bool finite(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const glm::dvec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 template <int N>
 bool finite(const glm::vec<N, float>& v) {
   for (int i = 0; i < N; ++i)
@@ -38,7 +40,8 @@ class SceneValidator {
       check_material(o.material);
       dropped += drop_degenerate(o.mesh);
       total += o.mesh.triangles.size();
-      if (total > kMaxTriangles) fail("more than " + std::to_string(kMaxTriangles) + " triangles in the scene");
+      if (total > kMaxTriangles)
+        fail("more than " + std::to_string(kMaxTriangles) + " triangles in the scene");
     }
     for (std::size_t i = 0; i < scene_.cameras.size(); ++i) check_camera(scene_.cameras[i], i);
     // Repeated validation (a generated scene placed in a scene file) must not count twice.
@@ -46,10 +49,9 @@ class SceneValidator {
     scene_.stats.input_triangles = total + scene_.stats.dropped_degenerate;
     if (total == 0) {
       element_.clear();
-      fail(scene_.stats.dropped_degenerate > 0 ? "no triangles (all " +
-                                                     std::to_string(scene_.stats.dropped_degenerate) +
-                                                     " have zero area)"
-                                               : "no triangles");
+      fail(scene_.stats.dropped_degenerate > 0
+               ? "no triangles (all " + std::to_string(scene_.stats.dropped_degenerate) + " have zero area)"
+               : "no triangles");
     }
   }
 
@@ -60,8 +62,8 @@ class SceneValidator {
 
   void check_size(std::size_t size, std::size_t expected, const char* what, const char* per) const {
     if (size != 0 && size != expected)
-      fail(std::string(what) + " array has " + std::to_string(size) + " entries for " + std::to_string(expected) + " " +
-           per);
+      fail(std::string(what) + " array has " + std::to_string(size) + " entries for " +
+           std::to_string(expected) + " " + per);
   }
 
   void check_mesh(const Mesh& m) const {
@@ -89,22 +91,25 @@ class SceneValidator {
       if (!finite(m.uvs[v])) fail("vertex " + std::to_string(v) + " has a non-finite texture coordinate");
     for (std::size_t v = 0; v < m.colors.size(); ++v) {
       const glm::vec4& c = m.colors[v];
-      if (!finite(c) || glm::any(glm::lessThan(c, glm::vec4(0.0f))) || glm::any(glm::greaterThan(c, glm::vec4(1.0f))))
+      if (!finite(c) || glm::any(glm::lessThan(c, glm::vec4(0.0f))) ||
+          glm::any(glm::greaterThan(c, glm::vec4(1.0f))))
         fail("vertex " + std::to_string(v) + " has a colour outside [0, 1]");
     }
     for (std::size_t t = 0; t < m.triangles.size(); ++t)
       for (uint32_t index : m.triangles[t])
         if (index >= nv)
-          fail("face " + std::to_string(t) + ": vertex index " + std::to_string(index) + " is out of range (" +
-               std::to_string(nv) + " vertices)");
+          fail("face " + std::to_string(t) + ": vertex index " + std::to_string(index) +
+               " is out of range (" + std::to_string(nv) + " vertices)");
     for (std::size_t t = 0; t < m.triangle_group.size(); ++t)
       if (m.triangle_group[t] >= m.group_names.size())
-        fail("face " + std::to_string(t) + ": group " + std::to_string(m.triangle_group[t]) + " does not exist");
+        fail("face " + std::to_string(t) + ": group " + std::to_string(m.triangle_group[t]) +
+             " does not exist");
   }
 
   void check_material(const Material& material) const {
     const glm::vec4& c = material.base_rgba;
-    if (!finite(c) || glm::any(glm::lessThan(c, glm::vec4(0.0f))) || glm::any(glm::greaterThan(c, glm::vec4(1.0f))))
+    if (!finite(c) || glm::any(glm::lessThan(c, glm::vec4(0.0f))) ||
+        glm::any(glm::greaterThan(c, glm::vec4(1.0f))))
       fail("material colour is outside [0, 1]");
   }
 
@@ -125,8 +130,9 @@ class SceneValidator {
     const bool grouped = !m.triangle_group.empty();
     for (std::size_t t = 0; t < m.triangles.size(); ++t) {
       const auto& tri = m.triangles[t];
-      const bool degenerate = tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] ||
-                              is_degenerate_triangle(m.positions[tri[0]], m.positions[tri[1]], m.positions[tri[2]]);
+      const bool degenerate =
+          tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] ||
+          is_degenerate_triangle(m.positions[tri[0]], m.positions[tri[1]], m.positions[tri[2]]);
       if (degenerate) continue;
       m.triangles[kept] = tri;
       if (grouped) m.triangle_group[kept] = m.triangle_group[t];
@@ -144,7 +150,9 @@ class SceneValidator {
 
 }  // namespace
 
-void validate_scene(Scene& scene) { SceneValidator(scene).run(); }
+void validate_scene(Scene& scene) {
+  SceneValidator(scene).run();
+}
 
 std::size_t Scene::triangle_count() const {
   std::size_t n = 0;
@@ -160,7 +168,8 @@ std::size_t Scene::translucent_triangle_count() const {
 }
 
 Bounds Scene::bounds() const {
-  Bounds b{glm::dvec3(std::numeric_limits<double>::infinity()), glm::dvec3(-std::numeric_limits<double>::infinity())};
+  Bounds b{glm::dvec3(std::numeric_limits<double>::infinity()),
+           glm::dvec3(-std::numeric_limits<double>::infinity())};
   for (const Object& o : objects)
     for (const glm::dvec3& p : o.mesh.positions) {
       b.min = glm::min(b.min, p);
@@ -185,7 +194,8 @@ std::vector<Camera> default_cameras(const Bounds& bounds) {
   const glm::dvec3 center = bounds.empty() ? glm::dvec3(0.0) : bounds.center();
   double radius = bounds.empty() ? 1.0 : 0.5 * bounds.diagonal();
   if (!(radius > 0.0)) radius = 1.0;
-  static const glm::dvec3 kDirections[3] = {{0.412, 0.317, 0.854}, {-0.731, 0.443, 0.519}, {0.286, -0.574, -0.767}};
+  static const glm::dvec3 kDirections[3] = {
+      {0.412, 0.317, 0.854}, {-0.731, 0.443, 0.519}, {0.286, -0.574, -0.767}};
   std::vector<Camera> cameras;
   for (int i = 0; i < 3; ++i) {
     Camera c;

@@ -67,11 +67,14 @@ void write_text_atomically(const std::string& path, const std::string& text) {
 
 void check_method_name(const std::string& method) {
   if (is_order_method(method) || method == "peel" || peel_front_layers(method) >= 1) return;
-  throw std::invalid_argument("unknown method '" + method +
-                              "' (expected bsp, unsorted, object, triangle, peel or peel-front:K with K >= 1)");
+  throw std::invalid_argument(
+      "unknown method '" + method +
+      "' (expected bsp, unsorted, object, triangle, peel or peel-front:K with K >= 1)");
 }
 
-bool method_needs_bsp(const std::string& method) { return method == "bsp"; }
+bool method_needs_bsp(const std::string& method) {
+  return method == "bsp";
+}
 
 MethodResult render_method(Renderer& renderer, const std::string& method, const BspModel& original,
                            const BspModel* bsp, const Camera& camera, const RenderSettings& settings,
@@ -90,7 +93,8 @@ MethodResult render_method(Renderer& renderer, const std::string& method, const 
     const View view = view_of(camera);
     const auto start = std::chrono::steady_clock::now();
     back_to_front_triangles(*model, view, order_method, order);
-    out.order_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    out.order_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     RenderResult r = renderer.draw_sorted(*model, camera, order, settings);
     out.image = std::move(r.image);
     out.stats = r.stats;
@@ -125,8 +129,8 @@ std::vector<CompareRow> compare_methods(const BspModel& original, const BspModel
       render_method(renderer, name, original, &bsp, options.camera, options.settings, options.max_layers);
     MethodResult r;
     for (int run = 0; run < std::max(1, options.timed_runs); ++run) {
-      MethodResult again = render_method(renderer, name, original, &bsp, options.camera, options.settings,
-                                         options.max_layers);
+      MethodResult again =
+          render_method(renderer, name, original, &bsp, options.camera, options.settings, options.max_layers);
       // Every run draws the same pixels; the fastest is the least disturbed by other work on the machine.
       if (run > 0) {
         again.order_ms = std::min(again.order_ms, r.order_ms);
@@ -173,9 +177,11 @@ std::string compare_json(const std::vector<CompareRow>& rows, const CompareOptio
     s += i ? ",\n  " : "\n  ";
     s += "{\"name\": " + json_string(r.name) + ", \"order_ms\": " + json_number(r.order_ms) +
          ", \"draw_ms\": " + json_number(r.draw_ms) + ", \"passes\": " + std::to_string(r.passes) +
-         ", \"triangles\": " + std::to_string(r.triangles) + ", \"max_abs\": " + std::to_string(r.metrics.max_abs) +
+         ", \"triangles\": " + std::to_string(r.triangles) +
+         ", \"max_abs\": " + std::to_string(r.metrics.max_abs) +
          ", \"rmse\": " + json_number(r.metrics.rmse) + ", \"psnr\": " + json_number(r.metrics.psnr) +
-         ", \"frac_gt1\": " + json_number(r.metrics.frac_gt1) + ", \"frac_gt2\": " + json_number(r.metrics.frac_gt2) +
+         ", \"frac_gt1\": " + json_number(r.metrics.frac_gt1) +
+         ", \"frac_gt2\": " + json_number(r.metrics.frac_gt2) +
          ", \"frac_gt8\": " + json_number(r.metrics.frac_gt8) + "}";
   }
   s += "\n]}\n";
@@ -189,8 +195,9 @@ std::string format_compare_table(const std::vector<CompareRow>& rows) {
                 "passes", "triangles", "max err", "RMSE", ">2 px %");
   s += line;
   for (const CompareRow& r : rows) {
-    std::snprintf(line, sizeof line, "%-16s %10.3f %10.3f %7d %11zu %8d %9.3f %9.3f\n", r.name.c_str(), r.order_ms,
-                  r.draw_ms, r.passes, r.triangles, r.metrics.max_abs, r.metrics.rmse, 100.0 * r.metrics.frac_gt2);
+    std::snprintf(line, sizeof line, "%-16s %10.3f %10.3f %7d %11zu %8d %9.3f %9.3f\n", r.name.c_str(),
+                  r.order_ms, r.draw_ms, r.passes, r.triangles, r.metrics.max_abs, r.metrics.rmse,
+                  100.0 * r.metrics.frac_gt2);
     s += line;
   }
   return s;

@@ -47,7 +47,8 @@ const Glyph* find_glyph(char c) {
 
 void fill(Image& image, int x0, int y0, int w, int h, const uint8_t rgba[4]) {
   for (int y = std::max(0, y0); y < std::min(image.height, y0 + h); ++y)
-    for (int x = std::max(0, x0); x < std::min(image.width, x0 + w); ++x) std::memcpy(image.pixel(x, y), rgba, 4);
+    for (int x = std::max(0, x0); x < std::min(image.width, x0 + w); ++x)
+      std::memcpy(image.pixel(x, y), rgba, 4);
 }
 
 void draw_text(Image& image, int x, int y, int scale, const std::string& text, int max_width) {

@@ -84,12 +84,13 @@ int depth_complexity(const BspModel& model, const Camera& camera, const RenderSe
       const glm::dvec4 p(model.positions[3 * v], model.positions[3 * v + 1], model.positions[3 * v + 2], 1.0);
       poly.push_back(frame.view_projection * p);
     }
-    clip_polygon(poly, glm::dvec4(0, 0, 1, 1), scratch);   // near: z >= -w
+    clip_polygon(poly, glm::dvec4(0, 0, 1, 1), scratch);                      // near: z >= -w
     if (!poly.empty()) clip_polygon(poly, glm::dvec4(0, 0, -1, 1), scratch);  // far: z <= w
     screen.clear();
     for (const glm::dvec4& c : poly) {
       if (!(c.w > 0)) continue;
-      screen.push_back({(c.x / c.w * 0.5 + 0.5) * width, (c.y / c.w * 0.5 + 0.5) * height, c.z / c.w * 0.5 + 0.5});
+      screen.push_back(
+          {(c.x / c.w * 0.5 + 0.5) * width, (c.y / c.w * 0.5 + 0.5) * height, c.z / c.w * 0.5 + 0.5});
     }
   };
 

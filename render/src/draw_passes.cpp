@@ -5,8 +5,8 @@
 
 namespace lucent {
 
-RenderResult Renderer::draw_sorted(const BspModel& model, const Camera& camera, const std::vector<uint32_t>& order,
-                                   const RenderSettings& settings) {
+RenderResult Renderer::draw_sorted(const BspModel& model, const Camera& camera,
+                                   const std::vector<uint32_t>& order, const RenderSettings& settings) {
   Impl& r = *impl_;
   const Impl::TimedFrame frame = r.begin_timed_frame(model, camera, settings);
   const Impl::GpuModel& gpu = frame.gpu;

@@ -9,8 +9,8 @@
 namespace lucent::detail {
 
 struct FrameTransform {
-  glm::dmat4 view_projection{1.0};  ///< maps positions relative to model.origin to clip space
-  glm::dvec3 eye{0.0};              ///< eye relative to model.origin
+  glm::dmat4 view_projection{1.0};     ///< maps positions relative to model.origin to clip space
+  glm::dvec3 eye{0.0};                 ///< eye relative to model.origin
   glm::dvec3 forward{0.0, 0.0, -1.0};  ///< unit view direction
   bool orthographic = false;
   ClipPlanes clip;

@@ -21,7 +21,8 @@ void write_png(const std::string& path, const Image& image) {
   png.height = png_uint_32(image.height);
   png.format = PNG_FORMAT_RGBA;
   const std::string temp = path + ".tmp." + std::to_string(::getpid());
-  if (!png_image_write_to_file(&png, temp.c_str(), 0, image.rgba.data(), png_int_32(image.width * 4), nullptr)) {
+  if (!png_image_write_to_file(&png, temp.c_str(), 0, image.rgba.data(), png_int_32(image.width * 4),
+                               nullptr)) {
     std::remove(temp.c_str());
     throw std::runtime_error(path + ": cannot write PNG: " + png.message);
   }

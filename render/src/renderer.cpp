@@ -235,7 +235,9 @@ constexpr int kVertexFloats = 15;  // position 3, normal 3, colour 4, uv 2, face
 
 // ---- public odds and ends -------------------------------------------------------------------------
 
-const char* shading_name(Shading shading) { return shading == Shading::Lit ? "lit" : "flat"; }
+const char* shading_name(Shading shading) {
+  return shading == Shading::Lit ? "lit" : "flat";
+}
 
 Shading parse_shading(const std::string& name) {
   if (name == "flat") return Shading::Flat;
@@ -245,10 +247,14 @@ Shading parse_shading(const std::string& name) {
 
 const char* blend_name(BlendMode mode) {
   switch (mode) {
-    case BlendMode::Over: return "over";
-    case BlendMode::Premultiplied: return "premultiplied";
-    case BlendMode::Transmit: return "transmit";
-    case BlendMode::Additive: return "additive";
+    case BlendMode::Over:
+      return "over";
+    case BlendMode::Premultiplied:
+      return "premultiplied";
+    case BlendMode::Transmit:
+      return "transmit";
+    case BlendMode::Additive:
+      return "additive";
   }
   return "over";
 }
@@ -401,8 +407,8 @@ GLuint Renderer::Impl::texture(const std::string& path) {
   std::vector<uint8_t> flipped(image.rgba.size());
   const std::size_t row = std::size_t(image.width) * 4;
   for (int y = 0; y < image.height; ++y)
-    std::memcpy(flipped.data() + std::size_t(image.height - 1 - y) * row, image.rgba.data() + std::size_t(y) * row,
-                row);
+    std::memcpy(flipped.data() + std::size_t(image.height - 1 - y) * row,
+                image.rgba.data() + std::size_t(y) * row, row);
   GLuint t = 0;
   gl::GenTextures(1, &t);
   gl::BindTexture(GL_TEXTURE_2D, t);
@@ -461,7 +467,8 @@ const Renderer::Impl::GpuModel& Renderer::Impl::upload(const BspModel& model) {
     // Face normal, for vertices without one (computed in double from the float positions).
     glm::dvec3 p[3];
     for (int k = 0; k < 3; ++k)
-      p[k] = glm::dvec3(model.positions[3 * v[k]], model.positions[3 * v[k] + 1], model.positions[3 * v[k] + 2]);
+      p[k] =
+          glm::dvec3(model.positions[3 * v[k]], model.positions[3 * v[k] + 1], model.positions[3 * v[k] + 2]);
     glm::dvec3 face = glm::cross(p[1] - p[0], p[2] - p[0]);
     const double fl = glm::length(face);
     face = fl > 0.0 ? face / fl : glm::dvec3(0.0, 0.0, 1.0);
@@ -503,8 +510,9 @@ const Renderer::Impl::GpuModel& Renderer::Impl::upload(const BspModel& model) {
   gl::check("model upload");
 
   if (models.size() >= kCachedModels) {
-    auto oldest = std::min_element(models.begin(), models.end(),
-                                   [](const GpuModel& a, const GpuModel& b) { return a.last_use < b.last_use; });
+    auto oldest = std::min_element(models.begin(), models.end(), [](const GpuModel& a, const GpuModel& b) {
+      return a.last_use < b.last_use;
+    });
     gl::DeleteBuffers(1, &oldest->vbo);
     gl::DeleteVertexArrays(1, &oldest->vao);
     models.erase(oldest);
@@ -513,7 +521,8 @@ const Renderer::Impl::GpuModel& Renderer::Impl::upload(const BspModel& model) {
   return models.back();
 }
 
-int Renderer::Impl::effective_mode(const GpuModel& gpu, uint32_t triangle, const RenderSettings& settings) const {
+int Renderer::Impl::effective_mode(const GpuModel& gpu, uint32_t triangle,
+                                   const RenderSettings& settings) const {
   const int mode = settings.blend >= 0 ? settings.blend : gpu.triangle_mode[triangle];
   return mode >= 0 && mode <= 3 ? mode : 0;
 }
@@ -539,7 +548,8 @@ void Renderer::Impl::end_timed_frame(RenderResult& result, Clock::time_point sta
 std::size_t Renderer::Impl::begin_frame(const BspModel& model, const GpuModel& gpu, const Camera& camera,
                                         const RenderSettings& settings) {
   if (settings.blend < -1 || settings.blend > 3) throw std::invalid_argument("render: blend must be -1..3");
-  const detail::FrameTransform frame = detail::frame_transform(model, camera, settings.width, settings.height);
+  const detail::FrameTransform frame =
+      detail::frame_transform(model, camera, settings.width, settings.height);
   resize(settings.width, settings.height);
 
   gl::BindFramebuffer(GL_FRAMEBUFFER, main_fbo);
@@ -582,10 +592,18 @@ std::size_t Renderer::Impl::begin_frame(const BspModel& model, const GpuModel& g
 
 void Renderer::Impl::set_blend(int mode) {
   switch (mode) {
-    case 1: gl::BlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA); break;
-    case 2: gl::BlendFuncSeparate(GL_ONE, GL_SRC_ALPHA, GL_ZERO, GL_ONE); break;
-    case 3: gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE, GL_ZERO, GL_ONE); break;
-    default: gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA); break;
+    case 1:
+      gl::BlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+      break;
+    case 2:
+      gl::BlendFuncSeparate(GL_ONE, GL_SRC_ALPHA, GL_ZERO, GL_ONE);
+      break;
+    case 3:
+      gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE, GL_ZERO, GL_ONE);
+      break;
+    default:
+      gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+      break;
   }
 }
 
@@ -597,7 +615,8 @@ void Renderer::Impl::draw_model_range(const GpuModel& gpu, uint32_t first, uint3
     const int mode = effective_mode(gpu, i, settings);
     const GLuint tex = gpu.triangle_texture[i];
     uint32_t j = i + 1;
-    while (j < end && gpu.triangle_texture[j] == tex && (!blend_per_run || effective_mode(gpu, j, settings) == mode))
+    while (j < end && gpu.triangle_texture[j] == tex &&
+           (!blend_per_run || effective_mode(gpu, j, settings) == mode))
       ++j;
     use_run(mode, tex, blend_per_run);
     gl::DrawArrays(GL_TRIANGLES, GLint(3 * i), GLsizei(3 * (j - i)));
@@ -619,8 +638,8 @@ void Renderer::Impl::draw_order(const GpuModel& gpu, const std::vector<uint32_t>
     index_scratch[3 * k + 2] = 3 * t + 2;
   }
   gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, index_buffer);
-  gl::BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(index_scratch.size() * sizeof(uint32_t)), index_scratch.data(),
-                 GL_STREAM_DRAW);
+  gl::BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(index_scratch.size() * sizeof(uint32_t)),
+                 index_scratch.data(), GL_STREAM_DRAW);
   std::size_t i = 0;
   while (i < order.size()) {
     const int mode = effective_mode(gpu, order[i], settings);
@@ -699,7 +718,8 @@ Image Renderer::Impl::read_back() {
   gl::check("readback");
   const std::size_t row = std::size_t(width) * 4;
   for (int y = 0; y < height; ++y)
-    std::memcpy(image.rgba.data() + std::size_t(y) * row, bottom_up.data() + std::size_t(height - 1 - y) * row, row);
+    std::memcpy(image.rgba.data() + std::size_t(y) * row,
+                bottom_up.data() + std::size_t(height - 1 - y) * row, row);
   return image;
 }
 

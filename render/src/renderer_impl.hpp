@@ -51,7 +51,7 @@ struct Renderer::Impl {
     uint64_t last_use = 0;
     GLuint vao = 0, vbo = 0;
     uint32_t triangles = 0, translucent = 0;
-    std::vector<uint8_t> triangle_mode;     ///< object's blend mode, per triangle
+    std::vector<uint8_t> triangle_mode;    ///< object's blend mode, per triangle
     std::vector<GLuint> triangle_texture;  ///< object's texture (0: none), per triangle
   };
 
@@ -63,9 +63,9 @@ struct Renderer::Impl {
   std::map<std::string, GLint> uniforms;  ///< "p:name" for program, "c:name" for composite
 
   int width = 0, height = 0;
-  GLuint main_fbo = 0, main_color = 0, main_depth = 0;      ///< RGBA8 + DEPTH32F_STENCIL8
+  GLuint main_fbo = 0, main_color = 0, main_depth = 0;                     ///< RGBA8 + DEPTH32F_STENCIL8
   GLuint layer_fbo = 0, layer_color[2] = {0, 0}, layer_depth[2] = {0, 0};  ///< RGBA32F x2, DEPTH32F x2
-  GLuint accum_fbo = 0, accum_color[2] = {0, 0};            ///< RGBA32F x2 (front-to-back sums)
+  GLuint accum_fbo = 0, accum_color[2] = {0, 0};  ///< RGBA32F x2 (front-to-back sums)
 
   std::vector<uint32_t> index_scratch;
   std::vector<DrawRun> run_scratch;
@@ -82,7 +82,7 @@ struct Renderer::Impl {
   /// A frame whose clock is running: what begin_timed_frame set up.
   struct TimedFrame {
     const GpuModel& gpu;
-    Clock::time_point start;        ///< draw_ms counts from here
+    Clock::time_point start;       ///< draw_ms counts from here
     std::size_t opaque_triangles;  ///< drawn by begin_frame
   };
   /// Makes the context current, uploads the model and sizes the targets (outside the clock: allocation

@@ -107,7 +107,7 @@ void triangle_order(const BspModel& m, const View& view, std::vector<uint32_t>& 
 struct ObjectAccumulator {
   double weighted[3];  // sum of area * centroid
   double area;
-  double plain[3];     // sum of centroids, for objects whose triangles all have zero area
+  double plain[3];  // sum of centroids, for objects whose triangles all have zero area
   uint32_t count;
 };
 
@@ -158,10 +158,17 @@ void object_order(const BspModel& m, const View& view, std::vector<uint32_t>& ou
 void baseline_back_to_front(const BspModel& model, const View& view, OrderMethod method,
                             std::vector<uint32_t>& out) {
   switch (method) {
-    case OrderMethod::Unsorted: submission_order(model, out); return;
-    case OrderMethod::Object: object_order(model, view, out); return;
-    case OrderMethod::Triangle: triangle_order(model, view, out); return;
-    case OrderMethod::Bsp: break;
+    case OrderMethod::Unsorted:
+      submission_order(model, out);
+      return;
+    case OrderMethod::Object:
+      object_order(model, view, out);
+      return;
+    case OrderMethod::Triangle:
+      triangle_order(model, view, out);
+      return;
+    case OrderMethod::Bsp:
+      break;
   }
   throw std::invalid_argument(std::string("baseline_back_to_front: not a baseline order: ") +
                               order_method_name(method));

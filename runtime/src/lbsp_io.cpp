@@ -38,13 +38,13 @@ static_assert(std::numeric_limits<float>::is_iec559 && std::numeric_limits<doubl
 
 constexpr char kMagic[4] = {'L', 'B', 'S', 'P'};
 constexpr uint32_t kVersion = 3;  // 2: nodes carry plane_points; 3: as indices into a shared point list
-constexpr std::size_t kHeaderSize = 200;             // including the trailing 8-byte checksum
+constexpr std::size_t kHeaderSize = 200;  // including the trailing 8-byte checksum
 constexpr std::size_t kHeaderChecked = kHeaderSize - 8;
-constexpr std::size_t kSectionHeaderSize = 20;       // tag, u64 length, u64 checksum
-constexpr std::size_t kNodeRecordSize = 48;          // without plane points
-constexpr std::size_t kNodePointRefsSize = 12;       // three u32 plane point indices, when there are any
-constexpr std::size_t kPlanePointSize = 24;          // f64 x, y, z
-constexpr std::size_t kObjectRecordMin = 28;         // an object with two empty strings
+constexpr std::size_t kSectionHeaderSize = 20;  // tag, u64 length, u64 checksum
+constexpr std::size_t kNodeRecordSize = 48;     // without plane points
+constexpr std::size_t kNodePointRefsSize = 12;  // three u32 plane point indices, when there are any
+constexpr std::size_t kPlanePointSize = 24;     // f64 x, y, z
+constexpr std::size_t kObjectRecordMin = 28;    // an object with two empty strings
 
 constexpr uint32_t kFlagNormals = 1u << 0;
 constexpr uint32_t kFlagColors = 1u << 1;
@@ -56,16 +56,27 @@ constexpr uint64_t kMaxTriangles = std::numeric_limits<uint32_t>::max();  // tri
 constexpr uint64_t kMaxNodes = std::numeric_limits<int32_t>::max();       // children are int32
 constexpr uint64_t kMaxObjects = std::numeric_limits<uint32_t>::max();
 constexpr uint32_t kMaxStringBytes = 4096;
-constexpr uint8_t kMaxBlend = 3;   // lucent::BlendMode::Additive (geometry.hpp; not included here)
+constexpr uint8_t kMaxBlend = 3;    // lucent::BlendMode::Additive (geometry.hpp; not included here)
 constexpr uint32_t kMaxKernel = 2;  // BuildInfo::kernel: 0 exact, 1 filtered, 2 double
 
-enum Section { kPositions, kNormals, kColors, kUvs, kIndices, kTriangleObject, kTriangleSource, kPlanePoints,
-               kNodes, kObjects, kSectionCount };
+enum Section {
+  kPositions,
+  kNormals,
+  kColors,
+  kUvs,
+  kIndices,
+  kTriangleObject,
+  kTriangleSource,
+  kPlanePoints,
+  kNodes,
+  kObjects,
+  kSectionCount
+};
 constexpr char kSectionTag[kSectionCount][5] = {"POSN", "NORM", "COLR", "TXUV", "INDX",
                                                 "TOBJ", "TSRC", "PLPT", "NODE", "OBJS"};
-constexpr const char* kSectionName[kSectionCount] = {"positions", "normals", "colours",
-                                                     "uvs", "indices", "triangle_object",
-                                                     "triangle_source", "plane_points", "nodes", "objects"};
+constexpr const char* kSectionName[kSectionCount] = {
+    "positions",       "normals",         "colours",      "uvs",   "indices",
+    "triangle_object", "triangle_source", "plane_points", "nodes", "objects"};
 
 uint64_t fnv1a64(const uint8_t* data, std::size_t size) {
   uint64_t h = 0xcbf29ce484222325ull;
@@ -80,7 +91,9 @@ uint64_t fnv1a64(const uint8_t* data, std::size_t size) {
   throw LbspError(name + ": " + problem);
 }
 
-std::string str(uint64_t v) { return std::to_string(v); }
+std::string str(uint64_t v) {
+  return std::to_string(v);
+}
 
 // ---------------------------------------------------------------------------------------------------
 // Little-endian byte writer.
@@ -208,17 +221,28 @@ PlanePointList plane_point_list(const BspModel& m) {
 // Payload size of each fixed-size section; objects are variable (their minimum is returned).
 uint64_t expected_section_bytes(Section s, const Counts& c) {
   switch (s) {
-    case kPositions: return c.vertices * 12;
-    case kNormals: return (c.flags & kFlagNormals) ? c.vertices * 12 : 0;
-    case kColors: return (c.flags & kFlagColors) ? c.vertices * 4 : 0;
-    case kUvs: return (c.flags & kFlagUvs) ? c.vertices * 8 : 0;
-    case kIndices: return c.triangles * 12;
-    case kTriangleObject: return c.triangles * 4;
-    case kTriangleSource: return c.triangles * 4;
-    case kPlanePoints: return c.plane_points * kPlanePointSize;
-    case kNodes: return c.nodes * (kNodeRecordSize + (c.plane_points ? kNodePointRefsSize : 0));
-    case kObjects: return c.objects * kObjectRecordMin;
-    default: return 0;
+    case kPositions:
+      return c.vertices * 12;
+    case kNormals:
+      return (c.flags & kFlagNormals) ? c.vertices * 12 : 0;
+    case kColors:
+      return (c.flags & kFlagColors) ? c.vertices * 4 : 0;
+    case kUvs:
+      return (c.flags & kFlagUvs) ? c.vertices * 8 : 0;
+    case kIndices:
+      return c.triangles * 12;
+    case kTriangleObject:
+      return c.triangles * 4;
+    case kTriangleSource:
+      return c.triangles * 4;
+    case kPlanePoints:
+      return c.plane_points * kPlanePointSize;
+    case kNodes:
+      return c.nodes * (kNodeRecordSize + (c.plane_points ? kNodePointRefsSize : 0));
+    case kObjects:
+      return c.objects * kObjectRecordMin;
+    default:
+      return 0;
   }
 }
 
@@ -229,14 +253,30 @@ void write_string(Writer& w, const std::string& s) {
 
 void write_section_payload(Writer& w, Section s, const BspModel& m, const PlanePointList& points) {
   switch (s) {
-    case kPositions: for (float v : m.positions) w.f32(v); break;
-    case kNormals: for (float v : m.normals) w.f32(v); break;
-    case kColors: w.bytes(m.colors.data(), m.colors.size()); break;
-    case kUvs: for (float v : m.uvs) w.f32(v); break;
-    case kIndices: for (uint32_t v : m.indices) w.u32(v); break;
-    case kTriangleObject: for (uint32_t v : m.triangle_object) w.u32(v); break;
-    case kTriangleSource: for (uint32_t v : m.triangle_source) w.u32(v); break;
-    case kPlanePoints: for (double v : points.points) w.f64(v); break;
+    case kPositions:
+      for (float v : m.positions) w.f32(v);
+      break;
+    case kNormals:
+      for (float v : m.normals) w.f32(v);
+      break;
+    case kColors:
+      w.bytes(m.colors.data(), m.colors.size());
+      break;
+    case kUvs:
+      for (float v : m.uvs) w.f32(v);
+      break;
+    case kIndices:
+      for (uint32_t v : m.indices) w.u32(v);
+      break;
+    case kTriangleObject:
+      for (uint32_t v : m.triangle_object) w.u32(v);
+      break;
+    case kTriangleSource:
+      for (uint32_t v : m.triangle_source) w.u32(v);
+      break;
+    case kPlanePoints:
+      for (double v : points.points) w.f64(v);
+      break;
     case kNodes:
       for (std::size_t i = 0; i < m.nodes.size(); ++i) {
         const BspNode& n = m.nodes[i];
@@ -259,7 +299,8 @@ void write_section_payload(Writer& w, Section s, const BspModel& m, const PlaneP
         write_string(w, o.texture);
       }
       break;
-    default: break;
+    default:
+      break;
   }
 }
 
@@ -335,7 +376,8 @@ void check_plane_points(const BspModel& m, std::size_t i, const std::string& nam
 
 void validate_lbsp_model(const BspModel& m, const std::string& name) {
   // Array sizes agree with each other and fit the file's integer types.
-  if (m.positions.size() % 3 != 0) fail(name, "positions size " + str(m.positions.size()) + " is not 3 per vertex");
+  if (m.positions.size() % 3 != 0)
+    fail(name, "positions size " + str(m.positions.size()) + " is not 3 per vertex");
   const uint64_t nv = m.positions.size() / 3;
   if (nv > kMaxVertices) fail(name, "vertex count " + str(nv) + " exceeds " + str(kMaxVertices));
   if (!m.normals.empty() && m.normals.size() != 3 * nv)
@@ -344,15 +386,19 @@ void validate_lbsp_model(const BspModel& m, const std::string& name) {
     fail(name, "colours size " + str(m.colors.size()) + " is neither 0 nor 4 per vertex");
   if (!m.uvs.empty() && m.uvs.size() != 2 * nv)
     fail(name, "uvs size " + str(m.uvs.size()) + " is neither 0 nor 2 per vertex");
-  if (m.indices.size() % 3 != 0) fail(name, "indices size " + str(m.indices.size()) + " is not 3 per triangle");
+  if (m.indices.size() % 3 != 0)
+    fail(name, "indices size " + str(m.indices.size()) + " is not 3 per triangle");
   const uint64_t nt = m.indices.size() / 3;
   if (nt > kMaxTriangles) fail(name, "triangle count " + str(nt) + " exceeds " + str(kMaxTriangles));
   if (m.triangle_object.size() != nt)
-    fail(name, "triangle_object has " + str(m.triangle_object.size()) + " entries for " + str(nt) + " triangles");
+    fail(name,
+         "triangle_object has " + str(m.triangle_object.size()) + " entries for " + str(nt) + " triangles");
   if (m.triangle_source.size() != nt)
-    fail(name, "triangle_source has " + str(m.triangle_source.size()) + " entries for " + str(nt) + " triangles");
+    fail(name,
+         "triangle_source has " + str(m.triangle_source.size()) + " entries for " + str(nt) + " triangles");
   if (m.translucent_triangles > nt)
-    fail(name, "translucent triangle count " + str(m.translucent_triangles) + " exceeds triangle count " + str(nt));
+    fail(name,
+         "translucent triangle count " + str(m.translucent_triangles) + " exceeds triangle count " + str(nt));
   const uint64_t nn = m.nodes.size();
   if (nn > kMaxNodes) fail(name, "node count " + str(nn) + " exceeds " + str(kMaxNodes));
   if (m.objects.size() > kMaxObjects) fail(name, "object count " + str(m.objects.size()) + " exceeds limit");
@@ -393,7 +439,8 @@ void validate_lbsp_model(const BspModel& m, const std::string& name) {
       if (s->size() > kMaxStringBytes)
         fail(name, "object " + str(o) + " has a string of " + str(s->size()) + " bytes (limit " +
                        str(kMaxStringBytes) + ")");
-      if (s->find('\0') != std::string::npos) fail(name, "object " + str(o) + " has a string with a NUL byte");
+      if (s->find('\0') != std::string::npos)
+        fail(name, "object " + str(o) + " has a string with a NUL byte");
     }
     for (float c : obj.base_rgba)
       if (!std::isfinite(c)) fail(name, "object " + str(o) + " has a non-finite base colour");
@@ -418,7 +465,8 @@ void validate_lbsp_model(const BspModel& m, const std::string& name) {
     check_plane_points(m, i, name);
     for (int32_t child : {n.front, n.back})
       if (child != kNoChild && (child < 0 || static_cast<uint64_t>(child) >= nn))
-        fail(name, "node " + str(i) + " has child " + std::to_string(child) + " (node count " + str(nn) + ")");
+        fail(name,
+             "node " + str(i) + " has child " + std::to_string(child) + " (node count " + str(nn) + ")");
     if (static_cast<uint64_t>(n.first_triangle) + n.triangle_count > m.translucent_triangles)
       fail(name, "node " + str(i) + " range [" + str(n.first_triangle) + ", " +
                      str(static_cast<uint64_t>(n.first_triangle) + n.triangle_count) +
@@ -451,8 +499,8 @@ void validate_lbsp_model(const BspModel& m, const std::string& name) {
     for (int32_t child : {m.nodes[i].back, m.nodes[i].front}) {
       if (child == kNoChild) continue;
       if (visited[child])
-        fail(name, "node " + std::to_string(child) + " is reached a second time (from node " + std::to_string(i) +
-                       "): the nodes are not a tree (cycle or shared subtree)");
+        fail(name, "node " + std::to_string(child) + " is reached a second time (from node " +
+                       std::to_string(i) + "): the nodes are not a tree (cycle or shared subtree)");
       visited[child] = 1;
       ++reached;
       stack.push_back(child);
@@ -535,7 +583,8 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
     fail(name, "truncated: header needs " + str(kHeaderSize) + " bytes, " + str(size) + " left");
   const uint32_t header_size = r.u32();
   if (header_size != kHeaderSize)
-    fail(name, "header size " + str(header_size) + " is not " + str(kHeaderSize) + " (version " + str(kVersion) + ")");
+    fail(name, "header size " + str(header_size) + " is not " + str(kHeaderSize) + " (version " +
+                   str(kVersion) + ")");
   Reader checksum_reader(data + kHeaderChecked);
   if (checksum_reader.u64() != fnv1a64(data, kHeaderChecked)) fail(name, "header checksum mismatch");
 
@@ -564,11 +613,13 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
   m.info.build_seconds = r.f64();
 
   // Limits first, so that the section sizes computed from the counts cannot overflow.
-  if (c.vertices > kMaxVertices) fail(name, "vertex count " + str(c.vertices) + " exceeds " + str(kMaxVertices));
+  if (c.vertices > kMaxVertices)
+    fail(name, "vertex count " + str(c.vertices) + " exceeds " + str(kMaxVertices));
   if (c.triangles > kMaxTriangles)
     fail(name, "triangle count " + str(c.triangles) + " exceeds " + str(kMaxTriangles));
   if (c.translucent > c.triangles)
-    fail(name, "translucent triangle count " + str(c.translucent) + " exceeds triangle count " + str(c.triangles));
+    fail(name,
+         "translucent triangle count " + str(c.translucent) + " exceeds triangle count " + str(c.triangles));
   if (c.nodes > kMaxNodes) fail(name, "node count " + str(c.nodes) + " exceeds " + str(kMaxNodes));
   if (c.objects > kMaxObjects) fail(name, "object count " + str(c.objects) + " exceeds " + str(kMaxObjects));
   if (c.vertices == 0 && c.flags != 0) fail(name, "attribute flags set without vertices");
@@ -576,7 +627,8 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
     fail(name,
          "plane point count " + str(c.plane_points) + " exceeds 3 per node (" + str(c.nodes) + " nodes)");
   if (section_count != kSectionCount)
-    fail(name, "section count " + str(section_count) + " is not " + str(kSectionCount) + " (version " + str(kVersion) + ")");
+    fail(name, "section count " + str(section_count) + " is not " + str(kSectionCount) + " (version " +
+                   str(kVersion) + ")");
   m.translucent_triangles = static_cast<uint32_t>(c.translucent);
 
   // Phase 2: framing. Each length is checked against the counts and the remaining bytes, and each

@@ -66,7 +66,9 @@ inline void two_diff(double a, double b, double& x, double& y) {
 struct Split {
   double v;
 };
-inline Split split(double a) { return {a}; }
+inline Split split(double a) {
+  return {a};
+}
 inline void two_product(double a, Split b, double& x, double& y) {
   x = a * b.v;
   y = std::fma(a, b.v, -x);
@@ -412,7 +414,7 @@ bool normal_fits_points_exact(const double n[3], const double a[3], const double
     for (int j = 0; j < 3; ++j) {
       if (i == j || sign[i] == 0 || sign[j] == 0) continue;
       double A[32], A2[32], B2[32], sum[64], diff[96];
-      const int an = scale_expansion(len[i], N[i], sign[i] * std::fabs(n[j]), A);  // |n_j| |N_i|
+      const int an = scale_expansion(len[i], N[i], sign[i] * std::fabs(n[j]), A);    // |n_j| |N_i|
       const int bn = scale_expansion(len[j], N[j], -sign[j] * std::fabs(n[i]), B2);  // -|n_i| |N_j|
       for (int t = 0; t < an; ++t) A2[t] = A[t] * kScale;
       for (int t = 0; t < bn; ++t) B2[t] *= kScale;

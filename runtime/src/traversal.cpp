@@ -144,7 +144,8 @@ void walk_back_to_front(const BspModel& model, const View& view, Emit&& emit) {
 }
 
 [[noreturn]] void bad_ranges() {
-  throw std::invalid_argument("back_to_front: node ranges do not tile the translucent triangles (validate the model)");
+  throw std::invalid_argument(
+      "back_to_front: node ranges do not tile the translucent triangles (validate the model)");
 }
 
 // Cheap guards against an unvalidated model, so that it cannot make the copies below overrun.
@@ -270,18 +271,18 @@ namespace detail {
 // In NodeBlock::front, above F (< 2^31): the front child comes next (else the back child, or a pop).
 constexpr uint32_t kFrontNext = 0x80000000u;
 // NodeBlock::step: how the walk's stack of pending back subtrees changes at the node.
-constexpr uint32_t kPush = 1;            // both children: the back subtree's base waits on the stack
-constexpr uint32_t kPop = 0xffffffffu;   // a leaf (-1): the next node is the latest pending back subtree
+constexpr uint32_t kPush = 1;           // both children: the back subtree's base waits on the stack
+constexpr uint32_t kPop = 0xffffffffu;  // a leaf (-1): the next node is the latest pending back subtree
 
 // Eight consecutive flat nodes, component by component (for SIMD): 32 bytes per node. Padding lanes
 // (after the last node) have NaN planes and zero links, and are never walked.
 constexpr std::size_t kLanes = 8;
 struct NodeBlock {
   float a0[kLanes], a1[kLanes], a2[kLanes], b[kLanes];  // the float planes (see above)
-  uint32_t front[kLanes];  // F: triangles in the front subtree, | kFrontNext
-  uint32_t back[kLanes];   // K: triangles in the back subtree
-  uint32_t own[kLanes];    // c: the node's own triangles
-  uint32_t step[kLanes];   // kPush, kPop, or 0 (one child)
+  uint32_t front[kLanes];                               // F: triangles in the front subtree, | kFrontNext
+  uint32_t back[kLanes];                                // K: triangles in the back subtree
+  uint32_t own[kLanes];                                 // c: the node's own triangles
+  uint32_t step[kLanes];                                // kPush, kPop, or 0 (one child)
 };
 static_assert(sizeof(NodeBlock) == 32 * kLanes, "32 bytes per node");
 
@@ -383,10 +384,10 @@ static_assert(kChunk % kLanes == 0, "chunks of whole node blocks");
 // What the first pass of a chunk gives the second, per node (with m the side mask, ~0 in front), in
 // output values (ViewTerms::unit per triangle, so that the second pass needs no multiplication):
 struct Steps {
-  uint32_t own_at[kChunk];   // the node's triangles at base + own_at:  F + (m & (K - F))
-  uint32_t back_at[kChunk];  // its back subtree at base + back_at:     ~m & (F + c)
-  uint32_t next_at[kChunk];  // its front subtree at base + (m & (K + c)); next_at is that when the
-                             // front child comes next, else back_at (and unused for a leaf)
+  uint32_t own_at[kChunk];             // the node's triangles at base + own_at:  F + (m & (K - F))
+  uint32_t back_at[kChunk];            // its back subtree at base + back_at:     ~m & (F + c)
+  uint32_t next_at[kChunk];            // its front subtree at base + (m & (K + c)); next_at is that when the
+                                       // front child comes next, else back_at (and unused for a leaf)
   uint8_t undecided[kChunk / kLanes];  // bit l of byte j: the float plane of node 8 j + l cannot decide
 };
 
@@ -435,13 +436,14 @@ __attribute__((target("avx2"))) inline void block_steps_avx2(const NodeBlock& nb
   const __m256i f = _mm256_and_si256(front, _mm256_set1_epi32(int(~kFrontNext)));
   const __m256i back_at = _mm256_mullo_epi32(unit, _mm256_andnot_si256(m, _mm256_add_epi32(f, c)));
   const __m256i front_at = _mm256_mullo_epi32(unit, _mm256_and_si256(m, _mm256_add_epi32(k, c)));
-  store8(i, out.own_at, _mm256_mullo_epi32(unit, _mm256_add_epi32(f, _mm256_and_si256(m, _mm256_sub_epi32(k, f)))));
+  store8(i, out.own_at,
+         _mm256_mullo_epi32(unit, _mm256_add_epi32(f, _mm256_and_si256(m, _mm256_sub_epi32(k, f)))));
   store8(i, out.back_at, back_at);
   store8(i, out.next_at, _mm256_blendv_epi8(back_at, front_at, to_front));
 }
 
-__attribute__((target("avx2"))) void steps_avx2(const NodeBlock* blocks, std::size_t count, const ViewTerms& v,
-                                                Steps& out) {
+__attribute__((target("avx2"))) void steps_avx2(const NodeBlock* blocks, std::size_t count,
+                                                const ViewTerms& v, Steps& out) {
   const __m256 x0 = _mm256_set1_ps(v.x[0]), x1 = _mm256_set1_ps(v.x[1]), x2 = _mm256_set1_ps(v.x[2]),
                w = _mm256_set1_ps(v.w), bound = _mm256_set1_ps(v.bound), sign = _mm256_set1_ps(-0.0f);
   const __m256i unit = _mm256_set1_epi32(static_cast<int>(v.unit));
@@ -462,9 +464,11 @@ __attribute__((target("avx2"))) void steps_avx2(const NodeBlock* blocks, std::si
 StepKernel step_kernel(OrderKernel kernel) {
   switch (kernel) {
 #if defined(LUCENT_ORDER_KERNELS_X86)
-    case OrderKernel::Avx2: return &steps_avx2;
+    case OrderKernel::Avx2:
+      return &steps_avx2;
 #endif
-    default: return &steps_scalar;
+    default:
+      return &steps_scalar;
   }
 }
 
@@ -692,15 +696,21 @@ namespace detail {
 
 bool order_kernel_supported(OrderKernel kernel) {
   switch (kernel) {
-    case OrderKernel::Scalar: return true;
+    case OrderKernel::Scalar:
+      return true;
 #if defined(LUCENT_ORDER_KERNELS_X86)
-    case OrderKernel::Avx2: __builtin_cpu_init(); return __builtin_cpu_supports("avx2");
+    case OrderKernel::Avx2:
+      __builtin_cpu_init();
+      return __builtin_cpu_supports("avx2");
 #endif
-    default: return false;
+    default:
+      return false;
   }
 }
 
-OrderKernel order_kernel() { return kernel_in_use(); }
+OrderKernel order_kernel() {
+  return kernel_in_use();
+}
 
 void use_prefetch_limit(uint32_t triangles) {
   prefetch_limit() = triangles;
@@ -716,8 +726,10 @@ void use_order_kernel(OrderKernel kernel) {
 
 const char* order_kernel_name(OrderKernel kernel) {
   switch (kernel) {
-    case OrderKernel::Scalar: return "scalar";
-    case OrderKernel::Avx2: return "avx2";
+    case OrderKernel::Scalar:
+      return "scalar";
+    case OrderKernel::Avx2:
+      return "avx2";
   }
   return "unknown";
 }
@@ -903,10 +915,14 @@ void BackToFrontOrder::indices(const View& view, uint32_t* out) const {
 
 const char* order_method_name(OrderMethod method) {
   switch (method) {
-    case OrderMethod::Bsp: return "bsp";
-    case OrderMethod::Unsorted: return "unsorted";
-    case OrderMethod::Object: return "object";
-    case OrderMethod::Triangle: return "triangle";
+    case OrderMethod::Bsp:
+      return "bsp";
+    case OrderMethod::Unsorted:
+      return "unsorted";
+    case OrderMethod::Object:
+      return "object";
+    case OrderMethod::Triangle:
+      return "triangle";
   }
   return "unknown";
 }
@@ -914,7 +930,8 @@ const char* order_method_name(OrderMethod method) {
 OrderMethod parse_order_method(const std::string& name) {
   for (OrderMethod m : {OrderMethod::Bsp, OrderMethod::Unsorted, OrderMethod::Object, OrderMethod::Triangle})
     if (name == order_method_name(m)) return m;
-  throw std::invalid_argument("unknown order method '" + name + "' (expected bsp, unsorted, object or triangle)");
+  throw std::invalid_argument("unknown order method '" + name +
+                              "' (expected bsp, unsorted, object or triangle)");
 }
 
 }  // namespace lucent

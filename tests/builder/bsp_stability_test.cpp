@@ -70,7 +70,8 @@ TEST(Stability, ManyOverlappingTrianglesOnOnePlane) {
   s.source = "coplanar stack";
   for (int i = 0; i < 12; ++i) {
     double d = 0.05 * i;
-    s.objects.push_back(triangle_object("t" + std::to_string(i), {-1 + d, -1, 0}, {1, -1 + d, 0}, {0, 1 - d, 0}));
+    s.objects.push_back(
+        triangle_object("t" + std::to_string(i), {-1 + d, -1, 0}, {1, -1 + d, 0}, {0, 1 - d, 0}));
   }
   s.objects.push_back(triangle_object("crossing", {-1, 0, -1}, {1, 0, -1}, {0, 0, 1}));
   expect_sound(s, {{0.1, 0.1, 2.0}, {0.2, -0.3, -2.0}});
@@ -81,8 +82,8 @@ TEST(Stability, SliversWithHugeAspectRatio) {
   s.source = "slivers";
   for (int i = 0; i < 6; ++i) {
     double z = 0.1 * i - 0.25;
-    s.objects.push_back(triangle_object("sliver" + std::to_string(i), {-1, 1e-6 * i, z}, {1, 1e-6 * i + 1e-7, -z},
-                                        {0, 1e-6 * i + 2e-6, 0.0}));
+    s.objects.push_back(triangle_object("sliver" + std::to_string(i), {-1, 1e-6 * i, z},
+                                        {1, 1e-6 * i + 1e-7, -z}, {0, 1e-6 * i + 2e-6, 0.0}));
   }
   s.objects.push_back(triangle_object("wall", {0.1, -1, -1}, {0.1, 1, -1}, {0.1, 0, 1}));
   expect_sound(s, {{0.0, 3.0, 0.0}, {0.5, 1e-6, 0.01}});
@@ -93,7 +94,7 @@ TEST(Stability, TouchingAtVerticesAndAlongEdges) {
   Scene s;
   s.source = "touching";
   s.objects.push_back(triangle_object("base", {0, 0, 0}, {1, 0, 0}, {0, 1, 0}));
-  s.objects.push_back(triangle_object("edge", {0, 0, 0}, {1, 0, 0}, {0.5, 0, 1}));     // shares an edge
+  s.objects.push_back(triangle_object("edge", {0, 0, 0}, {1, 0, 0}, {0.5, 0, 1}));    // shares an edge
   s.objects.push_back(triangle_object("vertex", {0, 1, 0}, {-1, 2, 1}, {1, 2, -1}));  // shares a vertex
   s.objects.push_back(triangle_object("through", {0.5, -1, -1}, {0.5, 2, -1}, {0.5, 0.5, 2}));  // x = 0.5
   expect_sound(s, {{0.25, 0.25, 0.0}, {0.5, 0.5, 0.5}, {0.5, -0.5, 0.25}});
@@ -121,7 +122,8 @@ TEST(Stability, EyesOnAndNextToASplittingPlane) {
   }
   ASSERT_NE(obj, nullptr);
   const double size = s.bounds().diagonal();
-  expect_sound(s, {on, on + 1e-12 * size * n, on - 1e-12 * size * n, on + 1e6 * size * n, on - 1e6 * size * n});
+  expect_sound(s,
+               {on, on + 1e-12 * size * n, on - 1e-12 * size * n, on + 1e6 * size * n, on - 1e6 * size * n});
 }
 
 // Outside the range where the runtime's side test is exact, the builder refuses clearly instead of

@@ -79,7 +79,6 @@ class Cli : public lucent::test::LucentExeTest {
     if (r.code != 0) return {};
     return nlohmann::json::parse(r.out);
   }
-
 };
 
 // Exactly one line, "lucent: ...", on stderr.
@@ -408,7 +407,8 @@ long violations_in(const std::string& out) {
 
 TEST_F(Cli, CheckPinwheelBspIsExactTriangleSortIsNot) {
   // From above along either axis a pinwheel's plane may face: the cyclic overlap defeats any sort.
-  const std::vector<std::string> eyes = {"--eye", "0.01,0.02,10", "--eye", "0.02,10,0.01", "--eye", "-0.1,-0.2,8"};
+  const std::vector<std::string> eyes = {"--eye",        "0.01,0.02,10", "--eye",
+                                         "0.02,10,0.01", "--eye",        "-0.1,-0.2,8"};
   std::vector<std::string> bsp = {"check", pinwheel(), "--method", "bsp", "--expect-zero"};
   bsp.insert(bsp.end(), eyes.begin(), eyes.end());
   RunResult r = lucent(bsp);
@@ -429,7 +429,8 @@ TEST_F(Cli, CheckPinwheelBspIsExactTriangleSortIsNot) {
 
 TEST_F(Cli, KernelOptionIsRecordedAndChecked) {
   for (const char* kernel : {"exact", "filtered", "double"}) {
-    RunResult r = lucent({"build", pinwheel(), "-o", std::string(kernel) + ".lbsp", "--kernel", kernel, "--json"});
+    RunResult r =
+        lucent({"build", pinwheel(), "-o", std::string(kernel) + ".lbsp", "--kernel", kernel, "--json"});
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(nlohmann::json::parse(r.out)["kernel"], kernel);
     RunResult info = lucent({"info", std::string(kernel) + ".lbsp", "--json"});
@@ -510,7 +511,8 @@ TEST_F(Cli, FarFromOriginKeepsPrecision) {
   std::string off = "OFF\n6 2 0\n";
   char line[128];
   for (const auto& p : local) {
-    std::snprintf(line, sizeof line, "%.17g %.17g %.17g\n", p[0] + offset[0], p[1] + offset[1], p[2] + offset[2]);
+    std::snprintf(line, sizeof line, "%.17g %.17g %.17g\n", p[0] + offset[0], p[1] + offset[1],
+                  p[2] + offset[2]);
     off += line;
   }
   off += "3 0 1 2\n3 3 4 5\n";
@@ -523,7 +525,8 @@ TEST_F(Cli, FarFromOriginKeepsPrecision) {
     double best = 1e30;
     for (const auto& row : ply.vertex_rows) {
       double d = 0;
-      for (int k = 0; k < 3; ++k) d = std::max(d, std::fabs(std::strtod(row[k].c_str(), nullptr) - (p[k] + offset[k])));
+      for (int k = 0; k < 3; ++k)
+        d = std::max(d, std::fabs(std::strtod(row[k].c_str(), nullptr) - (p[k] + offset[k])));
       best = std::min(best, d);
     }
     EXPECT_LT(best, 1e-6) << "input vertex lost precision";

@@ -36,7 +36,6 @@ class Determinism : public lucent::test::LucentExeTest {
     fs::remove(dir_ / ".stdout");
     return out;
   }
-
 };
 
 // How each run is started: a command prefix and the build's --threads.
@@ -45,20 +44,16 @@ struct Run {
   const char* threads;
 };
 const Run kRuns[] = {
-    {"", "1"},
-    {"", "2"},
-    {"", "8"},
-    {"taskset -c 0", "0"},  // 0: one thread per core TBB sees, here one
+    {"", "1"}, {"", "2"}, {"", "8"}, {"taskset -c 0", "0"},  // 0: one thread per core TBB sees, here one
 };
 
 }  // namespace
 
 TEST_F(Determinism, SameLbspAndOrdersAcrossProcessesAndThreadSettings) {
   // Splits, T-junctions, several objects, and a mesh file with per-face colours.
-  const std::vector<std::string> inputs = {R"(gen:soup:{"n":400,"seed":5})",
-                                           lucent::test::data_path("scenes/pinwheel.json"),
-                                           lucent::test::mesh_path("tetra_intersected_by_triangle.off"),
-                                           lucent::test::mesh_path("bones.off")};
+  const std::vector<std::string> inputs = {
+      R"(gen:soup:{"n":400,"seed":5})", lucent::test::data_path("scenes/pinwheel.json"),
+      lucent::test::mesh_path("tetra_intersected_by_triangle.off"), lucent::test::mesh_path("bones.off")};
   for (const std::string& input : inputs) {
     std::string first_file, first_orders;
     for (std::size_t i = 0; i < std::size(kRuns); ++i) {
@@ -81,8 +76,10 @@ TEST_F(Determinism, SameLbspAndOrdersAcrossProcessesAndThreadSettings) {
         EXPECT_FALSE(orders.empty());
         continue;
       }
-      EXPECT_TRUE(bytes == first_file) << input << ": .lbsp differs with --threads " << kRuns[i].threads << " " << env;
-      EXPECT_TRUE(orders == first_orders) << input << ": orders differ with --threads " << kRuns[i].threads << " " << env;
+      EXPECT_TRUE(bytes == first_file)
+          << input << ": .lbsp differs with --threads " << kRuns[i].threads << " " << env;
+      EXPECT_TRUE(orders == first_orders)
+          << input << ": orders differ with --threads " << kRuns[i].threads << " " << env;
     }
   }
 }

@@ -37,7 +37,8 @@ class KillBuild : public lucent::test::LucentExeTest {
       const int null = open("/dev/null", O_WRONLY);
       dup2(null, 1);
       dup2(null, 2);
-      execl(exe_.c_str(), exe_.c_str(), "build", input.c_str(), "-o", out.c_str(), static_cast<char*>(nullptr));
+      execl(exe_.c_str(), exe_.c_str(), "build", input.c_str(), "-o", out.c_str(),
+            static_cast<char*>(nullptr));
       _exit(127);
     }
     return pid;
@@ -65,7 +66,6 @@ class KillBuild : public lucent::test::LucentExeTest {
     for (const auto& e : fs::directory_iterator(dir_)) n.push_back(e.path().filename().string());
     return n;
   }
-
 };
 
 // Takes about half a second in Release (a few seconds under ASan): long enough for kills before, during and
@@ -76,7 +76,8 @@ const char* const kInput = R"(gen:soup:{"n":2500})";
 // near 1) the write and rename.
 std::vector<std::chrono::microseconds> kill_moments(std::chrono::microseconds full) {
   std::vector<std::chrono::microseconds> t = {std::chrono::milliseconds(5), std::chrono::milliseconds(50),
-                                              std::chrono::milliseconds(200), std::chrono::milliseconds(1000)};
+                                              std::chrono::milliseconds(200),
+                                              std::chrono::milliseconds(1000)};
   for (double f : {0.5, 0.9, 0.98, 1.0})
     t.push_back(std::chrono::microseconds(static_cast<long>(f * double(full.count()))));
   return t;
@@ -88,7 +89,8 @@ TEST_F(KillBuild, NoOutputAndNoTemporaryOrTheCompleteFile) {
   // Reference: the complete output, and how long a whole build takes.
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(run_build(kInput, "ref.lbsp"), 0);
-  const auto full = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0);
+  const auto full =
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0);
   const std::string reference = read_bytes(dir_ / "ref.lbsp");
   ASSERT_FALSE(reference.empty());
 
@@ -101,7 +103,8 @@ TEST_F(KillBuild, NoOutputAndNoTemporaryOrTheCompleteFile) {
       if (n == "ref.lbsp") continue;
       // Only the finished file may be there, and only complete.
       ASSERT_EQ(n, "out.lbsp") << "stray file after a kill at " << delay.count() << " us";
-      EXPECT_TRUE(read_bytes(dir_ / n) == reference) << "partial output after a kill at " << delay.count() << " us";
+      EXPECT_TRUE(read_bytes(dir_ / n) == reference)
+          << "partial output after a kill at " << delay.count() << " us";
     }
   }
   EXPECT_GE(killed, 4) << "the builds finished before most kills: use a bigger input";
@@ -113,7 +116,8 @@ TEST_F(KillBuild, PreviousOutputStaysIntact) {
   const std::string previous = read_bytes(dir_ / "out.lbsp");
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(run_build(kInput, "ref.lbsp"), 0);
-  const auto full = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0);
+  const auto full =
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0);
   const std::string reference = read_bytes(dir_ / "ref.lbsp");
 
   for (const auto delay : kill_moments(full)) {
@@ -122,7 +126,8 @@ TEST_F(KillBuild, PreviousOutputStaysIntact) {
     EXPECT_EQ(n.size(), 2u) << "stray file after a kill at " << delay.count() << " us";
     const std::string now = read_bytes(dir_ / "out.lbsp");
     // Either untouched, or (the build got to its rename before the kill) the complete new file.
-    EXPECT_TRUE(now == previous || now == reference) << "damaged output after a kill at " << delay.count() << " us";
+    EXPECT_TRUE(now == previous || now == reference)
+        << "damaged output after a kill at " << delay.count() << " us";
     if (was_killed && now == reference) {
       // Put the previous file back for the next moment.
       std::ofstream(dir_ / "out.lbsp", std::ios::binary) << previous;

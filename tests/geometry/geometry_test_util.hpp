@@ -23,9 +23,8 @@ class TempDir {
  public:
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() /
-            ("lucent-geo-" + std::string(info->test_suite_name()) + "-" + info->name() + "-" +
-             std::to_string(::getpid()));
+    path_ = std::filesystem::temp_directory_path() / ("lucent-geo-" + std::string(info->test_suite_name()) +
+                                                      "-" + info->name() + "-" + std::to_string(::getpid()));
     std::filesystem::create_directories(path_);
   }
   ~TempDir() {
@@ -52,7 +51,8 @@ inline void expect_input_error(const std::function<void()>& f, const std::vector
   } catch (const InputError& e) {
     const std::string message = e.what();
     for (const std::string& part : parts)
-      EXPECT_NE(message.find(part), std::string::npos) << "message '" << message << "' lacks '" << part << "'";
+      EXPECT_NE(message.find(part), std::string::npos)
+          << "message '" << message << "' lacks '" << part << "'";
   } catch (const std::exception& e) {
     ADD_FAILURE() << "expected InputError, got: " << e.what();
   }
@@ -73,7 +73,8 @@ inline void check_scene_invariants(const Scene& scene) {
     for (const glm::dvec3& p : m.positions)
       ASSERT_TRUE(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) << o.name;
     for (const glm::vec4& c : m.colors)
-      ASSERT_TRUE(c.r >= 0 && c.r <= 1 && c.g >= 0 && c.g <= 1 && c.b >= 0 && c.b <= 1 && c.a >= 0 && c.a <= 1);
+      ASSERT_TRUE(c.r >= 0 && c.r <= 1 && c.g >= 0 && c.g <= 1 && c.b >= 0 && c.b <= 1 && c.a >= 0 &&
+                  c.a <= 1);
     for (const auto& t : m.triangles) {
       ASSERT_TRUE(t[0] < nv && t[1] < nv && t[2] < nv) << o.name;
       ASSERT_FALSE(is_degenerate_triangle(m.positions[t[0]], m.positions[t[1]], m.positions[t[2]])) << o.name;

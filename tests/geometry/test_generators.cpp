@@ -13,8 +13,10 @@ bool same_scene(const Scene& a, const Scene& b) {
   for (std::size_t i = 0; i < a.objects.size(); ++i) {
     const Mesh &x = a.objects[i].mesh, &y = b.objects[i].mesh;
     if (x.positions.size() != y.positions.size() || x.triangles != y.triangles) return false;
-    if (std::memcmp(x.positions.data(), y.positions.data(), x.positions.size() * sizeof(glm::dvec3)) != 0) return false;
-    if (x.colors != y.colors || a.objects[i].material.base_rgba != b.objects[i].material.base_rgba) return false;
+    if (std::memcmp(x.positions.data(), y.positions.data(), x.positions.size() * sizeof(glm::dvec3)) != 0)
+      return false;
+    if (x.colors != y.colors || a.objects[i].material.base_rgba != b.objects[i].material.base_rgba)
+      return false;
   }
   return true;
 }
@@ -36,7 +38,8 @@ TEST(Generators, ObjectsHaveDistinctTranslucentColours) {
     const Scene s = generate_scene(name);
     for (std::size_t i = 0; i < s.objects.size(); ++i) {
       EXPECT_NEAR(s.objects[i].material.base_rgba.a, 0.5f, 1e-6) << name;
-      for (std::size_t j = 0; j < i; ++j) EXPECT_NE(s.objects[i].material.base_rgba, s.objects[j].material.base_rgba);
+      for (std::size_t j = 0; j < i; ++j)
+        EXPECT_NE(s.objects[i].material.base_rgba, s.objects[j].material.base_rgba);
     }
   }
 }
@@ -169,7 +172,8 @@ TEST(Generators, SoupIsStableAcrossPlatforms) {
 TEST(Generators, ParameterErrors) {
   expect_input_error([] { generate_scene("soup", R"({"n": 0})"); }, {"soup", "n", "integer"});
   expect_input_error([] { generate_scene("soup", R"({"n": 2.5})"); }, {"soup", "n"});
-  expect_input_error([] { generate_scene("stack", R"({"depth": 3})"); }, {"stack", "depth", "unknown parameter"});
+  expect_input_error([] { generate_scene("stack", R"({"depth": 3})"); },
+                     {"stack", "depth", "unknown parameter"});
   expect_input_error([] { generate_scene("nested-shells", R"({"segments": 7})"); }, {"segments", "even"});
   expect_input_error([] { generate_scene("nested-shells", R"({"shells": 4, "noise": 0.2})"); },
                      {"noise", "1 / (2 shells)"});

@@ -17,9 +17,14 @@ struct SharedMesh {
   std::size_t triangles;
 };
 const SharedMesh kSharedMeshes[] = {
-    {"tetra_intersected_by_triangle.off", 5}, {"pig.off", 891},         {"teapot_npm.off", 992},
-    {"mask_cone.off", 2332},                  {"bones.off", 4204},      {"elephant.off", 5558},
-    {"spot.obj", 5856},                       {"AlphaBlendModeTest/AlphaBlendModeTest_world.obj", 61},
+    {"tetra_intersected_by_triangle.off", 5},
+    {"pig.off", 891},
+    {"teapot_npm.off", 992},
+    {"mask_cone.off", 2332},
+    {"bones.off", 4204},
+    {"elephant.off", 5558},
+    {"spot.obj", 5856},
+    {"AlphaBlendModeTest/AlphaBlendModeTest_world.obj", 61},
 };
 
 TEST(MeshIo, SharedMeshesLoadWithManifestCounts) {
@@ -46,7 +51,8 @@ TEST(MeshIo, FlightHelmetLoadsWithGroups) {
   for (uint32_t g : m.triangle_group) {
     const std::string& name = m.group_names[g];
     const std::string suffix = "LensesMat.BLEND";
-    lenses += name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+    lenses +=
+        name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
   }
   EXPECT_EQ(lenses, 736u);
 }
@@ -64,7 +70,8 @@ void expect_far_vertex(const Mesh& m, const char* what) {
   ASSERT_FALSE(m.positions.empty()) << what;
   for (int k = 0; k < 3; ++k) {
     const double got = m.positions[0][k];
-    EXPECT_EQ(std::memcmp(&got, &kFar[k], sizeof got), 0) << what << ": coordinate " << k << " read as " << got;
+    EXPECT_EQ(std::memcmp(&got, &kFar[k], sizeof got), 0)
+        << what << ": coordinate " << k << " read as " << got;
   }
 }
 
@@ -76,7 +83,8 @@ TEST(MeshIo, AsciiFormatsKeepDoublesBitExact) {
   const std::string ply_header =
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
       "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
-  expect_far_vertex(load_mesh(dir.write("far.ply", ply_header + v + "\n1 0 0\n0 1 0\n3 0 1 2\n")), "ASCII PLY");
+  expect_far_vertex(load_mesh(dir.write("far.ply", ply_header + v + "\n1 0 0\n0 1 0\n3 0 1 2\n")),
+                    "ASCII PLY");
 }
 
 template <typename T>
@@ -88,10 +96,11 @@ void put(std::string& out, T value, bool big_endian) {
 }
 
 std::string binary_ply(bool big_endian) {
-  std::string s = std::string("ply\nformat ") + (big_endian ? "binary_big_endian" : "binary_little_endian") +
-                  " 1.0\ncomment test\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
-                  "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n"
-                  "element face 1\nproperty list uchar uint vertex_indices\nend_header\n";
+  std::string s =
+      std::string("ply\nformat ") + (big_endian ? "binary_big_endian" : "binary_little_endian") +
+      " 1.0\ncomment test\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n"
+      "element face 1\nproperty list uchar uint vertex_indices\nend_header\n";
   const double v[3][3] = {{kFar[0], kFar[1], kFar[2]}, {1, 0, 0}, {0, 1, 0}};
   for (const auto& p : v) {
     for (double c : p) put(s, c, big_endian);
@@ -127,7 +136,8 @@ TEST(MeshIo, TruncatedBinaryPlyAtEveryLength) {
 TEST(MeshIo, EveryTruncatedTextFileLoadsOrFailsCleanly) {
   TempDir dir;
   const std::pair<const char*, std::string> files[] = {
-      {"cut.off", "COFF\n4 2 0\n0 0 0 1 0 0 1\n1 0 0 0 1 0 1\n1 1 0 0 0 1 1\n0 1 0 1 1 1 1\n3 0 1 2\n3 0 2 3 1 0 0\n"},
+      {"cut.off",
+       "COFF\n4 2 0\n0 0 0 1 0 0 1\n1 0 0 0 1 0 1\n1 1 0 0 0 1 1\n0 1 0 1 1 1 1\n3 0 1 2\n3 0 2 3 1 0 0\n"},
       {"cut.obj", "o a\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1\nf -1 -2 -3\n"},
       {"cut.ply",
        "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
@@ -173,15 +183,17 @@ TEST(MeshIo, ObjCornerFormsNegativeIndicesAndPolygons) {
 
 TEST(MeshIo, OffVertexAndFaceColours) {
   TempDir dir;
-  const Mesh v = load_mesh(dir.write("c.off", "COFF\n3 1 0\n0 0 0 255 0 0 128\n1 0 0 0 255 0 128\n"
-                                              "0 1 0 0 0 255 128\n3 0 1 2\n"));
+  const Mesh v = load_mesh(dir.write("c.off",
+                                     "COFF\n3 1 0\n0 0 0 255 0 0 128\n1 0 0 0 255 0 128\n"
+                                     "0 1 0 0 0 255 128\n3 0 1 2\n"));
   ASSERT_EQ(v.colors.size(), 3u);
   EXPECT_FLOAT_EQ(v.colors[1].g, 1.0f);
   EXPECT_FLOAT_EQ(v.colors[1].a, 128.0f / 255.0f);
 
   // Per-face colours become per-vertex by unwelding: the shared edge gets two copies.
-  const Mesh f = load_mesh(dir.write("f.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n"
-                                              "3 0 1 2 1 0 0 0.5\n3 0 2 3 0 0 1 0.5\n"));
+  const Mesh f = load_mesh(dir.write("f.off",
+                                     "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n"
+                                     "3 0 1 2 1 0 0 0.5\n3 0 2 3 0 0 1 0.5\n"));
   ASSERT_EQ(f.triangles.size(), 2u);
   EXPECT_EQ(f.positions.size(), 6u);
   ASSERT_EQ(f.colors.size(), 6u);
@@ -206,7 +218,8 @@ TEST(MeshIo, StlThroughOpenMesh) {
   TempDir dir;
   const std::string stl =
       "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
-      "facet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 1 1 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+      "facet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 1 1 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid "
+      "t\n";
   const Mesh m = load_mesh(dir.write("t.stl", stl));
   EXPECT_EQ(m.triangles.size(), 2u);
   EXPECT_EQ(m.positions.size(), 4u);  // OpenMesh welds STL corners

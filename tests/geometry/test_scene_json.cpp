@@ -77,15 +77,17 @@ TEST(SceneJson, ColorByModes) {
 TEST(SceneJson, PartsConnectThroughEqualPositions) {
   TempDir dir;
   // Two triangles that share an edge by position only (unwelded vertices): one part.
-  const Scene scene = load_scene(dir.write("unwelded.off", "OFF\n6 2 0\n0 0 0\n1 0 0\n0 1 0\n1 0 0\n1 1 0\n0 1 0\n"
-                                                           "3 0 1 2\n3 3 4 5\n"));
+  const Scene scene = load_scene(dir.write("unwelded.off",
+                                           "OFF\n6 2 0\n0 0 0\n1 0 0\n0 1 0\n1 0 0\n1 1 0\n0 1 0\n"
+                                           "3 0 1 2\n3 3 4 5\n"));
   EXPECT_EQ(distinct_colors(scene.objects[0].mesh), 1u);
 }
 
 TEST(SceneJson, FileColoursAreKept) {
   TempDir dir;
-  const Scene scene = load_scene(dir.write("c.off", "COFF\n3 1 0\n0 0 0 1 0 0 0.5\n1 0 0 1 0 0 0.5\n"
-                                                    "0 1 0 1 0 0 0.5\n3 0 1 2\n"));
+  const Scene scene = load_scene(dir.write("c.off",
+                                           "COFF\n3 1 0\n0 0 0 1 0 0 0.5\n1 0 0 1 0 0 0.5\n"
+                                           "0 1 0 1 0 0 0.5\n3 0 1 2\n"));
   EXPECT_EQ(scene.objects[0].mesh.colors[0], glm::vec4(1, 0, 0, 0.5f));
   EXPECT_EQ(scene.objects[0].material.base_rgba, glm::vec4(1.0f));
 }
@@ -170,7 +172,8 @@ TEST(SceneJson, FlightHelmetSplitsLensesFromOpaque) {
   EXPECT_EQ(scene.objects[1].material.base_rgba.a, 1.0f);
   EXPECT_EQ(scene.stats.input_triangles, 94722u);
   // 736 lens triangles and 93,986 opaque ones, less whatever zero-area triangles were dropped.
-  const std::size_t lenses = scene.objects[0].mesh.triangles.size(), rest = scene.objects[1].mesh.triangles.size();
+  const std::size_t lenses = scene.objects[0].mesh.triangles.size(),
+                    rest = scene.objects[1].mesh.triangles.size();
   EXPECT_EQ(lenses + rest + scene.stats.dropped_degenerate, 94722u);
   EXPECT_LE(lenses, 736u);
   EXPECT_GE(lenses + scene.stats.dropped_degenerate, 736u);
@@ -190,23 +193,42 @@ TEST(SceneJson, ErrorsNameFileElementAndProblem) {
       {"syntax.json", R"({"objects": [)", {"invalid JSON"}},
       {"empty.json", "", {"empty"}},
       {"top.json", R"({"objects": [{"mesh": "q.off"}], "lights": []})", {"lights", "unknown key"}},
-      {"key.json", R"({"objects": [{"mesh": "q.off", "colour": [1, 0, 0]}]})", {"objects[0].colour", "unknown key"}},
-      {"color.json", R"({"objects": [{"mesh": "q.off"}, {"mesh": "q.off", "color": [1, 2, 0]}]})",
+      {"key.json",
+       R"({"objects": [{"mesh": "q.off", "colour": [1, 0, 0]}]})",
+       {"objects[0].colour", "unknown key"}},
+      {"color.json",
+       R"({"objects": [{"mesh": "q.off"}, {"mesh": "q.off", "color": [1, 2, 0]}]})",
        {"objects[1].color[1]", "outside [0, 1]"}},
-      {"color3.json", R"({"objects": [{"mesh": "q.off", "color": "red"}]})", {"objects[0].color", "expected"}},
-      {"blend.json", R"({"objects": [{"mesh": "q.off", "blend": "multiply"}]})", {"objects[0].blend", "multiply"}},
-      {"both.json", R"({"objects": [{"mesh": "q.off", "generator": "soup"}]})", {"objects[0]", "exactly one"}},
-      {"missing.json", R"({"objects": [{"mesh": "nope.off"}]})", {"objects[0].mesh", "nope.off", "cannot open"}},
+      {"color3.json",
+       R"({"objects": [{"mesh": "q.off", "color": "red"}]})",
+       {"objects[0].color", "expected"}},
+      {"blend.json",
+       R"({"objects": [{"mesh": "q.off", "blend": "multiply"}]})",
+       {"objects[0].blend", "multiply"}},
+      {"both.json",
+       R"({"objects": [{"mesh": "q.off", "generator": "soup"}]})",
+       {"objects[0]", "exactly one"}},
+      {"missing.json",
+       R"({"objects": [{"mesh": "nope.off"}]})",
+       {"objects[0].mesh", "nope.off", "cannot open"}},
       {"badmesh.json", R"({"objects": [{"mesh": "bad.off"}]})", {"objects[0].mesh", "bad.off", "truncated"}},
-      {"param.json", R"({"objects": [{"generator": "soup", "params": {"count": 3}}]})",
+      {"param.json",
+       R"({"objects": [{"generator": "soup", "params": {"count": 3}}]})",
        {"objects[0].params", "count", "unknown parameter"}},
-      {"gen.json", R"({"objects": [{"generator": "teapot"}]})", {"objects[0].generator", "unknown generator"}},
-      {"singular.json", R"({"objects": [{"mesh": "q.off", "transform": {"scale": 0}}]})",
+      {"gen.json",
+       R"({"objects": [{"generator": "teapot"}]})",
+       {"objects[0].generator", "unknown generator"}},
+      {"singular.json",
+       R"({"objects": [{"mesh": "q.off", "transform": {"scale": 0}}]})",
        {"objects[0].transform", "singular"}},
-      {"tkey.json", R"({"objects": [{"mesh": "q.off", "transform": {"shear": 1}}]})", {"objects[0].transform.shear"}},
-      {"camera.json", R"({"objects": [{"mesh": "q.off"}], "cameras": [{"eye": [0, 0, 0]}]})",
+      {"tkey.json",
+       R"({"objects": [{"mesh": "q.off", "transform": {"shear": 1}}]})",
+       {"objects[0].transform.shear"}},
+      {"camera.json",
+       R"({"objects": [{"mesh": "q.off"}], "cameras": [{"eye": [0, 0, 0]}]})",
        {"cameras[0]", "same point"}},
-      {"groups.json", R"({"objects": [{"mesh": "q.off", "translucent_groups": "X"}]})",
+      {"groups.json",
+       R"({"objects": [{"mesh": "q.off", "translucent_groups": "X"}]})",
        {"objects[0].translucent_groups", "no groups"}},
       {"noobjects.json", R"({"cameras": []})", {"objects"}},
   };

@@ -35,8 +35,9 @@ TEST(Validate, DropsZeroAreaTrianglesAndCountsThem) {
 
 TEST(Validate, DegenerateTrianglesInFilesAreDropped) {
   TempDir dir;
-  const Scene scene = load_scene(dir.write("d.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n"
-                                                   "1e7 1e7 0\n3 0 1 2\n3 0 2 2\n"));
+  const Scene scene = load_scene(dir.write("d.off",
+                                           "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n"
+                                           "1e7 1e7 0\n3 0 1 2\n3 0 2 2\n"));
   EXPECT_EQ(scene.stats.input_triangles, 2u);
   EXPECT_EQ(scene.stats.dropped_degenerate, 1u);
   EXPECT_EQ(scene.triangle_count(), 1u);
@@ -46,7 +47,8 @@ TEST(Validate, NearlyDegenerateFarFromOriginIsKept) {
   Scene scene = one_triangle_scene();
   // Off the line by one unit in the last place at 1e7: not zero area, and must survive.
   const double far = 1e7;
-  scene.objects[0].mesh.positions = {{far, far, 0}, {far + 1, far + 1, 0}, {far + 2, std::nextafter(far + 2, 1e300), 0}};
+  scene.objects[0].mesh.positions = {
+      {far, far, 0}, {far + 1, far + 1, 0}, {far + 2, std::nextafter(far + 2, 1e300), 0}};
   validate_scene(scene);
   EXPECT_EQ(scene.triangle_count(), 1u);
 }
@@ -119,7 +121,8 @@ TEST(Validate, DefaultCamerasOnTheBoundingSphereOffAxis) {
     EXPECT_NEAR(glm::length(d), 2.5 * radius, 1e-6 * radius);
     EXPECT_EQ(cams[i].target, b.center());
     for (int k = 0; k < 3; ++k) EXPECT_GT(std::abs(d[k]), 0.1 * radius) << "camera " << i << " axis " << k;
-    for (std::size_t j = 0; j < i; ++j) EXPECT_LT(glm::dot(glm::normalize(d), glm::normalize(cams[j].eye - b.center())), 0.9);
+    for (std::size_t j = 0; j < i; ++j)
+      EXPECT_LT(glm::dot(glm::normalize(d), glm::normalize(cams[j].eye - b.center())), 0.9);
   }
   // A scene of one camera-ready triangle passes its own camera check.
   Scene scene = one_triangle_scene();

@@ -41,10 +41,18 @@ void run_corpus(const std::string& target, RunFunction run, std::size_t min_file
 
 }  // namespace
 
-TEST(CorpusRegression, Lbsp) { run_corpus("lbsp", lucent::fuzz::run_lbsp, 0); }
-TEST(CorpusRegression, SceneJson) { run_corpus("scene_json", lucent::fuzz::run_scene_json, 4); }
-TEST(CorpusRegression, Mesh) { run_corpus("mesh", lucent::fuzz::run_mesh, 4); }
-TEST(CorpusRegression, Build) { run_corpus("build", lucent::fuzz::run_build, 4); }
+TEST(CorpusRegression, Lbsp) {
+  run_corpus("lbsp", lucent::fuzz::run_lbsp, 0);
+}
+TEST(CorpusRegression, SceneJson) {
+  run_corpus("scene_json", lucent::fuzz::run_scene_json, 4);
+}
+TEST(CorpusRegression, Mesh) {
+  run_corpus("mesh", lucent::fuzz::run_mesh, 4);
+}
+TEST(CorpusRegression, Build) {
+  run_corpus("build", lucent::fuzz::run_build, 4);
+}
 
 // The lbsp seeds are written by the current builder (fuzz/make_lbsp_seeds.cpp); here the same scenes
 // go through the fuzz path in memory, so the traversal checks run on accepted files too.

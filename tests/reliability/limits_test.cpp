@@ -47,18 +47,24 @@ void expect_input_error(F f, const std::string& needle) {
 
 TEST(Limits, BinaryOffHugeCounts) {
   TempDir dir;
-  const std::string path = dir.write("big.off", "OFF BINARY\n" + int32s({1 << 30, 1 << 30, 0}) + std::string(64, '\0'));
+  const std::string path =
+      dir.write("big.off", "OFF BINARY\n" + int32s({1 << 30, 1 << 30, 0}) + std::string(64, '\0'));
   expect_input_error([&] { lucent::load_mesh(path); }, "claims 1073741824 vertices");
 }
 
 TEST(Limits, BinaryOffNegativeAndMissingCounts) {
   TempDir dir;
-  expect_input_error([&] { lucent::load_mesh(dir.write("neg.off", "OFF BINARY\n" + int32s({-1, 1, 0}))); },
-                     "negative vertex count");
-  expect_input_error([&] { lucent::load_mesh(dir.write("short.off", "OFF BINARY\n\1\0")); }, "file ends before");
+  expect_input_error(
+      [&] {
+        lucent::load_mesh(dir.write("neg.off", "OFF BINARY\n" + int32s({-1, 1, 0})));
+      },
+      "negative vertex count");
+  expect_input_error([&] { lucent::load_mesh(dir.write("short.off", "OFF BINARY\n\1\0")); },
+                     "file ends before");
   // One face claiming 2^30 corners (OpenMesh's reader would loop past the end of the file).
   std::string body = int32s({3, 1, 0}) + std::string(36, '\0') + int32s({1 << 30, 0, 1, 2, 0});
-  expect_input_error([&] { lucent::load_mesh(dir.write("face.off", "OFF BINARY\n" + body)); }, "corners past the end");
+  expect_input_error([&] { lucent::load_mesh(dir.write("face.off", "OFF BINARY\n" + body)); },
+                     "corners past the end");
   expect_input_error([&] { lucent::load_mesh(dir.write("c.off", "COFF BINARY\n" + body)); }, "not supported");
 }
 
@@ -76,11 +82,13 @@ TEST(Limits, BinaryOffThatFitsStillLoads) {
 // The own readers already bound counts by the file size; keep them honest.
 TEST(Limits, TextHeadersClaimingHugeCounts) {
   TempDir dir;
-  expect_input_error([&] { lucent::load_mesh(dir.write("big.off", "OFF\n1000000000000 1 0\n0 0 0\n")); }, "big.off");
+  expect_input_error([&] { lucent::load_mesh(dir.write("big.off", "OFF\n1000000000000 1 0\n0 0 0\n")); },
+                     "big.off");
   expect_input_error(
       [&] {
-        lucent::load_mesh(dir.write("big.ply", "ply\nformat ascii 1.0\nelement vertex 1099511627776\n"
-                                               "property float x\nproperty float y\nproperty float z\nend_header\n"));
+        lucent::load_mesh(dir.write("big.ply",
+                                    "ply\nformat ascii 1.0\nelement vertex 1099511627776\n"
+                                    "property float x\nproperty float y\nproperty float z\nend_header\n"));
       },
       "big.ply");
 }

@@ -1,6 +1,7 @@
-// BSP order against the depth-peeled reference on generated scenes and the meshes of data/meshes: flat shading, over and transmit, three default cameras, 256x256. Also the
-// controls: cheap sorts fail visibly, additive is order independent, alpha = 1 equals the depth
-// buffer, peel passes equal the CPU depth complexity + 1 on stack scenes, and compare_methods' files.
+// BSP order against the depth-peeled reference on generated scenes and the meshes of data/meshes: flat
+// shading, over and transmit, three default cameras, 256x256. Also the controls: cheap sorts fail visibly,
+// additive is order independent, alpha = 1 equals the depth buffer, peel passes equal the CPU depth
+// complexity + 1 on stack scenes, and compare_methods' files.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -54,7 +55,7 @@ Image draw_method(Renderer& r, const std::string& method, const Prepared& p, con
   return render_method(r, method, p.original, &p.bsp, camera, s).image;
 }
 
-const std::vector<std::string> kScenes = {"pinwheel", "crossing", "nested-shells", "soup", "stack",
+const std::vector<std::string> kScenes = {"pinwheel",       "crossing",  "nested-shells", "soup",   "stack",
                                           "teapot_npm.off", "bones.off", "mask_cone.off", "pig.off"};
 
 std::string test_name(const ::testing::TestParamInfo<std::string>& param) {
@@ -78,8 +79,8 @@ TEST_P(BspAgainstPeel, OverAndTransmitMatchPeeling) {
       const Image bsp = draw_method(r, "bsp", p, camera, s);
       const ImageMetrics m = compare_images(bsp, peel.image);
       const std::string what = GetParam() + " " + blend_name(mode) + " camera " + camera.name;
-      std::printf("  %-34s passes %3d  max %3d  rmse %.4f  >2: %.5f%%\n", what.c_str(), peel.stats.passes, m.max_abs,
-                  m.rmse, 100.0 * m.frac_gt2);
+      std::printf("  %-34s passes %3d  max %3d  rmse %.4f  >2: %.5f%%\n", what.c_str(), peel.stats.passes,
+                  m.max_abs, m.rmse, 100.0 * m.frac_gt2);
       EXPECT_LT(peel.stats.passes, 64) << what;  // all layers peeled: the reference is complete
       // Everywhere but at most 0.1% of the pixels the BSP image is within 2 of the reference. The
       // exceptions are rasterisation, not order: pixel centres within about 1/256 pixel (llvmpipe's
@@ -107,7 +108,8 @@ TEST(CheapSorts, TriangleAndObjectOrderFailVisibly) {
   Renderer r;
   // Default nested shells (3 shells, 24 segments) are sorted correctly by triangle distance from every
   // camera tried; coarse shells close together are not. Object order fails on the default ones.
-  const std::pair<const char*, const char*> cases[] = {{"pinwheel", "{}"}, {"crossing", "{}"},
+  const std::pair<const char*, const char*> cases[] = {{"pinwheel", "{}"},
+                                                       {"crossing", "{}"},
                                                        {"nested-shells", "{}"},
                                                        {"nested-shells", R"({"segments": 6, "shells": 4})"}};
   for (const auto& [name, params] : cases) {
@@ -119,14 +121,16 @@ TEST(CheapSorts, TriangleAndObjectOrderFailVisibly) {
     for (const Camera& c : default_cameras(p.scene.bounds())) cameras.push_back(c);
     for (const char* method : {"triangle", "object"}) {
       if (std::string(params) != "{}" && std::string(method) == "object") continue;
-      if (std::string(name) == "nested-shells" && std::string(params) == "{}" && std::string(method) == "triangle")
+      if (std::string(name) == "nested-shells" && std::string(params) == "{}" &&
+          std::string(method) == "triangle")
         continue;
       int worst = 0;
       for (const Camera& camera : cameras) {
         const RenderSettings s = settings_for(BlendMode::Over);
         const Image peel = r.peel_back_to_front(p.original, camera, s).image;
-        worst = std::max(worst, compare_images(render_method(r, method, p.original, nullptr, camera, s).image,
-                                               peel).max_abs);
+        worst = std::max(
+            worst,
+            compare_images(render_method(r, method, p.original, nullptr, camera, s).image, peel).max_abs);
       }
       std::printf("  %-14s %-30s %-9s worst max %d\n", name, params, method, worst);
       EXPECT_GT(worst, 32) << name << " " << method;
@@ -141,7 +145,8 @@ TEST(Controls, AdditiveMethodsAgree) {
     const Prepared& p = prepared(name);
     for (const Camera& camera : default_cameras(p.scene.bounds())) {
       const RenderSettings s = settings_for(BlendMode::Additive);
-      const std::vector<std::string> methods{"peel", "unsorted", "object", "triangle", "peel-front:64", "bsp"};
+      const std::vector<std::string> methods{"peel",     "unsorted",      "object",
+                                             "triangle", "peel-front:64", "bsp"};
       std::vector<Image> images;
       for (const std::string& m : methods) images.push_back(draw_method(r, m, p, camera, s));
       for (std::size_t i = 0; i < images.size(); ++i)
@@ -184,7 +189,8 @@ TEST(Controls, OpaqueAlphaBspAndPeelEqualDepthBuffer) {
       EXPECT_EQ(bsp.max_abs, 0) << name << " bsp, camera " << camera.name;
       EXPECT_LE(compare_images(bsp_depth, depth).frac_gt2, 0.001) << name << " camera " << camera.name;
       for (const char* cheap : {"unsorted", "triangle", "object"})
-        unsorted_worst = std::max(unsorted_worst, compare_images(draw_method(r, cheap, p, camera, s), depth).max_abs);
+        unsorted_worst =
+            std::max(unsorted_worst, compare_images(draw_method(r, cheap, p, camera, s), depth).max_abs);
     }
     EXPECT_GT(unsorted_worst, 32) << name;
   }
@@ -273,7 +279,8 @@ TEST(DepthPeel, KnownLimitCoplanarOverlapBspBlendsBothPeelingKeepsOne) {
     Object o;
     o.name = k == 0 ? "left" : "right";
     const double cx = k == 0 ? -0.25 : 0.25;
-    o.mesh.positions = {{cx - 0.5, -0.5, 0.0}, {cx + 0.5, -0.5, 0.0}, {cx + 0.5, 0.5, 0.0}, {cx - 0.5, 0.5, 0.0}};
+    o.mesh.positions = {
+        {cx - 0.5, -0.5, 0.0}, {cx + 0.5, -0.5, 0.0}, {cx + 0.5, 0.5, 0.0}, {cx - 0.5, 0.5, 0.0}};
     o.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
     o.material.base_rgba = colors[k];
     scene.objects.push_back(o);
@@ -315,8 +322,9 @@ TEST(DepthPeel, KnownLimitCoplanarOverlapBspBlendsBothPeelingKeepsOne) {
         }
         peel_wrong += std::min(da, db) > 32;
       }
-    std::printf("  coplanar overlap, %s: %d pixels with two fragments, peeling wrong by > 32 on %d, %d passes\n",
-                head_on ? "head on" : "oblique", overlap, peel_wrong, peel.stats.passes);
+    std::printf(
+        "  coplanar overlap, %s: %d pixels with two fragments, peeling wrong by > 32 on %d, %d passes\n",
+        head_on ? "head on" : "oblique", overlap, peel_wrong, peel.stats.passes);
     EXPECT_GT(overlap, 1000);
     EXPECT_GT(peel_wrong, head_on ? overlap - overlap / 100 : 0);  // oblique: 50 of 1294 when written
   }
@@ -345,7 +353,7 @@ TEST(Compare, WritesPicturesMetricsAndTable) {
   // within llvmpipe's 1/256-pixel snapping of an edge that a split fragment's float vertex moves.
   EXPECT_LE(rows[1].metrics.frac_gt2, 0.001);
   EXPECT_EQ(rows[1].passes, 1);
-  EXPECT_GT(rows[4].metrics.max_abs, 32);  // triangle order on the pinwheel's top view
+  EXPECT_GT(rows[4].metrics.max_abs, 32);      // triangle order on the pinwheel's top view
   EXPECT_GT(rows[4].metrics.frac_gt2, 0.001);  // ... and on more pixels than the BSP's tolerance
   const Image sheet = read_png((dir / "sheet.png").string());
   EXPECT_GE(sheet.width, 6 * 128);
@@ -391,7 +399,8 @@ TEST(FarFromOrigin, SceneAtOffset1e7RendersWithinTwoOfOrigin) {
     BspModel naive = far_model;  // absolute floats
     for (std::size_t v = 0; v < naive.vertex_count(); ++v)
       for (int k = 0; k < 3; ++k)
-        naive.positions[3 * v + k] = static_cast<float>(far_model.origin[k] + double(far_model.positions[3 * v + k]));
+        naive.positions[3 * v + k] =
+            static_cast<float>(far_model.origin[k] + double(far_model.positions[3 * v + k]));
     for (double& c : naive.origin) c = 0.0;
 
     const RenderSettings s = settings_for(BlendMode::Over, 128);

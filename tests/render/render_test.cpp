@@ -15,14 +15,14 @@ namespace {
 
 using test::ModelBuilder;
 
-const glm::u8vec4 kLayerColors[] = {{255, 40, 40, 255}, {40, 255, 40, 255}, {40, 40, 255, 255},
-                                   {255, 255, 40, 255}, {40, 255, 255, 255}, {255, 40, 255, 255},
-                                   {200, 120, 40, 255}, {120, 40, 200, 255}};
+const glm::u8vec4 kLayerColors[] = {{255, 40, 40, 255},  {40, 255, 40, 255},  {40, 40, 255, 255},
+                                    {255, 255, 40, 255}, {40, 255, 255, 255}, {255, 40, 255, 255},
+                                    {200, 120, 40, 255}, {120, 40, 200, 255}};
 
 // N parallel squares, farthest first (so iota is back to front), each offset a little so that every
 // pixel count from 1 to N occurs.
-BspModel stack(int n, float alpha = 0.5f, BlendMode blend = BlendMode::Over, glm::dvec3 origin = glm::dvec3(0.0),
-               float brightness = 1.0f) {
+BspModel stack(int n, float alpha = 0.5f, BlendMode blend = BlendMode::Over,
+               glm::dvec3 origin = glm::dvec3(0.0), float brightness = 1.0f) {
   ModelBuilder b(origin);
   const uint32_t o = b.object({brightness, brightness, brightness, alpha}, blend);
   for (int k = 0; k < n; ++k)
@@ -123,7 +123,8 @@ TEST(Renderer, TwoQuadsBlendToTheClosedFormColour) {
     const BspModel m = b.build();
     const Image image = r.draw_sorted(m, cam, test::iota_order(4), test::small_settings(32)).image;
     const uint8_t* p = image.pixel(16, 16);
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(p[k], 255.0 * c.expected[k], 1.0) << blend_name(c.mode) << " channel " << k;
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(p[k], 255.0 * c.expected[k], 1.0) << blend_name(c.mode) << " channel " << k;
     EXPECT_EQ(p[3], 255) << blend_name(c.mode);
     const uint8_t* corner = image.pixel(0, 0);
     EXPECT_EQ(corner[0] + corner[1] + corner[2], 0);
@@ -142,7 +143,8 @@ TEST(Renderer, TransmitScalesTheBackgroundByCosine) {
   b.square(wall, 0, 0, -1.5, 1.0, {200, 200, 200, 255});
   const BspModel m = b.build();
   Renderer r;
-  const Image image = r.draw_sorted(m, test::front_camera(4.0, true), test::iota_order(2), test::small_settings(32)).image;
+  const Image image =
+      r.draw_sorted(m, test::front_camera(4.0, true), test::iota_order(2), test::small_settings(32)).image;
   const uint8_t* p = image.pixel(16, 16);
   EXPECT_NEAR(p[0], 200 * 0.8 * 0.5, 1.0);
   EXPECT_NEAR(p[1], 51 + 200 * 0.8 * 0.5, 1.0);
@@ -176,7 +178,8 @@ TEST(ImageMetrics, IdenticalImagesAreZeroWithInfinitePsnr) {
   EXPECT_EQ(m.frac_gt8, 0.0);
   const Image heat = diff_heat_map(a, a);
   for (int y = 0; y < 10; ++y)
-    for (int x = 0; x < 10; ++x) EXPECT_EQ(heat.pixel(x, y)[0] + heat.pixel(x, y)[1] + heat.pixel(x, y)[2], 0);
+    for (int x = 0; x < 10; ++x)
+      EXPECT_EQ(heat.pixel(x, y)[0] + heat.pixel(x, y)[1] + heat.pixel(x, y)[2], 0);
 }
 
 TEST(ImageMetrics, OnePixelOffGivesExactFractions) {
@@ -254,7 +257,8 @@ TEST(DepthPeel, StackPassesEqualDepthComplexityPlusOneAndMatchSortedDraw) {
       EXPECT_LE(d.max_abs, 1) << blend_name(mode) << " n=" << n;
       // A wrong order shows (n > 1): the test can fail.
       if (n > 1) {
-        const ImageMetrics w = compare_images(peel.image, r.draw_sorted(m, cam, test::reversed(test::iota_order(2 * n)), s).image);
+        const ImageMetrics w = compare_images(
+            peel.image, r.draw_sorted(m, cam, test::reversed(test::iota_order(2 * n)), s).image);
         EXPECT_GT(w.max_abs, 32) << blend_name(mode) << " n=" << n;
       }
     }
@@ -266,7 +270,8 @@ TEST(DepthPeel, LayerCapStopsEarly) {
   const BspModel m = stack(5);
   const RenderResult capped = r.peel_back_to_front(m, test::front_camera(), test::small_settings(32), 3);
   EXPECT_EQ(capped.stats.passes, 3);
-  EXPECT_THROW(r.peel_back_to_front(m, test::front_camera(), test::small_settings(32), 0), std::invalid_argument);
+  EXPECT_THROW(r.peel_back_to_front(m, test::front_camera(), test::small_settings(32), 0),
+               std::invalid_argument);
 }
 
 TEST(DepthPeel, OpaqueGeometryHidesWhatIsBehindIt) {
@@ -361,7 +366,9 @@ TEST(Controls, OpaqueAlphaEqualsDepthBufferedRenderExactly) {
   EXPECT_EQ(compare_images(depth2, r.draw_sorted(m2, cam, test::iota_order(4), s).image).max_abs, 0);
   EXPECT_EQ(compare_images(depth2, r.peel_back_to_front(m2, cam, s).image).max_abs, 0);
   EXPECT_EQ(compare_images(depth2, r.peel_front_to_back(m2, cam, s, 4).image).max_abs, 0);
-  EXPECT_GT(compare_images(depth2, r.draw_sorted(m2, cam, test::reversed(test::iota_order(4)), s).image).max_abs, 32);
+  EXPECT_GT(
+      compare_images(depth2, r.draw_sorted(m2, cam, test::reversed(test::iota_order(4)), s).image).max_abs,
+      32);
 }
 
 TEST(DepthPeel, KnownLimitCoplanarOverlapAtEqualDepthPeelsAsOneLayer) {
@@ -454,7 +461,8 @@ TEST(Renderer, FarFromOriginRendersLikeNearOrigin) {
 TEST(Renderer, RejectsBadOrdersAndSettings) {
   Renderer r;
   const BspModel m = stack(2);
-  EXPECT_THROW(r.draw_sorted(m, test::front_camera(), {0, 1, 4}, test::small_settings(16)), std::invalid_argument);
+  EXPECT_THROW(r.draw_sorted(m, test::front_camera(), {0, 1, 4}, test::small_settings(16)),
+               std::invalid_argument);
   RenderSettings s = test::small_settings(16);
   s.blend = 9;
   EXPECT_THROW(r.draw_sorted(m, test::front_camera(), {}, s), std::invalid_argument);

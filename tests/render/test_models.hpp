@@ -49,7 +49,8 @@ class ModelBuilder {
   }
 
   /// Axis-aligned square in the plane z = `z`, centred at (cx, cy), half size h.
-  void square(uint32_t object, double cx, double cy, double z, double h, glm::u8vec4 color = glm::u8vec4(255)) {
+  void square(uint32_t object, double cx, double cy, double z, double h,
+              glm::u8vec4 color = glm::u8vec4(255)) {
     quad(object, {cx - h, cy - h, z}, {cx + h, cy - h, z}, {cx + h, cy + h, z}, {cx - h, cy + h, z}, color);
   }
 

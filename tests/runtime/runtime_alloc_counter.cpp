@@ -19,8 +19,12 @@ void* operator new(std::size_t size) {
   if (void* p = std::malloc(size ? size : 1)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace lucent::test {
 
@@ -29,8 +33,14 @@ CountAllocations::CountAllocations() {
   t_largest = 0;
   t_counting = true;
 }
-CountAllocations::~CountAllocations() { t_counting = false; }
-std::size_t CountAllocations::count() const { return t_count; }
-std::size_t CountAllocations::largest() const { return t_largest; }
+CountAllocations::~CountAllocations() {
+  t_counting = false;
+}
+std::size_t CountAllocations::count() const {
+  return t_count;
+}
+std::size_t CountAllocations::largest() const {
+  return t_largest;
+}
 
 }  // namespace lucent::test

@@ -23,7 +23,8 @@ Order order(const BspModel& m, const View& v, OrderMethod method) {
 }
 
 // All triangles in one node (baseline orders ignore the tree); objects given per triangle.
-BspModel flat_model(const std::vector<Tri>& tris, const std::vector<uint32_t>& objects, Point origin = {0, 0, 0}) {
+BspModel flat_model(const std::vector<Tri>& tris, const std::vector<uint32_t>& objects,
+                    Point origin = {0, 0, 0}) {
   ModelBuilder b(origin);
   uint32_t object_count = 0;
   for (uint32_t o : objects) object_count = std::max(object_count, o + 1);
@@ -77,9 +78,9 @@ TEST(Baseline, ObjectSortKeepsSubmissionOrderInsideObjects) {
 TEST(Baseline, ObjectDepthIsAreaWeighted) {
   // Object 0: one large triangle at z = -10 and two tiny ones at z = 0; object 1: one at z = -6.
   // By area object 0 is at about z = -10 (farther); by plain triangle count it would be at -3.3.
-  const BspModel m = flat_model({tri_at_z(-10, 0, 0, 10), tri_at_z(0, 0, 0, 0.01), tri_at_z(0, 1, 0, 0.01),
-                                 tri_at_z(-6)},
-                                {0, 0, 0, 1});
+  const BspModel m =
+      flat_model({tri_at_z(-10, 0, 0, 10), tri_at_z(0, 0, 0, 0.01), tri_at_z(0, 1, 0, 0.01), tri_at_z(-6)},
+                 {0, 0, 0, 1});
   EXPECT_EQ(order(m, perspective(0, 0, 0), OrderMethod::Object), (Order{0, 1, 2, 3}));
 }
 
@@ -88,8 +89,10 @@ TEST(Baseline, ObjectOrderIsUnchangedBySplitting) {
   const BspModel whole = flat_model({big, tri_at_z(-3, 1, 1)}, {0, 1});
   // The same big triangle cut in two along the median from its first vertex.
   const Point mid = {(big[1][0] + big[2][0]) / 2, (big[1][1] + big[2][1]) / 2, -4};
-  const BspModel split = flat_model({{{big[0], big[1], mid}}, tri_at_z(-3, 1, 1), {{big[0], mid, big[2]}}}, {0, 1, 0});
-  for (const View& v : {perspective(0, 0, 0), perspective(3, 3, 1), perspective(8, -2, -20), orthographic(0, 0, 1)}) {
+  const BspModel split =
+      flat_model({{{big[0], big[1], mid}}, tri_at_z(-3, 1, 1), {{big[0], mid, big[2]}}}, {0, 1, 0});
+  for (const View& v :
+       {perspective(0, 0, 0), perspective(3, 3, 1), perspective(8, -2, -20), orthographic(0, 0, 1)}) {
     const Order a = order(whole, v, OrderMethod::Object);
     const Order b = order(split, v, OrderMethod::Object);
     EXPECT_EQ(whole.triangle_object[a[0]], split.triangle_object[b[0]]);
@@ -99,7 +102,8 @@ TEST(Baseline, ObjectOrderIsUnchangedBySplitting) {
 TEST(Baseline, FarFromOriginKeepsPrecision) {
   // 1 mm apart at 10^7: in float world coordinates the two would coincide.
   const double far = 1e7;
-  const BspModel m = flat_model({tri_at_z(far, far, far), tri_at_z(far + 0.001, far, far)}, {0, 1}, {far, far, far});
+  const BspModel m =
+      flat_model({tri_at_z(far, far, far), tri_at_z(far + 0.001, far, far)}, {0, 1}, {far, far, far});
   const View above = perspective(far + 1.0 / 3, far + 1.0 / 3, far + 1);
   const View below = perspective(far + 1.0 / 3, far + 1.0 / 3, far - 1);
   EXPECT_EQ(order(m, above, OrderMethod::Triangle), (Order{0, 1}));
@@ -110,7 +114,8 @@ TEST(Baseline, FarFromOriginKeepsPrecision) {
 
 TEST(Baseline, NaNEyeStillGivesAPermutation) {
   const BspModel m = flat_model({tri_at_z(0), tri_at_z(-1), tri_at_z(-2)}, {0, 1, 0});
-  for (OrderMethod method : {OrderMethod::Bsp, OrderMethod::Unsorted, OrderMethod::Object, OrderMethod::Triangle})
+  for (OrderMethod method :
+       {OrderMethod::Bsp, OrderMethod::Unsorted, OrderMethod::Object, OrderMethod::Triangle})
     order(m, perspective(NAN, 0, 0), method);
 }
 
@@ -125,7 +130,8 @@ TEST(Baseline, RepeatedCallsAgree) {
 
 TEST(Baseline, BspIsNotABaseline) {
   Order out;
-  EXPECT_THROW(baseline_back_to_front(three_node_model(), View{}, OrderMethod::Bsp, out), std::invalid_argument);
+  EXPECT_THROW(baseline_back_to_front(three_node_model(), View{}, OrderMethod::Bsp, out),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -48,7 +48,8 @@ bool is_undefined_symbol_line(const std::string& nm_line) {
 // One link item: a target name, a library path, a -l flag or a generator expression.
 bool forbidden_library(const std::string& item) {
   static const std::regex kForbidden(
-      "cgal|openmesh|gmp|mpfr|osmesa|(^|[^a-z]|-l)(lib)?(gl|glx|gldispatch|glu|glew|glut|egl|opengl)([^a-z]|$)",
+      "cgal|openmesh|gmp|mpfr|osmesa|(^|[^a-z]|-l)(lib)?(gl|glx|gldispatch|glu|glew|glut|egl|opengl)([^a-z]|$"
+      ")",
       std::regex::icase);
   return std::regex_search(item, kForbidden);
 }
@@ -77,7 +78,8 @@ std::vector<std::string> split(const std::string& s, char sep) {
 TEST(RuntimeDepsMatchers, CatchForbiddenSymbols) {
   EXPECT_TRUE(forbidden_symbol("                 U __gmpz_init"));
   EXPECT_TRUE(forbidden_symbol("                 U mpfr_add"));
-  EXPECT_TRUE(forbidden_symbol("                 U CGAL::assertion_fail(char const*, char const*, int, char const*)"));
+  EXPECT_TRUE(forbidden_symbol(
+      "                 U CGAL::assertion_fail(char const*, char const*, int, char const*)"));
   EXPECT_TRUE(forbidden_symbol("                 U OpenMesh::IO::read_mesh(...)"));
   EXPECT_TRUE(forbidden_symbol("                 U glDrawElements"));
   EXPECT_TRUE(forbidden_symbol("                 U OSMesaCreateContextAttribs"));
@@ -91,19 +93,24 @@ TEST(RuntimeDepsMatchers, CatchForbiddenSymbols) {
 }
 
 TEST(RuntimeDepsMatchers, CatchForbiddenLibraries) {
-  for (const char* bad : {"CGAL::CGAL", "$<LINK_ONLY:CGAL::CGAL>", "OpenMeshCore", "/usr/lib/x86_64-linux-gnu/libgmp.so",
-                          "gmpxx", "-lmpfr", "PkgConfig::OSMESA", "OpenGL::GL", "GL", "-lGL",
-                          "/usr/lib/x86_64-linux-gnu/libGL.so.1", "libGLX.so", "-lEGL"})
+  for (const char* bad :
+       {"CGAL::CGAL", "$<LINK_ONLY:CGAL::CGAL>", "OpenMeshCore", "/usr/lib/x86_64-linux-gnu/libgmp.so",
+        "gmpxx", "-lmpfr", "PkgConfig::OSMESA", "OpenGL::GL", "GL", "-lGL",
+        "/usr/lib/x86_64-linux-gnu/libGL.so.1", "libGLX.so", "-lEGL"})
     EXPECT_TRUE(forbidden_library(bad)) << bad;
   for (const char* fine : {"glm::glm", "TBB::tbb", "Threads::Threads", "/usr/lib/libglib-2.0.so", "m", "dl"})
     EXPECT_FALSE(forbidden_library(fine)) << fine;
 }
 
 TEST(RuntimeDepsMatchers, CatchForbiddenMappings) {
-  EXPECT_TRUE(forbidden_mapping("7f1c2a000000-7f1c2a020000 r--p 00000000 08:01 123 /usr/lib/x86_64-linux-gnu/libgmp.so.10.5.0"));
-  EXPECT_TRUE(forbidden_mapping("7f1c2a000000-7f1c2a020000 r-xp 00000000 08:01 123 /usr/lib/x86_64-linux-gnu/libGLX.so.0"));
-  EXPECT_TRUE(forbidden_mapping("7f1c2a000000-7f1c2a020000 r-xp 00000000 08:01 123 /usr/lib/x86_64-linux-gnu/libOSMesa.so.8"));
-  EXPECT_FALSE(forbidden_mapping("7f1c2a000000-7f1c2a020000 r-xp 00000000 08:01 123 /usr/lib/x86_64-linux-gnu/libstdc++.so.6"));
+  EXPECT_TRUE(forbidden_mapping(
+      "7f1c2a000000-7f1c2a020000 r--p 00000000 08:01 123 /usr/lib/x86_64-linux-gnu/libgmp.so.10.5.0"));
+  EXPECT_TRUE(forbidden_mapping(
+      "7f1c2a000000-7f1c2a020000 r-xp 00000000 08:01 123 /usr/lib/x86_64-linux-gnu/libGLX.so.0"));
+  EXPECT_TRUE(forbidden_mapping(
+      "7f1c2a000000-7f1c2a020000 r-xp 00000000 08:01 123 /usr/lib/x86_64-linux-gnu/libOSMesa.so.8"));
+  EXPECT_FALSE(forbidden_mapping(
+      "7f1c2a000000-7f1c2a020000 r-xp 00000000 08:01 123 /usr/lib/x86_64-linux-gnu/libstdc++.so.6"));
 }
 
 TEST(RuntimeDeps, LinkClosureHasNoForbiddenLibrary) {

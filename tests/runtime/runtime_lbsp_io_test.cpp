@@ -82,9 +82,13 @@ void reseal(Bytes& b) {
   }
 }
 
-Bytes good_file() { return encode_lbsp(three_node_model()); }
+Bytes good_file() {
+  return encode_lbsp(three_node_model());
+}
 
-BspModel decode(const Bytes& b) { return decode_lbsp(b.data(), b.size(), "t.lbsp"); }
+BspModel decode(const Bytes& b) {
+  return decode_lbsp(b.data(), b.size(), "t.lbsp");
+}
 
 // Expects decode to throw an LbspError whose message is "t.lbsp: ..." and contains `problem`.
 void expect_rejected(const Bytes& b, const std::string& problem) {
@@ -419,9 +423,11 @@ INSTANTIATE_TEST_SUITE_P(
         Patch{"section count", [](Bytes& b) { put(b, 60, 9, 4); }, "section count 9 is not 10"},
         Patch{"kernel", [](Bytes& b) { put(b, 136, 3, 4); }, "unknown kernel 3"},
         Patch{"nan origin", [](Bytes& b) { put_f64(b, 112, kNaN); }, "origin is not finite"},
-        Patch{"bounds order", [](Bytes& b) { put_f64(b, 64, 1e9); }, "bounds_min exceeds bounds_max on axis 0"},
+        Patch{"bounds order", [](Bytes& b) { put_f64(b, 64, 1e9); },
+              "bounds_min exceeds bounds_max on axis 0"},
         Patch{"negative epsilon", [](Bytes& b) { put_f64(b, 152, -1.0); }, "epsilon is not a finite value"},
-        Patch{"inf position", [](Bytes& b) { put_f32(b, find_section(b, "POSN").payload + 12 * 4, INFINITY); },
+        Patch{"inf position",
+              [](Bytes& b) { put_f32(b, find_section(b, "POSN").payload + 12 * 4, INFINITY); },
               "vertex 4 has a non-finite position"},
         Patch{"nan normal", [](Bytes& b) { put_f32(b, find_section(b, "NORM").payload, NAN); },
               "vertex 0 has a non-finite normal"},

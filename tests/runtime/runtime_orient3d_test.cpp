@@ -273,8 +273,8 @@ TEST(Orient3d, ExtremesOfTheRange) {
   const double big = 0x1p300, tiny = 0x1p-300;
   const Quad huge = {{big, 0, 0}, {0, big, 0}, {0, 0, big}, {big, big, std::nextafter(-big, 0.0)}};
   expect_exact(huge);
-  const Quad small = {{3 * tiny, 0, 0}, {0, 5 * tiny, 0}, {0, 0, 7 * tiny},
-                      {tiny, tiny, std::nextafter(2 * tiny, 1.0)}};
+  const Quad small = {
+      {3 * tiny, 0, 0}, {0, 5 * tiny, 0}, {0, 0, 7 * tiny}, {tiny, tiny, std::nextafter(2 * tiny, 1.0)}};
   expect_exact(small);
   const Quad mixed = {{tiny, 1, big}, {-tiny, 1, -big}, {0, tiny, 0}, {tiny, std::nextafter(1.0, 2.0), big}};
   expect_exact(mixed);

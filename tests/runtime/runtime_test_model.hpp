@@ -14,9 +14,9 @@
 
 namespace lucent::test {
 
-using Point = std::array<double, 3>;     // world space
+using Point = std::array<double, 3>;  // world space
 using Tri = std::array<Point, 3>;
-using Plane = std::array<double, 4>;     // n.x, n.y, n.z, d
+using Plane = std::array<double, 4>;  // n.x, n.y, n.z, d
 
 // Builds a valid model node by node: each node's triangles are appended as one contiguous range, so
 // the ranges tile the translucent triangles by construction. Each triangle gets its own three vertices.

@@ -229,7 +229,8 @@ TEST(Traversal, IndicesAreTheTriangleOrderExpanded) {
 
 TEST(Traversal, NoAllocationInSteadyState) {
   const BspModel m = chain_model(1000);  // deep enough that the stack has to grow on the first call
-  for (OrderMethod method : {OrderMethod::Bsp, OrderMethod::Unsorted, OrderMethod::Object, OrderMethod::Triangle}) {
+  for (OrderMethod method :
+       {OrderMethod::Bsp, OrderMethod::Unsorted, OrderMethod::Object, OrderMethod::Triangle}) {
     Order tris, idx;
     back_to_front_triangles(m, perspective(0, 0, -5), method, tris);  // warm: grows out and scratch
     back_to_front_indices(m, perspective(0, 0, -5), method, idx);
@@ -276,7 +277,8 @@ TEST(Traversal, InvalidTreeIsReportedNotLoopedOn) {
   BspModel m = three_node_model();
   m.nodes[1].front = 0;  // a cycle (decode_lbsp would reject it)
   Order out;
-  EXPECT_THROW(back_to_front_triangles(m, perspective(5, 0, 0), OrderMethod::Bsp, out), std::invalid_argument);
+  EXPECT_THROW(back_to_front_triangles(m, perspective(5, 0, 0), OrderMethod::Bsp, out),
+               std::invalid_argument);
   m = three_node_model();
   m.nodes[2].triangle_count = 5;  // ranges that overrun
   EXPECT_THROW(back_to_front_indices(m, perspective(5, 0, 0), OrderMethod::Bsp, out), std::invalid_argument);

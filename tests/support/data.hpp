@@ -33,6 +33,8 @@ inline std::string data_path(const std::string& relative) {
 }
 
 /// A mesh of data/meshes (see its MANIFEST.md).
-inline std::string mesh_path(const std::string& name) { return data_path("meshes/" + name); }
+inline std::string mesh_path(const std::string& name) {
+  return data_path("meshes/" + name);
+}
 
 }  // namespace lucent::test

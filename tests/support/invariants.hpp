@@ -2,8 +2,8 @@
 // conservation across splits, no zero-area fragments, closed inputs staying closed.
 #pragma once
 
-#include <array>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -134,13 +134,15 @@ inline double area_error_ratio(const Scene& scene, const BuildResult& r) {
   std::vector<double> sum(input.size(), 0.0);
   const BspModel& m = r.model;
   for (uint32_t t = 0; t < m.translucent_triangles; ++t) {
-    glm::dvec3 a = r.exact_vertices.approx(m.indices[3 * t]), b = r.exact_vertices.approx(m.indices[3 * t + 1]),
+    glm::dvec3 a = r.exact_vertices.approx(m.indices[3 * t]),
+               b = r.exact_vertices.approx(m.indices[3 * t + 1]),
                c = r.exact_vertices.approx(m.indices[3 * t + 2]);
     sum.at(m.triangle_source[t]) += 0.5 * glm::length(glm::cross(b - a, c - a));
   }
   double worst = 0.0;
   for (std::size_t i = 0; i < input.size(); ++i)
-    if (input[i] > 0) worst = std::max(worst, std::fabs(sum[i] - input[i]) / (1e-9 * input[i] + allowance[i]));
+    if (input[i] > 0)
+      worst = std::max(worst, std::fabs(sum[i] - input[i]) / (1e-9 * input[i] + allowance[i]));
   return worst;
 }
 
@@ -152,10 +154,14 @@ inline std::vector<Triangle> translucent_triangles(const BspModel& m) {
 
 /// Every vertex, normal and UV finite; every index in range.
 inline bool finite_and_in_range(const BspModel& m) {
-  for (float x : m.positions) if (!std::isfinite(x)) return false;
-  for (float x : m.normals) if (!std::isfinite(x)) return false;
-  for (float x : m.uvs) if (!std::isfinite(x)) return false;
-  for (uint32_t i : m.indices) if (i >= m.vertex_count()) return false;
+  for (float x : m.positions)
+    if (!std::isfinite(x)) return false;
+  for (float x : m.normals)
+    if (!std::isfinite(x)) return false;
+  for (float x : m.uvs)
+    if (!std::isfinite(x)) return false;
+  for (uint32_t i : m.indices)
+    if (i >= m.vertex_count()) return false;
   return true;
 }
 

@@ -52,7 +52,7 @@ struct BuildOptions {
   /// Exact kernel: planes through an edge or diagonal of a sampled fragment and an input point of
   /// another, scored with the support planes (they split through vertices: lower growth, slower build).
   uint32_t point_candidates = 256;
-  uint64_t seed = 1;             ///< seed of the deterministic sampling
+  uint64_t seed = 1;  ///< seed of the deterministic sampling
   /// Worker threads for the exact build (0 = one per core). The output is the same for every count.
   uint32_t threads = 0;
   /// score = split_weight * splits + |front - back| (exact kernel: - 4 * fragments on the plane, and
@@ -76,10 +76,10 @@ struct BuildOptions {
   /// a third to a half of a whole build); 1: one way. The seeds then follow each node's path from the
   /// root, so tries 1 and 2 give different trees for the same seed.
   uint32_t tries = 1;
-  std::size_t max_fragments = 0; ///< stop with BuildError past this many; 0 = 16 * input + 10^6
+  std::size_t max_fragments = 0;     ///< stop with BuildError past this many; 0 = 16 * input + 10^6
   std::size_t max_memory_bytes = 0;  ///< stop with BuildError when the build's arrays would pass this;
                                      ///< 0 = three quarters of the machine's physical memory
-  bool exact_vertices = true;    ///< also return exact vertex coordinates (for the order checker)
+  bool exact_vertices = true;        ///< also return exact vertex coordinates (for the order checker)
   /// Called now and then with the phase name and the share of it done (0..1); may be empty.
   std::function<void(const char* phase, double fraction)> progress;
 };
@@ -100,7 +100,7 @@ struct BuildStats {
   std::size_t tjunction_vertices = 0;  ///< vertices inserted into neighbours' edges
   std::size_t nodes = 0;
   std::size_t depth = 0;
-  std::size_t side_tests = 0;       ///< exact side-of-plane predicates evaluated
+  std::size_t side_tests = 0;          ///< exact side-of-plane predicates evaluated
   std::size_t scoring_side_tests = 0;  ///< of those, scoring candidate splitters (the parallel part)
   /// Nodes whose scoring sample held every fragment, where the winner's sampled counts (front, back,
   /// spanning, on the plane) were checked against the node's exact classification, and how many of
@@ -111,7 +111,7 @@ struct BuildStats {
   /// rationals decided them. Sides of input points go to an adaptive exact orient3d (Shewchuk) whose
   /// own fallbacks are not counted here.
   std::size_t exact_fallbacks = 0;
-  std::size_t convex_shells = 0;    ///< closed components laid out whole as a chain (convex shells)
+  std::size_t convex_shells = 0;           ///< closed components laid out whole as a chain (convex shells)
   std::size_t convex_shell_triangles = 0;  ///< input triangles (or pieces of them) laid out by those chains
   std::size_t separating_planes = 0;       ///< splitting planes through three input points between objects
   std::size_t point_planes = 0;  ///< splitting planes through a fragment's edge or diagonal and a point

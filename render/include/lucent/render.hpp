@@ -16,10 +16,11 @@
 //   draw_depth_buffered every triangle as if opaque (depth writes on, no blending): the alpha = 1 control.
 //
 // Blend modes (BlendMode, geometry.hpp), with c the shaded colour and a its alpha:
-//   over           writes (c, a),          colour (SRC_ALPHA, ONE_MINUS_SRC_ALPHA), alpha (ONE, ONE_MINUS_SRC_ALPHA)
-//   premultiplied  writes (a*c, a),        colour (ONE, ONE_MINUS_SRC_ALPHA),       alpha (ONE, ONE_MINUS_SRC_ALPHA)
-//   transmit       writes (c, a*|n.v|),    colour (ONE, SRC_ALPHA) — the a + t(b) model; alpha channel kept
-//   additive       writes (c, a),          colour (SRC_ALPHA, ONE) — order independent; alpha channel kept
+//   over           writes (c, a),          colour (SRC_ALPHA, ONE_MINUS_SRC_ALPHA), alpha (ONE,
+//   ONE_MINUS_SRC_ALPHA) premultiplied  writes (a*c, a),        colour (ONE, ONE_MINUS_SRC_ALPHA), alpha
+//   (ONE, ONE_MINUS_SRC_ALPHA) transmit       writes (c, a*|n.v|),    colour (ONE, SRC_ALPHA) — the a + t(b)
+//   model; alpha channel kept additive       writes (c, a),          colour (SRC_ALPHA, ONE) — order
+//   independent; alpha channel kept
 // so with an opaque background (alpha 1, the default) every image is opaque. In transmit, n is the
 // triangle's face normal (so a split fragment transmits exactly like the triangle it came from) and v
 // points to the eye. Lit shading uses the vertex normals (interpolated, normalised; the face normal
@@ -66,7 +67,9 @@ struct Image {
   Image() = default;
   Image(int w, int h) : width(w), height(h), rgba(std::size_t(w) * std::size_t(h) * 4, 0) {}
   bool empty() const { return width <= 0 || height <= 0; }
-  uint8_t* pixel(int x, int y) { return rgba.data() + (std::size_t(y) * std::size_t(width) + std::size_t(x)) * 4; }
+  uint8_t* pixel(int x, int y) {
+    return rgba.data() + (std::size_t(y) * std::size_t(width) + std::size_t(x)) * 4;
+  }
   const uint8_t* pixel(int x, int y) const {
     return rgba.data() + (std::size_t(y) * std::size_t(width) + std::size_t(x)) * 4;
   }
@@ -85,12 +88,12 @@ const char* blend_name(BlendMode mode);
 BlendMode parse_blend_name(const std::string& name);
 
 struct RenderSettings {
-  int width = 256, height = 256;           ///< image size in pixels
-  Shading shading = Shading::Flat;         ///< flat for comparisons
-  int blend = -1;                          ///< -1: each object's own mode; else a BlendMode value for all
-  float background[4] = {0, 0, 0, 1};      ///< clear colour, RGBA in [0,1]
+  int width = 256, height = 256;       ///< image size in pixels
+  Shading shading = Shading::Flat;     ///< flat for comparisons
+  int blend = -1;                      ///< -1: each object's own mode; else a BlendMode value for all
+  float background[4] = {0, 0, 0, 1};  ///< clear colour, RGBA in [0,1]
   float light_direction[3] = {0.3f, 0.5f, 0.8f};  ///< world space, towards the light (Lit); normalised
-  float ambient = 0.25f;                   ///< Lit: share of the colour that the light does not scale
+  float ambient = 0.25f;                          ///< Lit: share of the colour that the light does not scale
 };
 
 /// Near and far distances along the view axis, fitted to the model's bounds.
@@ -145,7 +148,8 @@ class Renderer {
 
   /// Every triangle, translucent ones included, as opaque: depth test and writes on, no blending,
   /// each fragment writing its shaded colour (premultiplied where the mode is) with alpha 1.
-  RenderResult draw_depth_buffered(const BspModel& model, const Camera& camera, const RenderSettings& settings);
+  RenderResult draw_depth_buffered(const BspModel& model, const Camera& camera,
+                                   const RenderSettings& settings);
 
   /// Exact back-to-front depth peeling (Mammen 1989). Passes = layers + 1 (the last one finds nothing),
   /// unless `max_layers` stops it first (then passes = max_layers and the nearest layers are missing).
@@ -198,14 +202,14 @@ std::vector<uint8_t> coverage_counts(Renderer& renderer, const BspModel& model, 
 ///   the ideal count on the unsplit input at a few pixels (gpu_reference_noise), so a GPU count of a
 ///   few pixels is no sign of a defect.
 struct CoverageDefects {
-  std::size_t pixels_differing = 0;  ///< ideal rasteriser: pixels whose count differs (fewer + more)
-  std::size_t pixels_fewer = 0;      ///< the model covers them fewer times: cracks
-  std::size_t pixels_more = 0;       ///< more times: overlaps, double coverage
-  std::size_t pixels_covered = 0;    ///< pixels either covers at least once (ideal rasteriser)
+  std::size_t pixels_differing = 0;      ///< ideal rasteriser: pixels whose count differs (fewer + more)
+  std::size_t pixels_fewer = 0;          ///< the model covers them fewer times: cracks
+  std::size_t pixels_more = 0;           ///< more times: overlaps, double coverage
+  std::size_t pixels_covered = 0;        ///< pixels either covers at least once (ideal rasteriser)
   std::size_t gpu_pixels_differing = 0;  ///< the GPU's counts differ
   std::size_t gpu_reference_noise = 0;   ///< the GPU's count of the reference differs from the ideal one
-  std::size_t pixels_saturated = 0;  ///< pixels at 255 in a GPU image (those GPU counts are not exact)
-  int max_layers = 0;                ///< the largest ideal count
+  std::size_t pixels_saturated = 0;      ///< pixels at 255 in a GPU image (those GPU counts are not exact)
+  int max_layers = 0;                    ///< the largest ideal count
 };
 /// `difference` (optional) receives width*height values, model minus reference, ideal counts.
 CoverageDefects coverage_defects(Renderer& renderer, const BspModel& reference, const BspModel& model,
@@ -217,8 +221,8 @@ CoverageDefects coverage_defects(Renderer& renderer, const BspModel& reference, 
 /// Differences between two images of equal size (std::invalid_argument otherwise), over all four
 /// channels, in 0-255 units. psnr = 20 log10(255 / rmse), +infinity for identical images.
 struct ImageMetrics {
-  int max_abs = 0;       ///< largest channel difference
-  double rmse = 0.0;     ///< root mean square channel difference
+  int max_abs = 0;    ///< largest channel difference
+  double rmse = 0.0;  ///< root mean square channel difference
   double psnr = std::numeric_limits<double>::infinity();
   double frac_gt1 = 0.0;  ///< share of pixels whose largest channel difference is > 1
   double frac_gt2 = 0.0;  ///< ... > 2
@@ -231,8 +235,10 @@ ImageMetrics compare_images(const Image& a, const Image& b);
 Image diff_heat_map(const Image& a, const Image& b);
 
 /// Images side by side, `columns` per row (0: all in one row), each with its label printed above it in a
-/// built-in 5x7 font (letters, drawn as capitals, digits and ":-._ "). Cells are as large as the largest image.
-Image contact_sheet(const std::vector<Image>& images, const std::vector<std::string>& labels, int columns = 0);
+/// built-in 5x7 font (letters, drawn as capitals, digits and ":-._ "). Cells are as large as the largest
+/// image.
+Image contact_sheet(const std::vector<Image>& images, const std::vector<std::string>& labels,
+                    int columns = 0);
 
 /// Writes an 8-bit RGBA PNG atomically (a temporary file in the same folder, renamed when complete).
 /// Throws std::runtime_error naming the path.

@@ -12,9 +12,9 @@
 // close). The output is a uint32_t index buffer (three vertex indices per triangle) ready for
 // GL_ELEMENT_ARRAY_BUFFER; callers own it.
 //
-// File format (.lbsp, little-endian; specified in docs/lbsp-format.md): header (magic "LBSP", version, counts,
-// bounds, origin (double), build options, header checksum), then sections, each with its own checksum:
-// vertex positions (float, relative to the origin), normals, colours (RGBA8), UVs, triangles (three
+// File format (.lbsp, little-endian; specified in docs/lbsp-format.md): header (magic "LBSP", version,
+// counts, bounds, origin (double), build options, header checksum), then sections, each with its own
+// checksum: vertex positions (float, relative to the origin), normals, colours (RGBA8), UVs, triangles (three
 // uint32 vertex indices each), per-triangle object and source ids, the nodes' exact plane points (each
 // distinct point once), nodes (referring to them), objects. read_lbsp validates every count, index,
 // range and checksum before use, proves the nodes form a tree, and throws LbspError.
@@ -58,9 +58,9 @@ struct BspNode {
 struct BspObject {
   std::string name;
   float base_rgba[4] = {1, 1, 1, 0.5f};
-  uint8_t blend = 0;      ///< lucent::BlendMode value
+  uint8_t blend = 0;  ///< lucent::BlendMode value
   bool translucent = true;
-  std::string texture;    ///< texture path as given at build time (may be empty)
+  std::string texture;  ///< texture path as given at build time (may be empty)
 };
 
 /// What produced the file: recorded in the header, shown by `lucent info`.
@@ -131,7 +131,7 @@ OrderMethod parse_order_method(const std::string& name);
 /// Where the viewer is: a perspective eye point, or an orthographic view direction. The BSP side tests
 /// are exact when the coordinates are 0 or of magnitude in [2^-300, 2^300] (nodes with plane_points).
 struct View {
-  double eye[3] = {0, 0, 0};        ///< world space
+  double eye[3] = {0, 0, 0};         ///< world space
   double direction[3] = {0, 0, -1};  ///< world space, only used when orthographic
   bool orthographic = false;
 };
