@@ -7,3 +7,7 @@ lucent_test(cli_kill_test SOURCES kill_test.cpp)
 add_dependencies(cli_kill_test lucent)
 lucent_test(cli_determinism_test SOURCES determinism_test.cpp)
 add_dependencies(cli_determinism_test lucent)
+
+# ---- docs/cli.md lists every option of every command's --help, and no other ------------------
+lucent_test(cli_docs_test SOURCES cli_docs_test.cpp)
+add_dependencies(cli_docs_test lucent)
