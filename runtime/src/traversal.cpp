@@ -11,7 +11,7 @@
 // not for the rounded unit plane: an eye a few ulps off a plane (an eye at a mesh vertex, where two
 // triangles are coplanar only before rounding) must not be put on the wrong side. A double evaluation
 // with a proven error bound decides almost always; robust_orient3d's exact predicate does the rest.
-// Models whose nodes have no plane_points (all zero; hand-made ones) use the rounded plane as before.
+// Models whose nodes have no plane_points (all zero; hand-made ones) use the rounded plane.
 //
 // Trees can be 10^5-10^6 levels deep, so the walk uses an explicit stack (a thread_local vector that
 // only grows: no heap allocation per call once it has reached the tree's depth). The output vector's
@@ -236,35 +236,10 @@ void back_to_front_indices(const BspModel& model, const View& view, OrderMethod 
 // The triangles are read in preorder from the model's index buffer, or from a copy made at
 // preparation when the model's ranges are not in preorder.
 //
-// The float filter. Each plane is scaled by a power of two sigma (exact) so that m = sigma n has
-// max |m_k| in [1/2, 1), and stored as a_k = float(m_k) and b = float(b_d), with b_d = -m.(p0 - o) in
-// double (exact models, o the centre of the plane points' box) or b_d = m.o + sigma d (models without
-// plane points, o the model origin). A call computes x = e - o in double (orthographic: x = -dir, and
-// b is not used), X_k = float(x_k), and s = (a0 X0 + a2 X2) + (a1 X1 + b w) in float (w = 1,
-// orthographic 0), and decides "front" if s > B, "behind" if s < -B, else asks the model's node. With
-// mu = sigma lambda (validate_lbsp_model: n_k = lambda N_k (1 + eps_k), |eps_k| <= 2^-46,
-// N = (p1 - p0) x (p2 - p0)):
-//   |a_k - mu N_k| <= 2^-24 |m_k| + 2^-150 + 2^-45.9 <= 2^-23.9,
-// and writing S - mu N.(e - p0), for S = a.x* + b w in real arithmetic, as
-// sum (a_k - mu N_k) x*_k + (b + m.q) + sum (mu N_k - m_k) q_k (x* = e - o and q = p0 - o exactly),
-// with the roundings of b_d (gamma_4 |q|_1, u = 2^-53):
-//   |S - mu N.(e - p0)| <= 2^-23.85 |x|_1 + |b - b_d| + 2^-44 |q|_1 + 2^-1000 (underflow).
-// The float evaluation adds the roundings of x and X (|X_k - x*_k| <= (2^-24 + 2^-52) |x_k| + 2^-149)
-// and, each term rounded at most three times (b w is exact), gamma_3 (sum |a_k X_k| + |b|) with
-// gamma_3 = 3 2^-24 / (1 - 3 2^-24), plus 2^-148 for products that underflow. Since |a_k| < 1 that is
-//   |s - mu N.(e - p0)| <= 5.2 2^-24 |x|_1 + 3.01 2^-24 |b| + |b - b_d| + 2^-44 |q|_1 + 2^-145,
-// so B = (2^-21 (|x|_1 + w b_max) + E + 2^-140) (1 + 2^-20), b_max the largest |b| and E the largest
-// per-node remainder, rounded up to a float, is safe: |s| > B has the exact sign of N.(e - p0), which is
-// what ExactSide returns (0 goes to the fallback). It leaves 2.8 2^-24 |x|_1 of slack. Without plane
-// points the reference is the rounded evaluation D = fl(n.e + d) itself: |D - R| <= gamma_4 T + eta for
-// R = n.e + d real, T = sum |n_k e_k| + |d|, eta = 2^-1072 (underflow of products), so E also holds
-// sigma (gamma_4 T + eta) (bounded by 2^-48 (|o|_1 + |sigma d|) + sigma 2^-1072 and the slack) and
-// |s| > B gives sign(D) = sign(R) = sign(s). Orthographic the same without b: E = 2^-1000 (plus
-// sigma 2^-1072 without plane points). Whatever the filter cannot prove, the fallback decides, so the
-// sign decisions are exactly those of walk(): a node whose plane does not scale exactly or whose b
-// would not fit a float has b = NaN (always the fallback), and a view outside the range where the
-// exact tests are exact (or beyond 2^500 without plane points), or with |x|_1 above 2^100 (where
-// float products could overflow), sets B = infinity (every node falls back).
+// The float filter: each plane is scaled by a power of two and stored as four floats; a side is
+// taken from the float evaluation only when it exceeds a proven bound B, else the model's node decides
+// exactly, so the decisions are those of walk() for every view. The derivation of B, and where the
+// filter gives up (B = infinity, b = NaN): docs/architecture.md, Error bounds.
 
 namespace detail {
 
