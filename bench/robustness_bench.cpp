@@ -326,7 +326,7 @@ std::string report(const std::vector<Row>& rows, const Options& opt, double wall
      << opt.command << "`, on " << utc_now() << " (" << sysconf(_SC_NPROCESSORS_ONLN)
      << " cores, Release build; the sweep "
      << "took " << fixed(wall_s / 60.0, 1)
-     << " min). Every case of `bench/robustness_cases.cpp` is built with "
+     << " min). Every case of `tests/support/robustness_cases.cpp` is built with "
      << "each kernel of `lucent build --kernel` in its own child process (limits: "
      << fixed(opt.max_seconds, 0) << " s for the build and its checks, " << fixed(opt.max_memory_mb, 0)
      << " MB of address space), then checked. Raw numbers: `" << opt.csv
