@@ -1,7 +1,9 @@
-# The `lucent` command, built at build/lucent. CLI11 is confined to main.cpp (it is slow to compile);
-# the commands themselves live in the other files.
+# The `lucent` command, built at build/lucent. CLI11 is confined to options.cpp (it is slow to
+# compile), which parses the command line into the argument structs of commands.hpp; the commands
+# themselves live in the other files.
 add_executable(lucent
   main.cpp
+  options.cpp
   commands.cpp
   render_commands.cpp
   input.cpp

@@ -32,22 +32,6 @@ namespace lucent::cli {
 
 using nlohmann::json;
 
-glm::dvec3 parse_vec3(const std::string& text, const std::string& what) {
-  glm::dvec3 v(0.0);
-  std::size_t start = 0;
-  for (int k = 0; k < 3; ++k) {
-    std::size_t end = text.find(',', start);
-    if ((k < 2) != (end != std::string::npos)) break;
-    std::string token = text.substr(start, end == std::string::npos ? std::string::npos : end - start);
-    char* stop = nullptr;
-    v[k] = std::strtod(token.c_str(), &stop);
-    if (token.empty() || *stop != '\0' || !std::isfinite(v[k])) break;
-    if (k == 2) return v;
-    start = end + 1;
-  }
-  throw CliError(kExitUsage, what + " must be three finite numbers X,Y,Z, got '" + text + "'");
-}
-
 namespace {
 
 std::string format_vec3(const double* v) {
@@ -69,12 +53,6 @@ double median_ms(std::vector<double> samples) {
 
 const char* kernel_name(uint32_t kernel) {
   return kernel <= 2 ? lucent::kernel_name(static_cast<ArithmeticKernel>(kernel)) : "unknown";
-}
-
-void apply_kernel(const KernelArgs& k, BuildOptions& options) {
-  options.kernel = parse_kernel(k.kernel);
-  options.epsilon = k.epsilon;
-  options.epsilon_absolute = k.epsilon_absolute;
 }
 
 const char* blend_name(uint8_t blend) {
@@ -143,30 +121,11 @@ OutputMesh model_triangles(const BspModel& model, const std::vector<uint32_t>& i
 
 // ---------------------------------------------------------------------------------------------- build
 
-void apply_splitter(const SplitterArgs& args, BuildOptions& options) {
-  options.candidates = args.candidates;
-  options.point_candidates = args.point_candidates;
-  options.score_sample = args.score_sample;
-  options.split_weight = args.split_weight;
-  options.free_cut = args.free_cut;
-  options.free_cut_inherit = args.free_cut_inherit;
-  options.free_search = args.free_search;
-  options.free_search_budget = args.free_search_budget;
-  options.tries = args.tries;
-  options.seed = args.seed;
-}
-
-int run_build(const BuildCommand& c) {
-  reject_lbsp_input(c.input, "build");
+int run(const BuildCommand& c) {
   check_output_path(c.output);
-  Scene scene = load_input_scene(c.input, LoadOptions{});
+  Scene scene = load_input_scene(c.input.path, c.input.load);
 
-  BuildOptions options;
-  apply_splitter(c.splitter, options);
-  options.threads = c.threads;
-  options.max_fragments = std::size_t(c.max_fragments);
-  options.max_memory_bytes = std::size_t(c.max_memory_mb) << 20;
-  apply_kernel(c.arithmetic, options);
+  BuildOptions options = c.options;
   options.exact_vertices = false;  // only the order checker needs them
   // A status line on a terminal only, so that scripts see nothing on stderr but errors.
   const bool status = isatty(STDERR_FILENO) != 0;
@@ -186,7 +145,7 @@ int run_build(const BuildCommand& c) {
   write_file_atomically(c.output, bytes.data(), bytes.size());
 
   const BuildStats& s = result.stats;
-  json j = {{"input", c.input},
+  json j = {{"input", c.input.path},
             {"output", c.output},
             {"bytes", bytes.size()},
             {"kernel", kernel_name(options.kernel)},
@@ -225,7 +184,7 @@ int run_build(const BuildCommand& c) {
     std::printf("%s\n", j.dump().c_str());
     return kExitOk;
   }
-  std::printf("input: %s\n", c.input.c_str());
+  std::printf("input: %s\n", c.input.path.c_str());
   std::printf("kernel: %s\n", kernel_name(options.kernel));
   std::printf("input_triangles: %zu\n", s.input_triangles);
   std::printf("dropped_degenerate: %zu\n", s.dropped_degenerate);
@@ -261,7 +220,7 @@ int run_build(const BuildCommand& c) {
 
 // ----------------------------------------------------------------------------------------------- info
 
-int run_info(const InfoCommand& c) {
+int run(const InfoCommand& c) {
   BspModel model = read_model(c.input);
   const BuildInfo& b = model.info;
 
@@ -345,24 +304,10 @@ int run_info(const InfoCommand& c) {
 
 // ---------------------------------------------------------------------------------------------- order
 
-int run_order(const OrderCommand& c) {
-  if (c.eye.empty() == c.ortho.empty())
-    throw CliError(kExitUsage, "order needs exactly one of --eye and --ortho");
-  const OrderMethod method = parse_method(c.method);
-  if (!c.output.empty()) {
-    mesh_format_for(c.output);
-    check_output_path(c.output);
-  }
-  View view;
-  if (!c.eye.empty()) {
-    glm::dvec3 e = parse_vec3(c.eye, "--eye");
-    for (int k = 0; k < 3; ++k) view.eye[k] = e[k];
-  } else {
-    glm::dvec3 d = parse_vec3(c.ortho, "--ortho");
-    if (d == glm::dvec3(0.0)) throw CliError(kExitUsage, "--ortho direction must not be zero");
-    for (int k = 0; k < 3; ++k) view.direction[k] = d[k];
-    view.orthographic = true;
-  }
+int run(const OrderCommand& c) {
+  const OrderMethod method = c.method;
+  const View& view = c.view;
+  if (!c.output.empty()) check_output_path(c.output);
 
   BspModel model = read_model(c.input);
 
@@ -398,9 +343,8 @@ int run_order(const OrderCommand& c) {
   }
   if (!c.output.empty()) {
     OutputMesh mesh = model_triangles(model, order);
-    std::string where = view.orthographic ? "ortho " + c.ortho : "eye " + c.eye;
     write_mesh(mesh, c.output,
-               {std::string("lucent order: method ") + order_method_name(method) + ", " + where,
+               {std::string("lucent order: method ") + order_method_name(method) + ", " + c.view_label,
                 "faces in draw order: first face drawn first; world coordinates (origin + float offset)"});
     std::printf("output: %s (%zu faces)\n", c.output.c_str(), mesh.triangles.size());
   }
@@ -442,15 +386,10 @@ std::vector<Triangle> as_triangles(const BspModel& model, const std::vector<uint
 
 }  // namespace
 
-int run_check(const CheckCommand& c) {
-  reject_lbsp_input(c.input, "check");
-  std::vector<OrderMethod> methods;
-  for (const std::string& m : split_commas(c.method)) methods.push_back(parse_method(m));
-  if (methods.empty()) throw CliError(kExitUsage, "--method is empty");
-
-  std::vector<glm::dvec3> eyes;
-  for (const std::string& e : c.eyes) eyes.push_back(parse_vec3(e, "--eye"));
-  Scene scene = load_input_scene(c.input, LoadOptions{});
+int run(const CheckCommand& c) {
+  const std::vector<OrderMethod>& methods = c.methods;
+  std::vector<glm::dvec3> eyes = c.eyes;
+  Scene scene = load_input_scene(c.input.path, c.input.load);
   if (eyes.empty()) {
     std::vector<Camera> cameras = scene.cameras.empty() ? default_cameras(scene.bounds()) : scene.cameras;
     for (const Camera& cam : cameras) eyes.push_back(cam.eye);
@@ -460,10 +399,8 @@ int run_check(const CheckCommand& c) {
   const bool need_flat = methods.size() > std::size_t(need_bsp ? 1 : 0);
   BuildResult built;
   if (need_bsp) {
-    BuildOptions options;
-    apply_splitter(c.splitter, options);
+    BuildOptions options = c.options;
     options.exact_vertices = true;
-    apply_kernel(c.arithmetic, options);
     built = build_bsp(scene, options);
   }
   // Baselines sort the unsplit input (what an engine submits), checked on the exact input doubles.
@@ -519,8 +456,7 @@ int run_check(const CheckCommand& c) {
 
 // --------------------------------------------------------------------------------------------- export
 
-int run_export(const ExportCommand& c) {
-  mesh_format_for(c.output);
+int run(const ExportCommand& c) {
   check_output_path(c.output);
   BspModel model = read_model(c.input);
   std::vector<uint32_t> all(model.triangle_count());

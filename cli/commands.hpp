@@ -1,18 +1,25 @@
 // cli/commands.hpp — the `lucent` commands, one function per command, free of CLI11.
 //
-// main.cpp parses the command line (CLI11 lives there only, it is slow to compile) into the option
-// structs below and calls the command. Commands throw; main maps the exception type to one line on
-// stderr and an exit code (see ExitCode).
+// options.cpp parses the command line (CLI11 lives there only, it is slow to compile) into one of the
+// argument structs below, complete and checked: every option is already converted into the library's
+// own option structs (BuildOptions, LoadOptions, RenderSettings, CompareOptions) or into vectors and
+// enums. main.cpp runs the command. Commands throw; main maps the exception type to one line on stderr
+// and an exit code (see ExitCode).
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "lucent/build.hpp"
+#include "lucent/geometry.hpp"
+#include "lucent/render.hpp"
+#include "lucent/runtime.hpp"
 
 namespace lucent::cli {
 
@@ -36,41 +43,16 @@ class CliError : public std::runtime_error {
   int code_;
 };
 
-/// "X,Y,Z" -> vector; throws CliError(kExitUsage) naming `what` on anything else.
-glm::dvec3 parse_vec3(const std::string& text, const std::string& what);
-
-/// The builder's arithmetic (`--kernel`, `--epsilon`, `--epsilon-absolute`), shared by build and check.
-struct KernelArgs {
-  std::string kernel = "exact";
-  double epsilon = 1e-5;
-  bool epsilon_absolute = false;
-};
-
-/// The splitter's sampling and score (`--candidates`, `--point-candidates`, `--score-sample`,
-/// `--split-weight`, `--free-cut`, `--free-cut-inherit`, `--free-search`, `--free-search-budget`, `--tries`,
-/// `--seed`),
-/// shared by every command that builds.
-struct SplitterArgs {
-  uint32_t candidates = lucent::BuildOptions{}.candidates;
-  uint32_t point_candidates = lucent::BuildOptions{}.point_candidates;
-  uint32_t score_sample = lucent::BuildOptions{}.score_sample;
-  double split_weight = lucent::BuildOptions{}.split_weight;
-  double free_cut = lucent::BuildOptions{}.free_cut;
-  uint32_t free_cut_inherit = lucent::BuildOptions{}.free_cut_inherit;
-  uint32_t free_search = lucent::BuildOptions{}.free_search;
-  uint32_t free_search_budget = lucent::BuildOptions{}.free_search_budget;
-  uint32_t tries = lucent::BuildOptions{}.tries;
-  uint64_t seed = lucent::BuildOptions{}.seed;
+/// An INPUT argument that may be a scene or mesh: the path (or gen:NAME[:JSON]) and how to load it.
+struct InputArgs {
+  std::string path;
+  LoadOptions load;  ///< --color-by (render, compare); build and check load with the defaults
 };
 
 struct BuildCommand {
-  std::string input;
+  InputArgs input;
   std::string output;
-  SplitterArgs splitter;
-  uint32_t threads = 0;
-  uint64_t max_fragments = 0;
-  uint64_t max_memory_mb = 0;
-  KernelArgs arithmetic;
+  BuildOptions options;  ///< splitter, kernel, --threads, --max-fragments, --max-memory-mb
   bool json = false;
 };
 
@@ -81,19 +63,18 @@ struct InfoCommand {
 
 struct OrderCommand {
   std::string input;
-  std::string output;  ///< may be empty: order (and time) only
-  std::string eye;     ///< "X,Y,Z", or empty when ortho is given
-  std::string ortho;   ///< "DX,DY,DZ"
-  std::string method = "bsp";
+  std::string output;      ///< may be empty: order (and time) only
+  View view;               ///< --eye (perspective) or --ortho (orthographic)
+  std::string view_label;  ///< "eye X,Y,Z" or "ortho DX,DY,DZ" as given, for the output's header
+  OrderMethod method = OrderMethod::Bsp;
   uint32_t repeat = 0;
 };
 
 struct CheckCommand {
-  std::string input;
-  std::vector<std::string> eyes;  ///< empty: the scene's cameras, or default_cameras(bounds)
-  std::string method = "bsp";
-  SplitterArgs splitter;
-  KernelArgs arithmetic;
+  InputArgs input;
+  std::vector<glm::dvec3> eyes;  ///< empty: the scene's cameras, or default_cameras(bounds)
+  std::vector<OrderMethod> methods{OrderMethod::Bsp};
+  BuildOptions options;  ///< splitter and kernel
   bool expect_zero = false;
 };
 
@@ -102,48 +83,42 @@ struct ExportCommand {
   std::string output;
 };
 
-/// Camera and picture options shared by `render` and `compare`.
-struct ViewOptions {
-  int camera = 0;      ///< index into the scene's cameras (or the default cameras)
-  std::string eye;     ///< "X,Y,Z": replaces the camera's eye (and target, default the bounds' centre)
-  std::string target;  ///< "X,Y,Z"
-  std::string up;      ///< "X,Y,Z"; empty = the camera's (+Y for --eye)
-  double fov = 0.0;    ///< vertical degrees; 0 = the camera's (45 for --eye)
+/// The camera of `render` and `compare`: one of the scene's, with the options given replacing its parts.
+struct CameraArgs {
+  int camera = 0;                 ///< index into the scene's cameras (or the default cameras)
+  std::optional<glm::dvec3> eye;  ///< replaces the camera (target: --target, or the bounds' centre)
+  std::optional<glm::dvec3> target;
+  std::optional<glm::dvec3> up;  ///< none: the camera's (+Y for --eye)
+  std::optional<double> fov;     ///< vertical degrees; none: the camera's (45 for --eye)
   bool ortho = false;
-  std::string size = "256x256";
-  std::string shading = "flat";
-  std::string blend;  ///< empty = each object's own mode
-  std::string background = "0,0,0,1";
-  std::string color_by = "part";
-  SplitterArgs splitter;
-  int max_layers = 64;  ///< cap of "peel"
 };
 
 struct RenderCommand {
-  std::string input;
+  InputArgs input;
   std::string output;
-  std::string method = "bsp";
-  ViewOptions view;
+  std::string method = "bsp";  ///< a name check_method_name accepts
+  CameraArgs camera;
+  RenderSettings settings;
+  BuildOptions build;                            ///< the splitter of the in-memory build (exact kernel)
+  int max_layers = CompareOptions{}.max_layers;  ///< cap of "peel"
 };
 
 struct CompareCommand {
-  std::string input;
-  std::string output_dir;
-  std::string methods;  ///< comma list; empty = every method
-  std::string reference = "peel";
-  int runs = 3;  ///< timed draws per method; the fastest is reported
-  ViewOptions view;
+  InputArgs input;
+  CameraArgs camera;
+  CompareOptions options;  ///< methods, reference, settings, max_layers, timed_runs, out_dir; not camera
+  BuildOptions build;      ///< the splitter of the in-memory build (exact kernel)
 };
 
-/// Copies the splitter's sampling into the build options.
-void apply_splitter(const SplitterArgs& args, lucent::BuildOptions& options);
+using Command = std::variant<BuildCommand, InfoCommand, OrderCommand, CheckCommand, ExportCommand,
+                             RenderCommand, CompareCommand>;
 
-int run_build(const BuildCommand& command);
-int run_info(const InfoCommand& command);
-int run_order(const OrderCommand& command);
-int run_check(const CheckCommand& command);
-int run_export(const ExportCommand& command);
-int run_render(const RenderCommand& command);
-int run_compare(const CompareCommand& command);
+int run(const BuildCommand& command);
+int run(const InfoCommand& command);
+int run(const OrderCommand& command);
+int run(const CheckCommand& command);
+int run(const ExportCommand& command);
+int run(const RenderCommand& command);
+int run(const CompareCommand& command);
 
 }  // namespace lucent::cli

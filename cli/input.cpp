@@ -20,11 +20,6 @@ bool is_lbsp_path(const std::string& path) {
   return ext == ".lbsp";
 }
 
-void reject_lbsp_input(const std::string& path, const std::string& command) {
-  if (is_lbsp_path(path))
-    throw CliError(kExitUsage, command + " takes a scene or mesh, not a .lbsp (" + path + ")");
-}
-
 namespace {
 void require_file(const std::string& path) {
   std::error_code ec;
@@ -55,26 +50,6 @@ int lbsp_version(const std::string& path) {
   unsigned char head[8] = {};
   if (!in.read(reinterpret_cast<char*>(head), sizeof head) || std::memcmp(head, "LBSP", 4) != 0) return -1;
   return int(uint32_t(head[4]) | uint32_t(head[5]) << 8 | uint32_t(head[6]) << 16 | uint32_t(head[7]) << 24);
-}
-
-std::vector<std::string> split_commas(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    std::size_t end = text.find(',', start);
-    if (end == std::string::npos) end = text.size();
-    if (end > start) out.push_back(text.substr(start, end - start));
-    start = end + 1;
-  }
-  return out;
-}
-
-OrderMethod parse_method(const std::string& name) {
-  try {
-    return parse_order_method(name);
-  } catch (const std::exception&) {
-    throw CliError(kExitUsage, "unknown method '" + name + "' (use bsp, unsorted, object or triangle)");
-  }
 }
 
 }  // namespace lucent::cli

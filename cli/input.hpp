@@ -2,7 +2,6 @@
 #pragma once
 
 #include <string>
-#include <vector>
 
 #include "lucent/geometry.hpp"
 #include "lucent/runtime.hpp"
@@ -11,9 +10,6 @@ namespace lucent::cli {
 
 /// True for a path ending in .lbsp (any case).
 bool is_lbsp_path(const std::string& path);
-
-/// Throws CliError(kExitUsage) when `path` is a .lbsp: `command` needs a scene or mesh.
-void reject_lbsp_input(const std::string& path, const std::string& command);
 
 /// A scene file (.json), a bare mesh (.obj .ply .off .stl), or `gen:NAME[:JSON]` for a procedural scene
 /// (`gen:soup:{"n":1000,"seed":7}`). A missing file is reported by name. Throws InputError / CliError.
@@ -24,11 +20,5 @@ BspModel read_model(const std::string& path);
 
 /// The .lbsp format version from the header (magic "LBSP" then a uint32), or -1 when unreadable.
 int lbsp_version(const std::string& path);
-
-/// "a,b,,c" -> {"a", "b", "c"}.
-std::vector<std::string> split_commas(const std::string& text);
-
-/// parse_order_method with the CLI's usage error.
-OrderMethod parse_method(const std::string& name);
 
 }  // namespace lucent::cli

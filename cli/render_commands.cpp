@@ -26,49 +26,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void check_method(const std::string& method, const std::string& what) {
-  try {
-    check_method_name(method);
-  } catch (const std::invalid_argument&) {
-    throw CliError(kExitUsage, what + ": unknown method '" + method +
-                                   "' (use bsp, unsorted, object, triangle, peel or peel-front:K)");
-  }
-}
-
-RenderSettings parse_settings(const ViewOptions& v) {
-  RenderSettings s;
-  int w = 0, h = 0;
-  char tail = 0;
-  if (std::sscanf(v.size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w <= 0 || h <= 0 || w > 16384 ||
-      h > 16384)
-    throw CliError(kExitUsage, "--size must be WxH with 1..16384 pixels each, got '" + v.size + "'");
-  s.width = w;
-  s.height = h;
-  try {
-    s.shading = parse_shading(v.shading);
-    if (!v.blend.empty()) s.blend = int(parse_blend_name(v.blend));
-  } catch (const std::invalid_argument& e) {
-    throw CliError(kExitUsage, e.what());
-  }
-  std::vector<std::string> bg = split_commas(v.background);
-  bool ok = bg.size() == 4;
-  for (std::size_t k = 0; ok && k < 4; ++k) {
-    char* stop = nullptr;
-    double c = std::strtod(bg[k].c_str(), &stop);
-    ok = *stop == '\0' && c >= 0.0 && c <= 1.0;
-    s.background[k] = float(c);
-  }
-  if (!ok) throw CliError(kExitUsage, "--background must be R,G,B,A in [0,1], got '" + v.background + "'");
-  return s;
-}
-
-ColorBy parse_color_by(const std::string& name) {
-  if (name == "part") return ColorBy::Part;
-  if (name == "face") return ColorBy::Face;
-  if (name == "none") return ColorBy::None;
-  throw CliError(kExitUsage, "--color-by must be part, face or none, got '" + name + "'");
-}
-
 // What both commands draw: the original (unsplit) model and, when needed, the BSP model.
 struct Models {
   BspModel original;
@@ -78,11 +35,11 @@ struct Models {
   std::vector<Camera> cameras;
 };
 
-Models load_models(const std::string& input, const ViewOptions& v, bool need_bsp) {
+Models load_models(const InputArgs& input, const BuildOptions& build, bool need_bsp) {
   Models m;
   Bounds bounds;
-  if (is_lbsp_path(input)) {
-    m.bsp = read_model(input);
+  if (is_lbsp_path(input.path)) {
+    m.bsp = read_model(input.path);
     m.original = m.bsp;
     m.has_bsp = true;
     m.from_lbsp = true;
@@ -91,13 +48,10 @@ Models load_models(const std::string& input, const ViewOptions& v, bool need_bsp
       bounds.max[k] = m.bsp.bounds_max[k];
     }
   } else {
-    LoadOptions lo;
-    lo.color_by = parse_color_by(v.color_by);
-    Scene scene = load_input_scene(input, lo);
+    Scene scene = load_input_scene(input.path, input.load);
     m.original = flat_model(scene);
     if (need_bsp) {
-      BuildOptions bo;
-      apply_splitter(v.splitter, bo);
+      BuildOptions bo = build;
       bo.exact_vertices = false;
       BuildResult built = build_bsp(scene, bo);
       m.bsp = std::move(built.model);
@@ -111,13 +65,13 @@ Models load_models(const std::string& input, const ViewOptions& v, bool need_bsp
   return m;
 }
 
-Camera choose_camera(const Models& m, const ViewOptions& v) {
+Camera choose_camera(const Models& m, const CameraArgs& v) {
   Camera cam;
-  if (!v.eye.empty()) {
+  if (v.eye) {
     cam.name.clear();
-    cam.eye = parse_vec3(v.eye, "--eye");
-    if (!v.target.empty()) {
-      cam.target = parse_vec3(v.target, "--target");
+    cam.eye = *v.eye;
+    if (v.target) {
+      cam.target = *v.target;
     } else {
       const BspModel& b = m.original;
       cam.target = 0.5 * (glm::dvec3(b.bounds_min[0], b.bounds_min[1], b.bounds_min[2]) +
@@ -130,11 +84,8 @@ Camera choose_camera(const Models& m, const ViewOptions& v) {
                                      std::to_string(m.cameras.size() - 1) + ")");
     cam = m.cameras[std::size_t(v.camera)];
   }
-  if (!v.up.empty()) cam.up = parse_vec3(v.up, "--up");
-  if (v.fov != 0.0) {
-    if (!(v.fov > 0.0 && v.fov < 180.0)) throw CliError(kExitUsage, "--fov must be in (0, 180) degrees");
-    cam.fov_deg = v.fov;
-  }
+  if (v.up) cam.up = *v.up;
+  if (v.fov) cam.fov_deg = *v.fov;
   if (v.ortho) cam.orthographic = true;
   if (cam.target == cam.eye) throw CliError(kExitUsage, "the camera's eye and target are the same point");
   return cam;
@@ -150,16 +101,14 @@ std::string describe(const Camera& c) {
 
 }  // namespace
 
-int run_render(const RenderCommand& c) {
-  check_method(c.method, "--method");
-  RenderSettings settings = parse_settings(c.view);
+int run(const RenderCommand& c) {
   check_output_path(c.output);
-  Models m = load_models(c.input, c.view, method_needs_bsp(c.method));
-  Camera camera = choose_camera(m, c.view);
+  Models m = load_models(c.input, c.build, method_needs_bsp(c.method));
+  Camera camera = choose_camera(m, c.camera);
 
   Renderer renderer;
   MethodResult r = render_method(renderer, c.method, m.original, m.has_bsp ? &m.bsp : nullptr, camera,
-                                 settings, c.view.max_layers);
+                                 c.settings, c.max_layers);
   try {
     write_png(c.output, r.image);
   } catch (const std::exception& e) {
@@ -176,32 +125,23 @@ int run_render(const RenderCommand& c) {
   return kExitOk;
 }
 
-int run_compare(const CompareCommand& c) {
-  CompareOptions options;
-  if (!c.methods.empty()) options.methods = split_commas(c.methods);
-  if (options.methods.empty()) throw CliError(kExitUsage, "--methods is empty");
-  for (const std::string& method : options.methods) check_method(method, "--methods");
-  check_method(c.reference, "--reference");
-  options.reference = c.reference;
-  options.settings = parse_settings(c.view);
-  options.max_layers = c.view.max_layers;
-  options.timed_runs = c.runs;
+int run(const CompareCommand& c) {
+  CompareOptions options = c.options;
 
   // The folder is created by compare_methods; its parent must exist and it must not be a file.
   std::error_code ec;
-  fs::path dir(c.output_dir);
+  fs::path dir(options.out_dir);
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
-    throw CliError(kExitIo, "cannot write " + c.output_dir + ": it is a file, not a folder");
+    throw CliError(kExitIo, "cannot write " + options.out_dir + ": it is a file, not a folder");
   if (!fs::exists(dir, ec)) {
     fs::create_directories(dir, ec);
-    if (ec) throw CliError(kExitIo, "cannot create folder " + c.output_dir + ": " + ec.message());
+    if (ec) throw CliError(kExitIo, "cannot create folder " + options.out_dir + ": " + ec.message());
   }
-  options.out_dir = c.output_dir;
 
   bool need_bsp = method_needs_bsp(options.reference);
   for (const std::string& method : options.methods) need_bsp = need_bsp || method_needs_bsp(method);
-  Models m = load_models(c.input, c.view, need_bsp);
-  options.camera = choose_camera(m, c.view);
+  Models m = load_models(c.input, c.build, need_bsp);
+  options.camera = choose_camera(m, c.camera);
 
   std::vector<CompareRow> rows;
   try {
@@ -214,13 +154,13 @@ int run_compare(const CompareCommand& c) {
     throw CliError(kExitIo, e.what());  // a PNG or metrics.json that could not be written
   }
 
-  std::printf("input: %s%s\n", c.input.c_str(),
+  std::printf("input: %s%s\n", c.input.path.c_str(),
               m.from_lbsp ? " (.lbsp: the baselines sort its fragments)" : "");
   std::printf("camera: %s\n", describe(options.camera).c_str());
   std::printf("size: %dx%d, reference: %s\n", options.settings.width, options.settings.height,
               options.reference.c_str());
   std::fputs(format_compare_table(rows).c_str(), stdout);
-  fs::path out(c.output_dir);
+  fs::path out(options.out_dir);
   std::printf("images: %s/<method>.png, diffs: %s/diff-<method>.png\n", out.string().c_str(),
               out.string().c_str());
   std::printf("sheet: %s\n", (out / "sheet.png").string().c_str());
