@@ -13,6 +13,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <initializer_list>
+#include <list>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -239,26 +241,15 @@ void add_lbsp_input(CLI::App* sub, std::string& path) {
 /// The options that only one kernel reads, each with that kernel: the rounded kernels' splitter
 /// (builder/src/build_common.hpp) reads only --candidates, --score-sample, --split-weight and --seed,
 /// and only the double kernel has a tolerance. Given under another --kernel they are refused
-/// (check_kernel_only), not dropped in silence.
+/// (add_kernel_options), not dropped in silence.
 using KernelOnly = std::vector<std::pair<const CLI::Option*, ArithmeticKernel>>;
 
-/// Marks `opt` as read by `kernel` only: its help says so and, with `only`, check_kernel_only refuses it
+/// Marks `opt` as read by `kernel` only: its help says so and, with `only`, add_kernel_options refuses it
 /// under another kernel (render and compare have no --kernel: they build with the exact one).
 CLI::Option* only_for(ArithmeticKernel kernel, CLI::Option* opt, KernelOnly* only) {
   opt->description(std::string(kernel_name(kernel)) + " kernel: " + opt->get_description());
   if (only) only->emplace_back(opt, kernel);
   return opt;
-}
-
-void check_kernel_only(const CLI::App* sub, const KernelOnly& only, ArithmeticKernel kernel) {
-  for (const auto& [opt, reader] : only) {
-    if (opt->count() == 0 || reader == kernel) continue;
-    const std::string applies = reader == ArithmeticKernel::Exact
-                                    ? std::string("the exact kernel only")
-                                    : "--kernel " + std::string(kernel_name(reader)) + " only";
-    throw CliError(kExitUsage, opt->get_name() + " applies to " + applies + ", not --kernel " +
-                                   kernel_name(kernel) + " (see lucent " + sub->get_name() + " --help)");
-  }
 }
 
 /// The splitter's sampling and score, into `o`.
@@ -300,8 +291,10 @@ void add_splitter_options(CLI::App* sub, BuildOptions& o, KernelOnly* only) {
   g->add_option("--seed", o.seed, "seed of the deterministic sampling")->capture_default_str();
 }
 
-/// The builder's arithmetic, into `o`.
-void add_kernel_options(CLI::App* sub, BuildOptions& o, KernelOnly& only) {
+/// The builder's arithmetic, into `o`. `only` holds the options declared so far that one kernel alone
+/// reads; the kernel's own are added, and once the command line is parsed, one given under another
+/// --kernel is refused with a usage error.
+void add_kernel_options(CLI::App* sub, BuildOptions& o, const std::shared_ptr<KernelOnly>& only) {
   CLI::App* g = sub->add_option_group("arithmetic", "how the builder computes (see docs/robustness.md)");
   add_choice(
       g, "--kernel", {ArithmeticKernel::Exact, ArithmeticKernel::Filtered, ArithmeticKernel::Double},
@@ -315,9 +308,19 @@ void add_kernel_options(CLI::App* sub, BuildOptions& o, KernelOnly& only) {
                          "diagonal")
                ->check(CLI::PositiveNumber)
                ->capture_default_str(),
-           &only);
+           only.get());
   only_for(ArithmeticKernel::Double,
-           g->add_flag("--epsilon-absolute", o.epsilon_absolute, "--epsilon is in scene units"), &only);
+           g->add_flag("--epsilon-absolute", o.epsilon_absolute, "--epsilon is in scene units"), only.get());
+  sub->final_callback([sub, &o, only] {
+    for (const auto& [opt, reader] : *only) {
+      if (opt->count() == 0 || reader == o.kernel) continue;
+      const std::string applies = reader == ArithmeticKernel::Exact
+                                      ? std::string("the exact kernel only")
+                                      : "--kernel " + std::string(kernel_name(reader)) + " only";
+      throw CliError(kExitUsage, opt->get_name() + " applies to " + applies + ", not --kernel " +
+                                     kernel_name(o.kernel) + " (see lucent " + sub->get_name() + " --help)");
+    }
+  });
 }
 
 /// The camera of render and compare.
@@ -377,10 +380,11 @@ void add_picture_options(CLI::App* sub, RenderSettings& s) {
 
 // ---- the commands
 
-void add_build(CLI::App* sub, BuildCommand& c, KernelOnly& only) {
+void add_build(CLI::App* sub, BuildCommand& c) {
+  const auto only = std::make_shared<KernelOnly>();
   add_input_options(sub, c.input, false);
   sub->add_option("-o,--output", c.output, "output .lbsp")->required();
-  add_splitter_options(sub, c.options, &only);
+  add_splitter_options(sub, c.options, only.get());
   sub->add_option("--threads", c.options.threads,
                   "worker threads of the exact build (0: one per core); the output is the same for any")
       ->capture_default_str();
@@ -403,28 +407,24 @@ void add_info(CLI::App* sub, InfoCommand& c) {
 void add_order(CLI::App* sub, OrderCommand& c) {
   add_lbsp_input(sub, c.input);
   CLI::App* view = sub->add_option_group("view", "where the triangles are seen from")->require_option(1);
-  view->add_option_function<std::string>(
-          "--eye",
-          [&c](const std::string& text) {
-            const glm::dvec3 e = parse_vec3(text);
-            for (int k = 0; k < 3; ++k) c.view.eye[k] = e[k];
-            c.view.orthographic = false;
-            c.view_label = "eye " + text;
-          },
-          "eye point (perspective)")
-      ->check(accepted_by(parse_vec3))
-      ->type_name("X,Y,Z");
-  view->add_option_function<std::string>(
-          "--ortho",
-          [&c](const std::string& text) {
-            const glm::dvec3 d = parse_direction(text);
-            for (int k = 0; k < 3; ++k) c.view.direction[k] = d[k];
-            c.view.orthographic = true;
-            c.view_label = "ortho " + text;
-          },
-          "view direction (orthographic)")
-      ->check(accepted_by(parse_direction))
-      ->type_name("DX,DY,DZ");
+  // --eye or --ortho: the point or direction goes to `field`, the text as given to the output's label.
+  const auto add_view = [view, &c](const char* name, const char* type,
+                                   glm::dvec3 (*parse)(const std::string&), double(View::*field)[3],
+                                   bool orthographic, const char* help) {
+    view->add_option_function<std::string>(
+            name,
+            [&c, name, parse, field, orthographic](const std::string& text) {
+              const glm::dvec3 v = parse(text);
+              for (int k = 0; k < 3; ++k) (c.view.*field)[k] = v[k];
+              c.view.orthographic = orthographic;
+              c.view_label = std::string(name + 2) + " " + text;  // "eye 0,0,5"
+            },
+            help)
+        ->check(accepted_by(parse))
+        ->type_name(type);
+  };
+  add_view("--eye", "X,Y,Z", parse_vec3, &View::eye, false, "eye point (perspective)");
+  add_view("--ortho", "DX,DY,DZ", parse_direction, &View::direction, true, "view direction (orthographic)");
   add_choice(
       sub, "--method", {OrderMethod::Bsp, OrderMethod::Unsorted, OrderMethod::Object, OrderMethod::Triangle},
       order_method_name, [&c](OrderMethod m) { c.method = m; }, "bsp, unsorted, object or triangle")
@@ -435,7 +435,8 @@ void add_order(CLI::App* sub, OrderCommand& c) {
   sub->add_option("--repeat", c.repeat, "time the order N times and print order_ms_median");
 }
 
-void add_check(CLI::App* sub, CheckCommand& c, KernelOnly& only) {
+void add_check(CLI::App* sub, CheckCommand& c) {
+  const auto only = std::make_shared<KernelOnly>();
   add_input_options(sub, c.input, false);
   sub->add_option_function<std::vector<std::string>>(
          "--eye",
@@ -453,7 +454,7 @@ void add_check(CLI::App* sub, CheckCommand& c, KernelOnly& only) {
       [&c](const std::vector<OrderMethod>& m) { c.methods = m; },
       "bsp, unsorted, object, triangle, or a comma list")
       ->default_str(join_commas(methods));
-  add_splitter_options(sub, c.options, &only);
+  add_splitter_options(sub, c.options, only.get());
   add_kernel_options(sub, c.options, only);
   sub->add_flag("--expect-zero", c.expect_zero, "exit 5 when any violation is found");
 }
@@ -466,6 +467,17 @@ void add_export(CLI::App* sub, ExportCommand& c) {
       ->required();
 }
 
+/// What render and compare share: the camera, the picture, how a mesh is coloured, the splitter of the
+/// in-memory build and the layer cap of peel.
+void add_drawing_options(CLI::App* sub, CameraArgs& camera, RenderSettings& settings, LoadOptions& load,
+                         BuildOptions& build, int& max_layers) {
+  add_camera_options(sub, camera);
+  add_picture_options(sub, settings);
+  add_load_options(sub, load);
+  add_splitter_options(sub, build, nullptr);
+  sub->add_option("--max-layers", max_layers, "layer cap of peel")->capture_default_str();
+}
+
 void add_render(CLI::App* sub, RenderCommand& c) {
   add_input_options(sub, c.input, true);
   add_parsed(
@@ -473,11 +485,7 @@ void add_render(CLI::App* sub, RenderCommand& c) {
       "bsp, unsorted, object, triangle, peel or peel-front:K")
       ->default_str(c.method);
   sub->add_option("-o,--output", c.output, "output .png")->required();
-  add_camera_options(sub, c.camera);
-  add_picture_options(sub, c.settings);
-  add_load_options(sub, c.input.load);
-  add_splitter_options(sub, c.build, nullptr);
-  sub->add_option("--max-layers", c.max_layers, "layer cap of peel")->capture_default_str();
+  add_drawing_options(sub, c.camera, c.settings, c.input.load, c.build, c.max_layers);
 }
 
 void add_compare(CLI::App* sub, CompareCommand& c) {
@@ -495,11 +503,22 @@ void add_compare(CLI::App* sub, CompareCommand& c) {
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   sub->add_option("-o,--output", o.out_dir, "output folder (created)")->required();
-  add_camera_options(sub, c.camera);
-  add_picture_options(sub, o.settings);
-  add_load_options(sub, c.input.load);
-  add_splitter_options(sub, c.build, nullptr);
-  sub->add_option("--max-layers", o.max_layers, "layer cap of peel")->capture_default_str();
+  add_drawing_options(sub, c.camera, o.settings, c.input.load, c.build, o.max_layers);
+}
+
+/// One command: its subcommand and the argument struct its options are bound to (in place: CLI11
+/// keeps references into it, so a Slot never moves).
+struct Slot {
+  CLI::App* sub = nullptr;
+  Command args;
+};
+
+template <class C>
+void add_command(CLI::App& app, std::list<Slot>& slots, const char* name, const char* description,
+                 void (*declare)(CLI::App*, C&)) {
+  Slot& slot = slots.emplace_back();
+  slot.sub = app.add_subcommand(name, description);
+  declare(slot.sub, slot.args.emplace<C>());
 }
 
 }  // namespace
@@ -510,43 +529,21 @@ std::optional<Command> parse_command_line(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough(false);
 
-  BuildCommand build;
-  KernelOnly build_only;
-  CLI::App* build_cmd = app.add_subcommand("build", "build the exact BSP of a scene and write a .lbsp");
-  add_build(build_cmd, build, build_only);
-
-  InfoCommand info;
-  CLI::App* info_cmd =
-      app.add_subcommand("info", "show the header, counts, bounds, build options and objects of a .lbsp");
-  add_info(info_cmd, info);
-
-  OrderCommand order;
-  CLI::App* order_cmd =
-      app.add_subcommand("order", "write the translucent triangles of a .lbsp in draw order");
-  add_order(order_cmd, order);
-
-  CheckCommand check;
-  KernelOnly check_only;
-  CLI::App* check_cmd = app.add_subcommand(
-      "check",
-      "build in memory and count pairs drawn in the wrong order, exactly (baselines sort the unsplit input)");
-  add_check(check_cmd, check, check_only);
-
-  ExportCommand exp;
-  CLI::App* export_cmd =
-      app.add_subcommand("export", "write the split mesh of a .lbsp (all triangles, colours)");
-  add_export(export_cmd, exp);
-
-  RenderCommand render;
-  CLI::App* render_cmd =
-      app.add_subcommand("render", "render a scene, mesh or .lbsp with one method to a PNG");
-  add_render(render_cmd, render);
-
-  CompareCommand compare;
-  CLI::App* compare_cmd = app.add_subcommand(
-      "compare",
-      "render every method, compare each with the reference, write PNGs, diffs, sheet, metrics.json");
-  add_compare(compare_cmd, compare);
+  std::list<Slot> slots;
+  add_command(app, slots, "build", "build the exact BSP of a scene and write a .lbsp", add_build);
+  add_command(app, slots, "info", "show the header, counts, bounds, build options and objects of a .lbsp",
+              add_info);
+  add_command(app, slots, "order", "write the translucent triangles of a .lbsp in draw order", add_order);
+  add_command(app, slots, "check",
+              "build in memory and count pairs drawn in the wrong order, exactly (baselines sort the "
+              "unsplit input)",
+              add_check);
+  add_command(app, slots, "export", "write the split mesh of a .lbsp (all triangles, colours)", add_export);
+  add_command(app, slots, "render", "render a scene, mesh or .lbsp with one method to a PNG", add_render);
+  add_command(app, slots, "compare",
+              "render every method, compare each with the reference, write PNGs, diffs, sheet, "
+              "metrics.json",
+              add_compare);
 
   try {
     app.parse(argc, argv);
@@ -555,22 +552,13 @@ std::optional<Command> parse_command_line(int argc, char** argv) {
       app.exit(e);
       return std::nullopt;
     }
-    throw CliError(kExitUsage, std::string(e.what()) + " (see lucent --help)");
+    std::string help = "lucent --help";
+    for (const Slot& slot : slots)
+      if (slot.sub->parsed()) help = "lucent " + slot.sub->get_name() + " --help";
+    throw CliError(kExitUsage, std::string(e.what()) + " (see " + help + ")");
   }
-
-  if (build_cmd->parsed()) {
-    check_kernel_only(build_cmd, build_only, build.options.kernel);
-    return build;
-  }
-  if (info_cmd->parsed()) return info;
-  if (order_cmd->parsed()) return order;
-  if (check_cmd->parsed()) {
-    check_kernel_only(check_cmd, check_only, check.options.kernel);
-    return check;
-  }
-  if (export_cmd->parsed()) return exp;
-  if (render_cmd->parsed()) return render;
-  if (compare_cmd->parsed()) return compare;
+  for (Slot& slot : slots)
+    if (slot.sub->parsed()) return std::move(slot.args);
   throw CliError(kExitUsage, "no command given (see lucent --help)");
 }
 

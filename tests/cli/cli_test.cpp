@@ -131,6 +131,32 @@ TEST_F(Cli, UsageErrorsExitOne) {
   EXPECT_EQ(lucent({"order", "x.lbsp", "--eye", "1,2,3", "--ortho", "0,0,1"}).code, 1);
 }
 
+TEST_F(Cli, BadOptionValuesAreUsageErrorsBeforeTheInputIsRead) {
+  // Option values are checked while the command line is parsed: the error names the option, exits 1
+  // although the input is missing too, and nothing is written.
+  const std::pair<std::vector<std::string>, std::string> cases[] = {
+      {{"render", "missing.obj", "-o", "a.png", "--eye", "1,2"}, "--eye"},
+      {{"render", "missing.obj", "-o", "a.png", "--up", "1,2,3,4"}, "--up"},
+      {{"render", "missing.obj", "-o", "a.png", "--size", "0x5"}, "--size"},
+      {{"render", "missing.obj", "-o", "a.png", "--background", "1,1,1"}, "--background"},
+      {{"render", "missing.obj", "-o", "a.png", "--fov", "180"}, "--fov"},
+      {{"render", "missing.obj", "-o", "a.png", "--method", "peel-front:0"}, "--method"},
+      {{"compare", "missing.obj", "-o", "cmp", "--methods", ","}, "--methods"},
+      {{"compare", "missing.obj", "-o", "cmp", "--reference", "depth"}, "--reference"},
+      {{"check", "missing.off", "--eye", "1,2,nan"}, "--eye"},
+      {{"check", "missing.off", "--method", "bsp,sorted"}, "--method"},
+      {{"check", "missing.lbsp"}, ".lbsp"},
+      {{"order", "missing.lbsp", "--ortho", "0,0,0"}, "--ortho"},
+      {{"export", "missing.lbsp", "-o", "out.stl"}, "out.stl"},
+  };
+  for (const auto& [args, mentions] : cases) {
+    RunResult r = lucent(args);
+    EXPECT_EQ(r.code, 1) << args[0] << " " << mentions << ": " << r.err;
+    expect_error_line(r, mentions);
+    EXPECT_TRUE(files_except({}).empty()) << args[0] << " " << mentions << " left " << files_except({})[0];
+  }
+}
+
 TEST_F(Cli, MissingInputNamesTheFileAndWritesNothing) {
   struct Case {
     std::vector<std::string> args;
