@@ -65,15 +65,17 @@ void Builder::gather_input() {
       return mix(b[0] ^ mix(b[1] ^ mix(b[2])));
     }
   };
+  std::vector<glm::dvec3>& points = fragments_.points;
+  detail::BigVector<InputTriangle>& tris = fragments_.tris;
   std::size_t corners = 0;
   for (const Object& o : scene_.objects)
     if (o.translucent) corners += 3 * o.mesh.triangles.size();
   FlatMap<glm::dvec3, PointHash> point_ids(corners / 4);
-  tris_.reserve(corners / 3);
+  tris.reserve(corners / 3);
   auto weld = [&](const glm::dvec3& p) {
-    const auto next = static_cast<uint32_t>(points_.size());
+    const auto next = static_cast<uint32_t>(points.size());
     const uint32_t id = point_ids.insert(p, next);
-    if (id == next) points_.push_back(p);
+    if (id == next) points.push_back(p);
     return id;
   };
   detail::for_each_translucent_triangle(scene_, stats_, [&](uint32_t oi, uint32_t ti, uint32_t source) {
@@ -89,41 +91,39 @@ void Builder::gather_input() {
     }
     // validate_scene drops zero-area triangles; a scene made in code may still hold some (corners that
     // weld together, or exactly collinear ones: no plane), and they are dropped here the same way.
-    if (is_degenerate_triangle(points_[it.point[0]], points_[it.point[1]], points_[it.point[2]])) {
+    if (is_degenerate_triangle(points[it.point[0]], points[it.point[1]], points[it.point[2]])) {
       ++stats_.dropped_degenerate;
       return;
     }
-    tris_.push_back(it);
+    tris.push_back(it);
   });
-  stats_.input_triangles = tris_.size();
+  stats_.input_triangles = tris.size();
   stats_.dropped_degenerate += scene_.stats.dropped_degenerate;
 }
 
-// Coplanar triangles get one plane id, so that lines, vertex keys and node membership agree. Candidates
-// come from a hash of the rounded, normalised plane equation; equality is decided exactly. A pair that
-// rounds into different cells is merely not merged, which costs a plane, not correctness.
-void Builder::merge_coplanar_planes() {
-  kernel_ = std::make_unique<Kernel>(points_);
+namespace {
+
+// Each triangle's cell: a hash of its rounded, normalised plane equation (one orientation for both
+// facings of a plane), as (cell, triangle), sorted.
+std::vector<std::pair<uint64_t, uint32_t>> plane_cells(const std::vector<glm::dvec3>& points,
+                                                       const detail::BigVector<InputTriangle>& tris) {
   Bounds b;
-  b.min = b.max = points_.empty() ? glm::dvec3(0.0) : points_[0];
-  for (const auto& p : points_) {
+  b.min = b.max = points.empty() ? glm::dvec3(0.0) : points[0];
+  for (const auto& p : points) {
     b.min = glm::min(b.min, p);
     b.max = glm::max(b.max, p);
   }
   const double scale = std::max(b.diagonal(), 1e-300);
   const glm::dvec3 center = b.center();
-  // Each triangle's cell; then, cell by cell and in triangle order, a triangle joins the first earlier
-  // triangle of its cell on exactly its plane, or defines a plane of its own.
-  std::vector<std::pair<uint64_t, uint32_t>> cells(tris_.size());  // (cell hash, triangle)
-  for (std::size_t i = 0; i < tris_.size(); ++i) {
-    const InputTriangle& t = tris_[i];
-    const glm::dvec3 &a = points_[t.point[0]], &p1 = points_[t.point[1]], &p2 = points_[t.point[2]];
+  std::vector<std::pair<uint64_t, uint32_t>> cells(tris.size());
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    const InputTriangle& t = tris[i];
+    const glm::dvec3 &a = points[t.point[0]], &p1 = points[t.point[1]], &p2 = points[t.point[2]];
     glm::dvec3 n = glm::cross(p1 - a, p2 - a);
     double len = glm::length(n);
     uint64_t h = 0x1234;
     if (len > 0.0 && std::isfinite(len)) {
       n /= len;
-      // One orientation for both facings of a plane.
       int k = std::fabs(n.x) >= std::fabs(n.y) ? (std::fabs(n.x) >= std::fabs(n.z) ? 0 : 2)
                                                : (std::fabs(n.y) >= std::fabs(n.z) ? 1 : 2);
       if (n[k] < 0) n = -n;
@@ -135,7 +135,15 @@ void Builder::merge_coplanar_planes() {
     cells[i] = {h, static_cast<uint32_t>(i)};
   }
   std::sort(cells.begin(), cells.end());
-  detail::BigVector<uint32_t> defining(tris_.size());  // triangle -> the triangle whose plane it gets
+  return cells;
+}
+
+// Per triangle, the triangle whose plane it gets: cell by cell and in triangle order, a triangle
+// joins the first earlier triangle of its cell on exactly its plane, or defines a plane of its own.
+detail::BigVector<uint32_t> defining_triangles(const std::vector<glm::dvec3>& points,
+                                               const detail::BigVector<InputTriangle>& tris,
+                                               const std::vector<std::pair<uint64_t, uint32_t>>& cells) {
+  detail::BigVector<uint32_t> defining(tris.size());
   std::vector<uint32_t> reps;
   for (std::size_t i = 0; i < cells.size();) {
     std::size_t j = i;
@@ -145,10 +153,10 @@ void Builder::merge_coplanar_planes() {
       const uint32_t t = cells[k].second;
       defining[t] = t;
       for (uint32_t r : reps) {
-        const auto& rp = tris_[r].point;
+        const auto& rp = tris[r].point;
         bool same = true;
-        for (uint32_t p : tris_[t].point)
-          same = same && orient(points_[rp[0]], points_[rp[1]], points_[rp[2]], points_[p]) == 0;
+        for (uint32_t p : tris[t].point)
+          same = same && orient(points[rp[0]], points[rp[1]], points[rp[2]], points[p]) == 0;
         if (same) {
           defining[t] = r;
           break;
@@ -158,15 +166,29 @@ void Builder::merge_coplanar_planes() {
     }
     i = j;
   }
+  return defining;
+}
+
+}  // namespace
+
+// Coplanar triangles get one plane id, so that lines, vertex keys and node membership agree. Candidates
+// come from a hash of the rounded, normalised plane equation; equality is decided exactly. A pair that
+// rounds into different cells is merely not merged, which costs a plane, not correctness.
+void Builder::merge_coplanar_planes() {
+  fragments_.kernel = std::make_unique<Kernel>(fragments_.points);
+  Kernel& kernel = *fragments_.kernel;
+  detail::BigVector<InputTriangle>& tris = fragments_.tris;
+  const detail::BigVector<uint32_t> defining =
+      defining_triangles(fragments_.points, tris, plane_cells(fragments_.points, tris));
   // Plane ids in triangle order; the corners of merged triangles are known to lie on their plane.
   std::vector<std::pair<uint32_t, uint32_t>> on_plane;  // (plane, point)
-  for (std::size_t i = 0; i < tris_.size(); ++i) {
-    InputTriangle& t = tris_[i];
+  for (std::size_t i = 0; i < tris.size(); ++i) {
+    InputTriangle& t = tris[i];
     if (defining[i] == i) {
-      t.plane = kernel_->add_plane(t.point[0], t.point[1], t.point[2]);
+      t.plane = kernel.add_plane(t.point[0], t.point[1], t.point[2]);
       continue;
     }
-    t.plane = tris_[defining[i]].plane;
+    t.plane = tris[defining[i]].plane;
     for (uint32_t p : t.point) on_plane.emplace_back(t.plane, p);
   }
   std::sort(on_plane.begin(), on_plane.end());
@@ -177,38 +199,50 @@ void Builder::merge_coplanar_planes() {
     std::size_t j = i;
     for (; j < on_plane.size() && on_plane[j].first == on_plane[i].first; ++j)
       points.push_back(on_plane[j].second);
-    kernel_->add_points_on_plane(on_plane[i].first, points);
+    kernel.add_points_on_plane(on_plane[i].first, points);
     i = j;
   }
 }
 
 // ---------------------------------------------------------------------------------------------------
-// 2. Tree
+// 2. Fragments: interned vertices, exact classification and Sutherland-Hodgman splits
 
-uint32_t Builder::intern(const VertexDef& def) {
-  const auto next = static_cast<uint32_t>(defs_.size());
+Fragments::Fragments(const Fragments& other)
+    : points(other.points),
+      tris(other.tris),
+      kernel(other.kernel ? std::make_unique<Kernel>(*other.kernel, points) : nullptr),
+      defs(other.defs),
+      store(other.store),
+      stats(other.stats),
+      positions_(other.positions_),
+      def_ids_(other.def_ids_),
+      input_vertex_(other.input_vertex_),
+      splits_(other.splits_) {}
+
+uint32_t Fragments::intern(const VertexDef& def) {
+  const auto next = static_cast<uint32_t>(defs.size());
   uint32_t id;
   if (def.kind == VertexKind::Input) {
-    if (input_vertex_.empty()) input_vertex_.assign(points_.size(), kNone);
+    if (input_vertex_.empty()) input_vertex_.assign(points.size(), kNone);
     uint32_t& slot = input_vertex_[def.a];
     if (slot == kNone) slot = next;
     id = slot;
   } else {
     id = def_ids_.insert(def_key(def), next);
   }
-  if (id == next) defs_.push_back(def);
+  if (id == next) defs.push_back(def);
   return id;
 }
 
-const glm::dvec3& Builder::position_of(uint32_t vertex) {
-  if (positions_.size() < defs_.size()) positions_.resize(defs_.size(), glm::dvec3(std::nan("")));
+const glm::dvec3& Fragments::position_of(uint32_t vertex) {
+  if (positions_.size() < defs.size()) positions_.resize(defs.size(), glm::dvec3(std::nan("")));
   glm::dvec3& p = positions_[vertex];
-  if (std::isnan(p.x)) p = kernel_->position(defs_[vertex]);
+  if (std::isnan(p.x)) p = kernel->position(defs[vertex]);
   return p;
 }
 
-uint32_t Builder::vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane) {
-  const InputTriangle& t = tris_[tri];
+uint32_t Fragments::vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane) {
+  const InputTriangle& t = tris[tri];
   VertexDef d;
   if (label & kInputEdge) {
     uint32_t k = label & 3u;
@@ -220,25 +254,48 @@ uint32_t Builder::vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane) {
   return intern(d);
 }
 
-// The polygon against the node's plane, with each vertex's side in `sides` (for split()).
-Placement Builder::classify(uint32_t poly, uint32_t plane, std::vector<int>& sides) {
-  if (tris_[store_.polygons[poly].tri].plane == plane) return Placement::Coplanar;
-  const unsigned seen = vertex_sides(poly, plane, sequential_stats_, &sides);
+// The exact sides of a polygon's vertices against a plane it is not on: bit 0 if one is strictly in
+// front, bit 1 if one is strictly behind. With `sides`, every vertex's side goes there (for split());
+// without, the scan stops at the first two opposite sides.
+unsigned Fragments::vertex_sides(uint32_t poly, uint32_t plane, exact::KernelStats& side_stats,
+                                 std::vector<int>* sides) const {
+  const PolygonStore::Polygon& P = store.polygons[poly];
+  if (sides) sides->resize(P.count);
+  unsigned seen = 0;
+  for (uint32_t i = 0; i < P.count; ++i) {
+    const int s = kernel->side(plane, defs[store.vertex[P.first + i]], side_stats);
+    seen |= unsigned(s > 0) | unsigned(s < 0) << 1;
+    if (sides)
+      (*sides)[i] = s;
+    else if (seen == 3)
+      break;
+  }
+  return seen;
+}
+
+// Whether some vertex of the polygon is strictly in front of the plane and another strictly behind.
+bool Fragments::spans(uint32_t poly, uint32_t plane, exact::KernelStats& side_stats) const {
+  return plane_of(poly) != plane && vertex_sides(poly, plane, side_stats, nullptr) == 3;
+}
+
+Placement Fragments::classify(uint32_t poly, uint32_t plane, std::vector<int>& sides) {
+  if (plane_of(poly) == plane) return Placement::Coplanar;
+  const unsigned seen = vertex_sides(poly, plane, stats, &sides);
   // Neither side: all on the plane, a coplanar triangle whose plane merge was missed.
   return placement_of(seen & 1, seen & 2);
 }
 
 // Sutherland-Hodgman on a convex polygon with exact vertex sides. A new vertex is made only where an
 // edge changes side strictly; vertices on the plane go to both parts. The cut edge gets the plane label.
-void Builder::split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front,
-                    uint32_t* back) {
-  const PolygonStore::Polygon P = store_.polygons[poly];
+void Fragments::split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front,
+                      uint32_t* back) {
+  const PolygonStore::Polygon P = store.polygons[poly];
   std::vector<uint32_t>&fv = split_scratch_[0], &fl = split_scratch_[1], &bv = split_scratch_[2],
   &bl = split_scratch_[3];
   fv.clear(), fl.clear(), bv.clear(), bl.clear();
   for (uint32_t i = 0; i < P.count; ++i) {
     uint32_t j = (i + 1) % P.count;
-    uint32_t vi = store_.vertex[P.first + i], li = store_.label[P.first + i];
+    uint32_t vi = store.vertex[P.first + i], li = store.label[P.first + i];
     int si = sides[i], sj = sides[j];
     if (si >= 0) {
       fv.push_back(vi);
@@ -257,47 +314,91 @@ void Builder::split(uint32_t poly, uint32_t plane, const std::vector<int>& sides
       bl.push_back(si < 0 ? plane : li);
     }
   }
-  *front = store_.add(P.tri, fv.data(), fl.data(), static_cast<uint32_t>(fv.size()));
-  *back = store_.add(P.tri, bv.data(), bl.data(), static_cast<uint32_t>(bv.size()));
-  ++stats_.splits;
-  ++live_;
+  *front = store.add(P.tri, fv.data(), fl.data(), static_cast<uint32_t>(fv.size()));
+  *back = store.add(P.tri, bv.data(), bl.data(), static_cast<uint32_t>(bv.size()));
+  ++splits_;
 }
 
-int Builder::workers() const {
-  const int cores = tbb::info::default_concurrency();
-  return options_.threads ? std::min(int(options_.threads), cores) : cores;
+// The polygon store counted at its next doubling, the vertices (definitions, their table, the position
+// cache), the kernel's planes (interval plane, points, on-plane list: about 160 bytes each), the points
+// and the triangles.
+std::size_t Fragments::bytes() const {
+  const std::size_t polygons = 2 * (store.vertex.capacity() + store.label.capacity()) * sizeof(uint32_t) +
+                               2 * store.polygons.capacity() * sizeof(PolygonStore::Polygon);
+  const std::size_t vertices =
+      defs.capacity() * sizeof(VertexDef) + def_ids_.bytes() + positions_.capacity() * sizeof(glm::dvec3);
+  const std::size_t planes = kernel ? kernel->plane_count() * 160 : 0;
+  return polygons + vertices + planes + points.capacity() * 64 + tris.capacity() * 128;
 }
 
-// Bytes the build holds now, with the next doubling of the polygon store counted as already taken.
-std::size_t Builder::memory_estimate() const {
-  const std::size_t store = 2 * (store_.vertex.capacity() + store_.label.capacity()) * sizeof(uint32_t) +
-                            2 * store_.polygons.capacity() * sizeof(PolygonStore::Polygon);
-  const std::size_t vertices = defs_.capacity() * sizeof(VertexDef) + def_ids_.bytes();
-  const std::size_t nodes = nodes_.capacity() * sizeof(BuildNode) + node_polys_.capacity() * sizeof(uint32_t);
-  // The kernel's planes (interval plane, points, on-plane list: about 160 bytes each), the position
-  // cache, the polygon ids of the levels still to build (each live fragment once, its node's front and
-  // back lists once more), the components and their per-triangle tables.
-  const std::size_t planes = kernel_ ? kernel_->plane_count() * 160 : 0;
-  // The free-plane search: at most a witness per fragment of the levels still to build, and a stamp
-  // per polygon for the builder's own thread and each worker.
-  const int threads = workers();
-  const std::size_t stamps = threads > 1 ? std::size_t(threads) + 1 : 1;
-  const std::size_t search =
-      options_.free_search == 0
-          ? 0
-          : live_ * sizeof(Witness) + store_.polygons.capacity() * sizeof(uint32_t) * stamps;
-  const std::size_t pending =
-      2 * live_ * sizeof(uint32_t) + positions_.capacity() * sizeof(glm::dvec3) + search;
-  const std::size_t components =
-      components_.capacity() * sizeof(Component) +
-      (component_of_.capacity() + component_tris_.capacity() + tri_poly_.capacity()) * sizeof(uint32_t);
-  return store + vertices + nodes + planes + pending + components + points_.capacity() * 64 +
-         tris_.capacity() * 128;
+// ---------------------------------------------------------------------------------------------------
+// 3. Tree
+
+int32_t Tree::add_node(int32_t parent, bool front_side, std::size_t node_depth, uint32_t plane) {
+  auto id = static_cast<int32_t>(nodes.size());
+  nodes.emplace_back();
+  nodes[id].plane = plane;
+  nodes[id].first = static_cast<uint32_t>(node_polys.size());
+  if (parent == kNoChild) {
+    root = id;
+  } else if (front_side) {
+    nodes[parent].front = id;
+  } else {
+    nodes[parent].back = id;
+  }
+  depth = std::max(depth, node_depth);
+  return id;
+}
+
+void Worklist::push_root(std::vector<uint32_t> polys) {
+  next_.push_back({kNoChild, false, std::move(polys), 1, {}, {}});
+  mark_tried(next_.back());
+}
+
+Work& Worklist::push_child(const Work& parent, int32_t id, bool front_side, std::vector<uint32_t> polys,
+                           std::size_t depth, uint64_t which) {
+  Work w{id, front_side, std::move(polys), depth, {}, {}};
+  w.path = mix(mix(parent.path) + which);
+  w.tried = parent.tried;
+  mark_tried(w);
+  next_.push_back(std::move(w));
+  return next_.back();
+}
+
+void Worklist::mark_tried(Work& w) {
+  if (!plan_ || w.tried != kNone || w.polys.size() >= kTryBelow) return;
+  w.tried = plan_->roots++;
+  if (plan_->trial != kNone) plan_->made.push_back(0);
+}
+
+std::vector<Work> Worklist::take_level(bool defer_tried) {
+  std::vector<Work> level = std::move(next_);
+  next_.clear();
+  if (defer_tried) {
+    auto tried =
+        std::stable_partition(level.begin(), level.end(), [](const Work& w) { return w.tried == kNone; });
+    std::move(tried, level.end(), std::back_inserter(deferred_));
+    level.erase(tried, level.end());
+  }
+  return level;
+}
+
+void Worklist::resume_deferred() {
+  next_ = std::move(deferred_);
+  deferred_.clear();
+}
+
+uint64_t Worklist::seed(const Work& w, uint64_t base) const {
+  if (plan_) return mix(plan_->seed(base, w.tried) ^ mix(w.path));
+  const uint64_t place = uint64_t(int64_t(w.parent) + 1) * 2 + (w.front_side ? 1 : 0);
+  return mix(base ^ mix(place));
 }
 
 // Three input points, not on one line, whose coordinate `axis` is exactly c (any in the scene), for
 // the values where a component has its smallest or largest coordinate; null when there are none.
-const uint32_t* Builder::points_at(int axis, double c) {
+const uint32_t* SeparatingPlanes::points_at(const Components& components, const Fragments& f, int axis,
+                                            double c) {
+  const std::vector<glm::dvec3>& points = f.points;
   auto key = [](int a, double x) {
     x = x == 0.0 ? 0.0 : x;  // -0 is +0
     uint64_t bits;
@@ -305,22 +406,22 @@ const uint32_t* Builder::points_at(int axis, double c) {
     return Key128{uint64_t(a), bits};
   };
   if (levels_.empty()) {
-    for (const Component& k : components_)
+    for (const Component& k : components.all())
       for (int e = 0; e < 6; ++e) {
         const auto next = static_cast<uint32_t>(levels_.size());
-        if (level_ids_.insert(key(e / 2, points_[k.extreme[e]][e / 2]), next) == next) levels_.push_back({});
+        if (level_ids_.insert(key(e / 2, points[k.extreme[e]][e / 2]), next) == next) levels_.push_back({});
       }
-    for (uint32_t p = 0; p < points_.size(); ++p)
+    for (uint32_t p = 0; p < points.size(); ++p)
       for (int a = 0; a < 3; ++a) {
-        const uint32_t id = level_ids_.find(key(a, points_[p][a]));
+        const uint32_t id = level_ids_.find(key(a, points[p][a]));
         if (id == kNone) continue;
         Level& l = levels_[id];
-        if (l.count == 3 || (l.count > 0 && points_[p] == points_[l.point[0]]) ||
-            (l.count > 1 && points_[p] == points_[l.point[1]]))
+        if (l.count == 3 || (l.count > 0 && points[p] == points[l.point[0]]) ||
+            (l.count > 1 && points[p] == points[l.point[1]]))
           continue;
         if (l.count == 2) {
           int signs[3];
-          detail::cross_signs(&points_[l.point[0]][0], &points_[l.point[1]][0], &points_[p][0], signs);
+          detail::cross_signs(&points[l.point[0]][0], &points[l.point[1]][0], &points[p][0], signs);
           if (signs[0] == 0 && signs[1] == 0 && signs[2] == 0) continue;  // collinear
         }
         l.point[l.count++] = p;
@@ -334,271 +435,263 @@ const uint32_t* Builder::points_at(int axis, double c) {
 // exactly (a grid of translated spheres has the east poles of a column at one x). Three input points
 // at such a coordinate c span the plane x = c itself, and when no component here reaches across c
 // (its smallest coordinate below c and its largest above, on input doubles) that plane cuts nothing.
-// Of those, the most balanced; kNone if none.
-uint32_t Builder::separating_plane() {
+// Of those, the most balanced.
+uint32_t SeparatingPlanes::find(const Components& components, Fragments& f, BuildStats& stats) {
   uint32_t best_plane[3] = {kNone, kNone, kNone};
   std::size_t best_imbalance = std::size_t(-1);
-  std::vector<uint32_t> order(touched_);
+  std::vector<uint32_t> order(components.touched());
   std::vector<double> suffix_low(order.size() + 1);
   for (int a = 0; a < 3; ++a) {
-    auto low = [&](uint32_t c) { return points_[components_[c].extreme[2 * a]][a]; };
-    auto high = [&](uint32_t c) { return points_[components_[c].extreme[2 * a + 1]][a]; };
+    auto low = [&](uint32_t c) { return f.points[components[c].extreme[2 * a]][a]; };
+    auto high = [&](uint32_t c) { return f.points[components[c].extreme[2 * a + 1]][a]; };
     std::sort(order.begin(), order.end(),
               [&](uint32_t x, uint32_t y) { return high(x) < high(y) || (high(x) == high(y) && x < y); });
     suffix_low[order.size()] = HUGE_VAL;
     for (std::size_t i = order.size(); i-- > 0;) suffix_low[i] = std::min(suffix_low[i + 1], low(order[i]));
     std::size_t total = 0, below = 0;
-    for (uint32_t c : order) total += component_count_[c];
+    for (uint32_t c : order) total += components.here(c);
     for (std::size_t i = 0; i + 1 < order.size(); ++i) {
-      below += component_count_[order[i]];
+      below += components.here(order[i]);
       const double c = high(order[i]);
       if (high(order[i + 1]) == c || suffix_low[i + 1] < c) continue;  // not the last at c, or reached across
       const std::size_t imbalance = below > total - below ? 2 * below - total : total - 2 * below;
       if (imbalance >= best_imbalance) continue;
-      const uint32_t* q = points_at(a, c);
+      const uint32_t* q = points_at(components, f, a, c);
       if (!q) continue;
       best_imbalance = imbalance;
       std::copy(q, q + 3, best_plane);
     }
   }
   if (best_plane[0] == kNone) return kNone;
-  ++stats_.separating_planes;
-  return kernel_->add_plane(best_plane[0], best_plane[1], best_plane[2]);
-}
-
-int32_t Builder::add_node(int32_t parent, bool front_side, std::size_t depth, uint32_t plane) {
-  auto id = static_cast<int32_t>(nodes_.size());
-  nodes_.emplace_back();
-  nodes_[id].plane = plane;
-  nodes_[id].first = static_cast<uint32_t>(node_polys_.size());
-  if (parent == kNoChild) {
-    root_ = id;
-  } else if (front_side) {
-    nodes_[parent].front = id;
-  } else {
-    nodes_[parent].back = id;
-  }
-  stats_.depth = std::max(stats_.depth, depth);
-  return id;
+  ++stats.separating_planes;
+  return f.kernel->add_plane(best_plane[0], best_plane[1], best_plane[2]);
 }
 
 void Builder::check_limits() {
-  if (live_ > max_fragments_)
+  const std::size_t live = fragments_.live();
+  if (live > max_fragments_)
     throw BuildError(scene_.source + ": more than " + std::to_string(max_fragments_) +
                      " fragments (--max-fragments); the input needs more splitting than allowed");
   // The polygon store only grows; check it before it can outgrow the machine (an out-of-memory kill
   // would give the user nothing to go on). Doubling growth: check when a vector is about to grow, and
   // whenever it grew since the last check (one node's splits can pass a whole doubling).
-  const std::size_t capacity = store_.vertex.capacity();
+  const PolygonStore& store = fragments_.store;
+  const std::size_t capacity = store.vertex.capacity();
   const bool grew = capacity != checked_capacity_;
   checked_capacity_ = capacity;
-  if ((grew || store_.vertex.size() + 64 >= capacity) && memory_estimate() > max_memory_)
+  if ((grew || store.vertex.size() + 64 >= capacity) && memory_estimate() > max_memory_)
     throw BuildError(scene_.source + ": the build would need more than " + std::to_string(max_memory_ >> 20) +
-                     " MB (--max-memory-mb) at " + std::to_string(live_) +
+                     " MB (--max-memory-mb) at " + std::to_string(live) +
                      " fragments; the input needs more splitting than fits");
 }
 
-Work Builder::child_work(const Work& parent, int32_t id, bool front_side, std::vector<uint32_t> polys,
-                         std::size_t depth, uint64_t which) {
-  Work w{id, front_side, std::move(polys), depth, {}, {}};
-  w.path = mix(mix(parent.path) + which);
-  w.tried = parent.tried;
-  mark_tried(w);
-  return w;
+int Builder::workers() const {
+  const int cores = tbb::info::default_concurrency();
+  return options_.threads ? std::min(int(options_.threads), cores) : cores;
 }
 
-void Builder::mark_tried(Work& w) {
-  if (!plan_ || w.tried != kNone || w.polys.size() >= kTryBelow) return;
-  w.tried = plan_->roots++;
-  if (plan_->trial != kNone) plan_->made.push_back(0);
+// Bytes the build holds now, with the next doubling of the polygon store counted as already taken.
+std::size_t Builder::memory_estimate() const {
+  // The polygon ids of the levels still to build (each live fragment once, its node's front and back
+  // lists once more), and for the free-plane search at most a witness per fragment of those levels
+  // and a stamp per polygon for the builder's own thread and each worker.
+  const std::size_t live = fragments_.live();
+  const int threads = workers();
+  const std::size_t stamps = threads > 1 ? std::size_t(threads) + 1 : 1;
+  const std::size_t search =
+      options_.free_search == 0
+          ? 0
+          : live * sizeof(Witness) + fragments_.store.polygons.capacity() * sizeof(uint32_t) * stamps;
+  const std::size_t pending = 2 * live * sizeof(uint32_t) + search;
+  return fragments_.bytes() + tree_.bytes() + pending + components_.bytes() + shells_.bytes();
 }
 
 void Builder::start_tree() {
-  for (uint32_t i = 0; i < tris_.size(); ++i) {
-    const auto& t = tris_[i];
-    const uint32_t v[3] = {intern({VertexKind::Input, t.point[0], 0, 0}),
-                           intern({VertexKind::Input, t.point[1], 0, 0}),
-                           intern({VertexKind::Input, t.point[2], 0, 0})};
+  for (uint32_t i = 0; i < fragments_.tris.size(); ++i) {
+    const auto& t = fragments_.tris[i];
+    const uint32_t v[3] = {fragments_.intern({VertexKind::Input, t.point[0], 0, 0}),
+                           fragments_.intern({VertexKind::Input, t.point[1], 0, 0}),
+                           fragments_.intern({VertexKind::Input, t.point[2], 0, 0})};
     const uint32_t l[3] = {kInputEdge | 0u, kInputEdge | 1u, kInputEdge | 2u};
-    store_.add(i, v, l, 3);
+    fragments_.store.add(i, v, l, 3);
   }
-  if (tris_.empty()) return;
-  find_components();
-
-  std::vector<uint32_t> all(tris_.size());
+  if (fragments_.tris.empty()) return;
+  components_.find(fragments_);
+  std::vector<uint32_t> all(fragments_.tris.size());
   std::iota(all.begin(), all.end(), 0u);
-  stack_.push_back({kNoChild, false, std::move(all), 1, {}, {}});
-  mark_tried(stack_.back());
-  live_ = tris_.size();
+  todo_.push_root(std::move(all));
 }
 
+// A node of the level being built.
+struct Builder::Item {
+  Work work;
+  // A separating plane, else the splitter's choice. plane kNone: the plane through `points`,
+  // registered when the node is made.
+  SplitterChoice choice;
+};
+
+// Where a level's splitters are scored: in the builder's thread, or (made at the first level worth
+// threads: starting TBB costs about a millisecond) on an arena with a scratch per worker. More threads
+// than cores would only wait (and make TBB warn): the count is capped, which changes nothing in the
+// result.
+struct Builder::Threads {
+  std::optional<tbb::task_arena> arena;
+  std::optional<tbb::enumerable_thread_specific<Splitter::Scratch>> scratch;  // parallel levels only
+  Splitter::Scratch own;
+};
+
+// Level by level: the nodes of one level are independent, so their splitters (the scoring is most of
+// the side tests: BuildStats::scoring_side_tests) are chosen in parallel, read-only; everything that
+// creates vertices, polygons, nodes or planes runs in one thread, in the level's order. The tree is
+// therefore the same for any thread count.
 void Builder::grow_tree(bool defer_tried) {
   std::vector<int> sides;
-  std::size_t next_report = placed_;
-  // Level by level: the nodes of one level are independent, so their splitters (the scoring is most
-  // of the side tests: BuildStats::scoring_side_tests) are chosen in parallel, read-only; everything that
-  // creates vertices, polygons, nodes or planes runs in one thread, in the level's order. The tree is
-  // therefore the same for any thread count.
-  struct Item {
-    Work work;
-    // A separating plane, else choose_splitter's winner. plane kNone: the plane through `points`,
-    // registered when the node is made.
-    SplitterChoice choice;
-  };
+  next_report_ = tree_.placed;
   std::vector<Item> items;
-  std::vector<uint32_t> to_score;
-  // Made at the first level worth threads (starting TBB costs about a millisecond). More threads than
-  // cores would only wait (and make TBB warn): the count is capped, which changes nothing in the result.
-  std::optional<tbb::task_arena> arena;
-  std::optional<tbb::enumerable_thread_specific<Scratch>> scratch;  // parallel levels only
-  Scratch own;
-  while (!stack_.empty()) {
-    std::vector<Work> level = std::move(stack_);
-    stack_.clear();
-    if (defer_tried) {
-      auto tried =
-          std::stable_partition(level.begin(), level.end(), [](const Work& w) { return w.tried == kNone; });
-      std::move(tried, level.end(), std::back_inserter(deferred_));
-      level.erase(tried, level.end());
-    }
-    // 1. Convex chains (they push what is left below them to the next level) and separating planes.
+  Threads threads;
+  while (!todo_.empty()) {
+    std::vector<Work> level = todo_.take_level(defer_tried);
     items.clear();
-    for (Work& w : level) {
-      group_node(w.polys);
-      const std::size_t made = defs_.size();
-      if (eligible_components_ > 0 && try_convex_chain(w)) {
-        record_made(w.tried, defs_.size() - made);
-        check_limits();
-        continue;
-      }
-      const uint32_t separating = touched_.size() > 1 ? separating_plane() : kNone;
-      items.push_back({std::move(w), {}});
-      items.back().choice.plane = separating;
-    }
+    chains_and_separators(level, items);
     level.clear();
     level.shrink_to_fit();
-    // 2. The scored splitters. The seed is the node's place in the tree: its parent and side, or under
-    // a TryPlan its path, with the trial's seed in a tried subtree.
-    to_score.clear();
-    for (uint32_t i = 0; i < items.size(); ++i)
-      if (items[i].choice.plane == kNone) to_score.push_back(i);
-    auto score = [&](uint32_t i, Scratch& local) {
-      const Work& w = items[i].work;
-      const uint64_t place = uint64_t(int64_t(w.parent) + 1) * 2 + (w.front_side ? 1 : 0);
-      const uint64_t seed =
-          plan_ ? mix(plan_->seed(options_.seed, w.tried) ^ mix(w.path)) : mix(options_.seed ^ mix(place));
-      choose_splitter(w, seed, local, items[i].choice);
-    };
-    // Worth threads (and starting TBB's) only when the level has some scoring to share out.
-    std::size_t level_work = 0;
-    for (uint32_t i : to_score)
-      level_work += std::min<std::size_t>(items[i].work.polys.size(), options_.score_sample);
-    if (workers() == 1 || to_score.size() < 2 || level_work < 1024) {
-      for (uint32_t i : to_score) score(i, own);
-    } else {
-      if (!arena) {
-        arena.emplace(workers());
-        scratch.emplace();
-      }
-      arena->execute([&] {
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, to_score.size(), 8),
-                          [&](const tbb::blocked_range<std::size_t>& r) {
-                            Scratch& local = scratch->local();
-                            for (std::size_t k = r.begin(); k != r.end(); ++k) score(to_score[k], local);
-                          });
-      });
-    }
-    // 3. Nodes, classification and splits, in order.
-    for (Item& item : items) {
-      Work& w = item.work;
-      group_node(w.polys);
-      SplitterChoice& choice = item.choice;
-      if (choice.plane == kNone) {
-        choice.plane = kernel_->add_plane(choice.points[0], choice.points[1], choice.points[2]);
-        ++stats_.point_planes;
-      }
-      stats_.inherited_free_cuts_tried += choice.inherited_tried;
-      stats_.inherited_free_cuts += choice.inherited ? 1 : 0;
-      stats_.free_search_tests += choice.search_tests;
-      stats_.searched_free_cuts += choice.searched ? 1 : 0;
-      if (choice.witnesses.empty()) choice.witnesses = std::move(w.witnesses);  // not searched here
-      const int32_t id = add_node(w.parent, w.front_side, w.depth, choice.plane);
-      const uint32_t plane = choice.plane;
-      // A component whose ball is proven strictly on one side moves there whole, unclassified.
-      bool moves = false;
-      for (uint32_t c : touched_) {
-        component_side_[c] = 0;
-        if (touched_.size() < 2 || component_count_[c] < 4) continue;
-        const Component& k = components_[c];
-        if (kernel_->ball_on_side(plane, k.center, k.radius, 1))
-          component_side_[c] = 1;
-        else if (kernel_->ball_on_side(plane, k.center, k.radius, -1))
-          component_side_[c] = -1;
-        moves |= component_side_[c] != 0;
-      }
-      std::vector<uint32_t> front, back;
-      const std::size_t splits_before = stats_.splits, on_before = nodes_[id].count, made = defs_.size();
-      // A polygon of a component that moves whole is placed with it, unclassified.
-      auto place = [&](uint32_t p) {
-        if (moves) {
-          const int8_t whole = component_side_[component_of_[store_.polygons[p].tri]];
-          if (whole != 0) return whole > 0 ? Placement::Front : Placement::Back;
-        }
-        return classify(p, plane, sides);
-      };
-      detail::partition_node(
-          w.polys, place, [&](uint32_t p) { add_to_node(id, p); },
-          [&](uint32_t p, uint32_t* f, uint32_t* b) { split(p, plane, sides, f, b); }, front, back);
-      const std::size_t spans = stats_.splits - splits_before;
-      stats_.add_node_splits(w.polys.size(), spans);
-      record_made(w.tried, defs_.size() - made);
-      if (choice.searched && !choice.whole) {
-        // The search tested the plane against every polygon of the node: it must split none (with a
-        // sample of every polygon, the check below has it).
-        ++stats_.scoring_checked;
-        stats_.scoring_mismatches += spans != 0;
-      }
-      if (choice.whole) {
-        // Scored on every polygon: the sampled tests must have decided as classification did.
-        PlaneCounts exact;
-        exact.spans = spans;
-        exact.on = nodes_[id].count - on_before;
-        exact.front = front.size() - spans;
-        exact.back = back.size() - spans;
-        ++stats_.scoring_checked;
-        stats_.scoring_mismatches += !(exact == *choice.whole);
-      }
-      placed_ += nodes_[id].count;
-      check_limits();
-      if (placed_ >= next_report) {
-        progress("tree", double(placed_) / double(live_));
-        next_report = placed_ + std::max<std::size_t>(1, live_ / 100);
-      }
-      w.polys.clear();
-      w.polys.shrink_to_fit();
-      if (!front.empty()) {
-        stack_.push_back(child_work(w, id, true, std::move(front), w.depth + 1, 1));
-        stack_.back().free_cuts = choice.free_cuts;
-        stack_.back().witnesses = choice.witnesses;
-      }
-      if (!back.empty()) {
-        stack_.push_back(child_work(w, id, false, std::move(back), w.depth + 1, 0));
-        stack_.back().free_cuts = std::move(choice.free_cuts);
-        stack_.back().witnesses = std::move(choice.witnesses);
-      }
-    }
+    score_splitters(items, threads);
+    for (Item& item : items) build_node(item, sides);
   }
-  kernel_->add_stats(own.stats);
-  stats_.scoring_side_tests += own.stats.side_tests;
-  if (scratch)
-    for (const Scratch& local : *scratch) {
-      kernel_->add_stats(local.stats);
+  fragments_.kernel->add_stats(threads.own.stats);
+  stats_.scoring_side_tests += threads.own.stats.side_tests;
+  if (threads.scratch)
+    for (const Splitter::Scratch& local : *threads.scratch) {
+      fragments_.kernel->add_stats(local.stats);
       stats_.scoring_side_tests += local.stats.side_tests;
     }
-  stats_.nodes = nodes_.size();
-  if (deferred_.empty()) {
-    shell_cache_.clear();
-    shell_cache_.shrink_to_fit();
+  stats_.nodes = tree_.nodes.size();
+  stats_.depth = tree_.depth;
+  stats_.splits = fragments_.splits();
+  if (!todo_.has_deferred()) shells_.release();
+}
+
+// A level's first step: convex chains (they push what is left below them to the next level), and
+// separating planes for the nodes that hold several components. The other nodes go to `items`.
+void Builder::chains_and_separators(std::vector<Work>& level, std::vector<Item>& items) {
+  BuildContext at{fragments_, tree_, todo_, stats_};
+  for (Work& w : level) {
+    components_.group(fragments_, w.polys);
+    const std::size_t made = fragments_.defs.size();
+    if (components_.eligible() > 0 && shells_.try_chain(w, components_, at)) {
+      todo_.record_made(w.tried, fragments_.defs.size() - made);
+      check_limits();
+      continue;
+    }
+    const uint32_t separating =
+        components_.touched().size() > 1 ? separating_.find(components_, fragments_, stats_) : kNone;
+    items.push_back({std::move(w), {}});
+    items.back().choice.plane = separating;
+  }
+}
+
+// The scored splitters, in parallel when the level has some scoring to share out.
+void Builder::score_splitters(std::vector<Item>& items, Threads& threads) {
+  std::vector<uint32_t> to_score;
+  for (uint32_t i = 0; i < items.size(); ++i)
+    if (items[i].choice.plane == kNone) to_score.push_back(i);
+  const Splitter splitter(fragments_, options_);
+  auto score = [&](uint32_t i, Splitter::Scratch& local) {
+    const Work& w = items[i].work;
+    splitter.choose(w, todo_.seed(w, options_.seed), local, items[i].choice);
+  };
+  std::size_t level_work = 0;
+  for (uint32_t i : to_score)
+    level_work += std::min<std::size_t>(items[i].work.polys.size(), options_.score_sample);
+  if (workers() == 1 || to_score.size() < 2 || level_work < 1024) {
+    for (uint32_t i : to_score) score(i, threads.own);
+    return;
+  }
+  if (!threads.arena) {
+    threads.arena.emplace(workers());
+    threads.scratch.emplace();
+  }
+  threads.arena->execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, to_score.size(), 8),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        Splitter::Scratch& local = threads.scratch->local();
+                        for (std::size_t k = r.begin(); k != r.end(); ++k) score(to_score[k], local);
+                      });
+  });
+}
+
+// A node with its plane: its polygons classified (a component proven on one side moves there whole,
+// unclassified), split where they span it, and its children pushed.
+void Builder::build_node(Item& item, std::vector<int>& sides) {
+  Work& w = item.work;
+  components_.group(fragments_, w.polys);
+  SplitterChoice& choice = item.choice;
+  if (choice.plane == kNone) {
+    choice.plane = fragments_.kernel->add_plane(choice.points[0], choice.points[1], choice.points[2]);
+    ++stats_.point_planes;
+  }
+  stats_.inherited_free_cuts_tried += choice.inherited_tried;
+  stats_.inherited_free_cuts += choice.inherited ? 1 : 0;
+  stats_.free_search_tests += choice.search_tests;
+  stats_.searched_free_cuts += choice.searched ? 1 : 0;
+  if (choice.witnesses.empty()) choice.witnesses = std::move(w.witnesses);  // not searched here
+  const int32_t id = tree_.add_node(w.parent, w.front_side, w.depth, choice.plane);
+  const uint32_t plane = choice.plane;
+  const bool moves = components_.sort_wholes(*fragments_.kernel, plane);
+  std::vector<uint32_t> front, back;
+  const std::size_t splits_before = fragments_.splits(), on_before = tree_.nodes[id].count,
+                    made = fragments_.defs.size();
+  auto place = [&](uint32_t p) {
+    if (moves) {
+      const int8_t whole = components_.whole_side(fragments_, p);
+      if (whole != 0) return whole > 0 ? Placement::Front : Placement::Back;
+    }
+    return fragments_.classify(p, plane, sides);
+  };
+  detail::partition_node(
+      w.polys, place, [&](uint32_t p) { tree_.add_to_node(id, p); },
+      [&](uint32_t p, uint32_t* f, uint32_t* b) { fragments_.split(p, plane, sides, f, b); }, front, back);
+  const std::size_t spans = fragments_.splits() - splits_before;
+  stats_.add_node_splits(w.polys.size(), spans);
+  todo_.record_made(w.tried, fragments_.defs.size() - made);
+  check_scoring(choice, tree_.nodes[id], on_before, spans, front.size(), back.size());
+  tree_.placed += tree_.nodes[id].count;
+  check_limits();
+  if (tree_.placed >= next_report_) {
+    progress("tree", double(tree_.placed) / double(fragments_.live()));
+    next_report_ = tree_.placed + std::max<std::size_t>(1, fragments_.live() / 100);
+  }
+  w.polys.clear();
+  w.polys.shrink_to_fit();
+  if (!front.empty()) {
+    Work& child = todo_.push_child(w, id, true, std::move(front), w.depth + 1, 1);
+    child.free_cuts = choice.free_cuts;
+    child.witnesses = choice.witnesses;
+  }
+  if (!back.empty()) {
+    Work& child = todo_.push_child(w, id, false, std::move(back), w.depth + 1, 0);
+    child.free_cuts = std::move(choice.free_cuts);
+    child.witnesses = std::move(choice.witnesses);
+  }
+}
+
+// The splitter's tests against the node's classification: a plane the free-plane search proposed
+// must split none of the node's polygons (it tested them all), and counts scored on a sample of every
+// polygon must be exactly the classification's.
+void Builder::check_scoring(const SplitterChoice& choice, const BuildNode& node, std::size_t on_before,
+                            std::size_t spans, std::size_t front, std::size_t back) {
+  if (choice.searched && !choice.whole) {
+    ++stats_.scoring_checked;
+    stats_.scoring_mismatches += spans != 0;
+  }
+  if (choice.whole) {
+    PlaneCounts exact;
+    exact.spans = spans;
+    exact.on = node.count - on_before;
+    exact.front = front - spans;
+    exact.back = back - spans;
+    ++stats_.scoring_checked;
+    stats_.scoring_mismatches += !(exact == *choice.whole);
   }
 }
 
@@ -635,18 +728,18 @@ void Builder::build_top() {
 
 void Builder::build_subtrees() {
   lap_ = std::chrono::steady_clock::now();
-  stack_ = std::move(deferred_);
-  deferred_.clear();
+  todo_.resume_deferred();
   grow_tree();
   lap(stats_.tree_seconds);
 }
 
 BuildResult Builder::finish() {
   progress("tjunctions", 0.0);
-  repair_tjunctions();
+  Output output(scene_, fragments_, tree_, stats_);
+  output.repair_tjunctions();
   lap(stats_.tjunction_seconds);
   BuildResult result;
-  emit_model(result);
+  output.emit_model(result, options_.exact_vertices, progress_);
   lap(stats_.output_seconds);
   stats_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 
@@ -658,23 +751,23 @@ BuildResult Builder::finish() {
   info.dropped_degenerate = stats_.dropped_degenerate;
   info.depth = static_cast<uint32_t>(stats_.depth);
   info.build_seconds = 0.0;  // kept out of the file so that builds are byte-identical
-  kernel_->add_stats(sequential_stats_);
-  stats_.side_tests = kernel_->stats().side_tests;
-  stats_.exact_fallbacks = kernel_->stats().exact_fallbacks;
+  Kernel& kernel = *fragments_.kernel;
+  kernel.add_stats(fragments_.stats);
+  stats_.side_tests = kernel.stats().side_tests;
+  stats_.exact_fallbacks = kernel.stats().exact_fallbacks;
   result.stats = stats_;
   progress("done", 1.0);
   return result;
 }
 
 void Builder::set_limits() {
-  max_fragments_ = options_.max_fragments ? options_.max_fragments : 16 * tris_.size() + 1000000;
+  max_fragments_ = options_.max_fragments ? options_.max_fragments : 16 * fragments_.tris.size() + 1000000;
   max_memory_ = detail::memory_limit(options_);
 }
 
 Builder::Builder(const Builder& top, TryPlan* plan, Progress progress) : Builder(top) {
-  plan_ = plan;
+  todo_.set_plan(plan);
   progress_ = std::move(progress);
-  kernel_ = std::make_shared<Kernel>(*top.kernel_, points_);
 }
 
 // BuildOptions::tries (see TryPlan): the top once, the trials from copies of it, then the tried

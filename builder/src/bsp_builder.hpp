@@ -1,7 +1,17 @@
-// The exact BSP builder's declarations, shared by its translation units (private to lucent_build):
-// bsp_build.cpp (input, tree, the entry point; its opening comment is the overview), bsp_splitter.cpp
-// (choosing a node's plane), convex_shells.cpp (closed convex components laid out as chains) and
-// bsp_output.cpp (T-junction repair, triangulation, the model).
+// The exact BSP builder's declarations, shared by its translation units (private to lucent_build).
+// bsp_build.cpp's opening comment is the overview. The builder is made of parts, each with its own
+// state and only the others' state it needs, passed in:
+//  - Fragments: the input (welded points, triangles, merged planes in the exact kernel) and the
+//    fragments cut from it, with the exact operations on them (classify, split); bsp_build.cpp.
+//  - Tree and Worklist: the nodes made so far, and the nodes still to build; bsp_build.cpp.
+//  - Components and ConvexShells: the input's connected components (whole-component moves, the
+//    separating planes between them) and closed convex components laid out as chains;
+//    convex_shells.cpp (SeparatingPlanes in bsp_build.cpp).
+//  - Splitter: choosing a node's plane (sampling, scoring, the free-plane search), read-only on the
+//    fragments, with per-thread scratch; bsp_splitter.cpp.
+//  - Output: T-junction repair, triangulation and the model; bsp_output.cpp.
+//  - Builder: the phases in order, the level-by-level growth of the tree and the limits;
+//    bsp_build.cpp.
 #pragma once
 
 #include <algorithm>
@@ -148,52 +158,77 @@ struct PolygonStore {
   }
 };
 
+// The input and the fragments the tree cuts from it: the welded points, the input triangles and their
+// merged support planes (in the exact kernel), the vertex definitions (each interned once) and the
+// polygon store; with the exact operations on fragments. Every side test of the builder is made here
+// or by the kernel, on input doubles.
+class Fragments {
+ public:
+  Fragments() = default;
+  // A copy for a trial (TryPlan) has a kernel of its own, over its own points.
+  Fragments(const Fragments& other);
+  Fragments& operator=(const Fragments&) = delete;
+
+  std::vector<glm::dvec3> points;
+  detail::BigVector<InputTriangle> tris;
+  std::unique_ptr<Kernel> kernel;
+  detail::BigVector<VertexDef> defs;
+  PolygonStore store;
+  exact::KernelStats stats;  // side tests of classify() in the builder's own thread
+
+  /// The support plane of polygon `poly`'s input triangle.
+  uint32_t plane_of(uint32_t poly) const { return tris[store.polygons[poly].tri].plane; }
+  /// The id of the vertex with that definition, made when new.
+  uint32_t intern(const VertexDef& def);
+  /// The vertex's position, rounded (cached).
+  const glm::dvec3& position_of(uint32_t vertex);
+  /// The polygon against `plane`, with each vertex's side in `sides` (for split()).
+  Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
+  /// Cuts a spanning polygon in two by the sides classify() found.
+  void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
+  unsigned vertex_sides(uint32_t poly, uint32_t plane, exact::KernelStats& stats,
+                        std::vector<int>* sides) const;
+  bool spans(uint32_t poly, uint32_t plane, exact::KernelStats& stats) const;
+  std::size_t splits() const { return splits_; }
+  /// Fragments in the tree: one per input triangle, one more per split.
+  std::size_t live() const { return tris.size() + splits_; }
+  /// Bytes held: the store counted at its next doubling, vertices, planes, points, triangles.
+  std::size_t bytes() const;
+
+ private:
+  uint32_t vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane);
+
+  detail::BigVector<glm::dvec3> positions_;   // cache of kernel->position, NaN until computed
+  FlatMap<Key128, Key128Hash> def_ids_;       // vertices on edges and of three planes
+  detail::BigVector<uint32_t> input_vertex_;  // input point -> its vertex, kNone until used
+  std::vector<uint32_t> split_scratch_[4];
+  std::size_t splits_ = 0;
+};
+
 struct BuildNode {
   uint32_t plane = 0;
   int32_t front = kNoChild;
   int32_t back = kNoChild;
-  uint32_t first = 0, count = 0;  // the polygons coplanar with the plane: node_polys_[first, first + count)
+  uint32_t first = 0,
+           count = 0;  // the polygons coplanar with the plane: Tree::node_polys[first, first + count)
 };
 
-// A connected component of the input (triangles sharing points), a candidate convex shell.
-struct Component {
-  uint32_t first = 0, count = 0;  // its triangles: component_tris_[first, first + count), ascending
-  glm::dvec3 center{0.0};
-  double radius = 0.0;       // proven: every point of the component is within radius of center
-  uint32_t extreme[6] = {};  // points of smallest and largest x, y, z (the first such point)
-  bool eligible = true;      // not yet split, certificate not yet failed
-  int8_t certified = -1;     // the convex-shell certificate: -1 not tried yet, 0 failed, 1 holds
-};
+// The tree as built so far: nodes in the order made. Polygons join the newest node only, so each
+// node's polygons are contiguous in node_polys.
+struct Tree {
+  detail::BigVector<BuildNode> nodes;
+  detail::BigVector<uint32_t> node_polys;
+  int32_t root = kNoChild;
+  std::size_t placed = 0;  // fragments stored at a node
+  std::size_t depth = 0;   // of the deepest node
 
-// The certificate of a convex shell (see certify_convex_shell): its surface after the edge flips that
-// make it convex is the boundary of a convex body K whose vertices are exactly the component's points.
-struct ConvexShell {
-  glm::dvec3 inside{0.0};                // a point strictly inside K
-  std::vector<uint32_t> hull_tris;       // input triangles that are faces of K's boundary, ascending
-  std::vector<uint32_t> reflex_tris;     // the others (flipped away; chords of K), ascending
-  std::vector<uint32_t> points;          // K's vertices (point ids) by local id
-  std::vector<uint32_t> adj_first, adj;  // edges of K's triangulated boundary, CSR over local ids
-};
-
-// A candidate plane's placements of a node's fragments (a sample's, when scoring), and its score.
-struct PlaneCounts {
-  std::size_t front = 0, back = 0, spans = 0, on = 0;
-  // sides: bit 0 a vertex in front, bit 1 one behind (compares, not a branch or a table: front and
-  // back alternate unpredictably from polygon to polygon).
-  void add_sides(unsigned sides) {
-    front += sides == 1;
-    back += sides == 2;
-    spans += sides == 3;
-    on += sides == 0;
+  int32_t add_node(int32_t parent, bool front_side, std::size_t depth, uint32_t plane);
+  void add_to_node(int32_t id, uint32_t poly) {
+    node_polys.push_back(poly);
+    ++nodes[id].count;
   }
-  // The splitter's score (Builder::choose_splitter), lower is better.
-  double score(const BuildOptions& o) const {
-    constexpr double kOnWeight = 4.0;
-    return o.split_weight * double(spans) + std::fabs(double(front) - double(back)) - kOnWeight * double(on) -
-           (spans == 0 ? o.free_cut : 0.0);
-  }
-  bool operator==(const PlaneCounts& o) const {
-    return front == o.front && back == o.back && spans == o.spans && on == o.on;
+  std::size_t bytes() const {
+    return nodes.capacity() * sizeof(BuildNode) + node_polys.capacity() * sizeof(uint32_t);
   }
 };
 
@@ -210,24 +245,6 @@ struct PlaneChoice {
 struct Witness {
   uint32_t plane = kNone;
   uint32_t poly = kNone;
-};
-
-// What Builder::choose_splitter decided for a node.
-struct SplitterChoice {
-  uint32_t plane = kNone;  // a support plane, or kNone: the plane through `points` (three input points)
-  std::array<uint32_t, 3> points{kNone, kNone, kNone};
-  // When the winner is a free cut: the other free cuts scored, best first, for the children to try.
-  std::vector<PlaneChoice> free_cuts;
-  // The winner's counts when it was scored on a sample of every polygon (for build_tree's check
-  // against the classification), else empty.
-  std::optional<PlaneCounts> whole;
-  uint32_t inherited_tried = 0;  // the parent's free cuts tested here (one pass over the sample each)
-  bool inherited = false;        // the winner is one of them, taken unscored
-  // The free-plane search: what the node knows of its support planes, ascending by plane, for the
-  // children; the fragments it tested; whether the winner is a free plane only the search proposed.
-  std::vector<Witness> witnesses;
-  std::size_t search_tests = 0;
-  bool searched = false;
 };
 
 // A node still to build: the polygons that reach it and where it hangs.
@@ -272,58 +289,205 @@ struct TryPlan {
   }
 };
 
-class Builder {
+// The nodes still to build, a level at a time, and (under a TryPlan) the tried subtrees they are in.
+class Worklist {
  public:
-  using Progress = std::function<void(const char* phase, double fraction)>;
-  Builder(const Scene& scene, const BuildOptions& options, TryPlan* plan = nullptr)
-      : scene_(scene), options_(options), plan_(plan), progress_(options.progress) {}
-  /// A copy of `top` after build_top(), for a trial (plan->trial, vertices made per root in plan->made),
-  /// reporting its tree's progress to `progress`.
-  Builder(const Builder& top, TryPlan* plan, Progress progress);
-
-  BuildResult run();
-  /// Under a TryPlan: the input and the tree down to the tried subtrees' roots.
-  void build_top();
-  /// After build_top() (on the builder itself or a copy): the tried subtrees.
-  void build_subtrees();
-  /// After the tree: T-junctions and the model.
-  BuildResult finish();
-
- private:
-  Builder(const Builder&) = default;  // for the trials' constructor: it gives the copy its own kernel
-  void prepare();
-  void gather_input();
-  void set_limits();
-  void merge_coplanar_planes();
-  void start_tree();
-  // The levels on the stack, down to the leaves; with defer_tried, the tried subtrees' roots go to
-  // deferred_ instead (build_top).
-  void grow_tree(bool defer_tried = false);
-  // The time since the last lap, added to `seconds`.
-  void lap(double& seconds);
-  // A child of `parent` that receives `polys`; `which` tells it from the parent's other children.
-  Work child_work(const Work& parent, int32_t id, bool front_side, std::vector<uint32_t> polys,
-                  std::size_t depth, uint64_t which);
-  // The root of a tried subtree: the first node on its way down with fewer than kTryBelow fragments.
-  void mark_tried(Work& w);
-  // A tried subtree made `count` more vertices (a trial records them).
+  explicit Worklist(TryPlan* plan) : plan_(plan) {}
+  /// A trial's copy records into its own plan.
+  void set_plan(TryPlan* plan) { plan_ = plan; }
+  bool empty() const { return next_.empty(); }
+  /// The root, with every polygon.
+  void push_root(std::vector<uint32_t> polys);
+  /// A child of node `id` (made for `parent`) that receives `polys`; `which` tells it from the node's
+  /// other children. Returns it, for the caller to hand it what the parent knows.
+  Work& push_child(const Work& parent, int32_t id, bool front_side, std::vector<uint32_t> polys,
+                   std::size_t depth, uint64_t which);
+  /// The next level; with defer_tried, the tried subtrees' roots go to the deferred ones instead.
+  std::vector<Work> take_level(bool defer_tried);
+  /// The deferred roots become the next level (build_subtrees).
+  void resume_deferred();
+  bool has_deferred() const { return !deferred_.empty(); }
+  /// A tried subtree made `count` more vertices (a trial records them).
   void record_made(uint32_t tried, std::size_t count) {
     if (tried != kNone && plan_->trial != kNone) plan_->made[tried] += count;
   }
-  int32_t add_node(int32_t parent, bool front_side, std::size_t depth, uint32_t plane);
-  // Polygons join the newest node only, so each node's polygons are contiguous in node_polys_.
-  void add_to_node(int32_t id, uint32_t poly) {
-    node_polys_.push_back(poly);
-    ++nodes_[id].count;
+  /// The seed of a node's splitter: its place in the tree (parent and side), or under a TryPlan its
+  /// path, with the trial's seed in a tried subtree.
+  uint64_t seed(const Work& w, uint64_t base) const;
+
+ private:
+  // The root of a tried subtree: the first node on its way down with fewer than kTryBelow fragments.
+  void mark_tried(Work& w);
+  TryPlan* plan_ = nullptr;
+  std::vector<Work> next_;
+  std::vector<Work> deferred_;  // take_level(true): the tried subtrees' roots, in order made
+};
+
+// What processing a node changes beyond the part doing it.
+struct BuildContext {
+  Fragments& fragments;
+  Tree& tree;
+  Worklist& todo;
+  BuildStats& stats;
+};
+
+// A connected component of the input (triangles sharing points), a candidate convex shell.
+struct Component {
+  uint32_t first = 0, count = 0;  // its triangles: Components::tris(first), count of them, ascending
+  glm::dvec3 center{0.0};
+  double radius = 0.0;       // proven: every point of the component is within radius of center
+  uint32_t extreme[6] = {};  // points of smallest and largest x, y, z (the first such point)
+  bool eligible = true;      // not yet split, certificate not yet failed
+  int8_t certified = -1;     // the convex-shell certificate: -1 not tried yet, 0 failed, 1 holds
+};
+
+// The input's connected components (convex_shells.cpp), and per node which of them have polygons
+// there: a component proven on one side of a node's plane moves there whole, unclassified.
+class Components {
+ public:
+  void find(const Fragments& f);
+  std::size_t size() const { return components_.size(); }
+  const Component& operator[](uint32_t c) const { return components_[c]; }
+  Component& operator[](uint32_t c) { return components_[c]; }
+  const std::vector<Component>& all() const { return components_; }
+  uint32_t of(uint32_t tri) const { return component_of_[tri]; }
+  const uint32_t* tris(const Component& c) const { return component_tris_.data() + c.first; }
+  /// Components still candidate convex shells.
+  std::size_t eligible() const { return eligible_; }
+  void retire(uint32_t c);
+
+  /// Per node: which components have polygons among `polys` (touched()), and how many (here()).
+  void group(const Fragments& f, const std::vector<uint32_t>& polys);
+  const std::vector<uint32_t>& touched() const { return touched_; }
+  uint32_t here(uint32_t c) const { return count_[c]; }
+  /// After group(): the components of four or more polygons at the node (of several there) whose ball
+  /// is proven strictly on one side of `plane`; false when none is.
+  bool sort_wholes(const Kernel& kernel, uint32_t plane);
+  /// After sort_wholes(): the side (+1, -1) polygon `poly` moves to with its component, or 0.
+  int8_t whole_side(const Fragments& f, uint32_t poly) const { return side_[of(f.store.polygons[poly].tri)]; }
+  std::size_t bytes() const {
+    return components_.capacity() * sizeof(Component) +
+           (component_of_.capacity() + component_tris_.capacity()) * sizeof(uint32_t);
   }
-  void find_components();
-  bool certify_convex_shell(uint32_t component, ConvexShell& shell);
-  const ConvexShell* shell_of(uint32_t component);
-  void retire(uint32_t component);
-  void group_node(const std::vector<uint32_t>& polys);
-  bool try_convex_chain(Work& w);
-  void check_limits();
-  uint32_t separating_plane();
+
+ private:
+  void bound(const Fragments& f, Component& c) const;
+  detail::BigVector<uint32_t> component_of_;    // per input triangle
+  detail::BigVector<uint32_t> component_tris_;  // input triangles grouped by component
+  std::vector<Component> components_;
+  std::size_t eligible_ = 0;
+  std::vector<uint32_t> count_;    // per component: its polygons at the node grouped last, else 0
+  std::vector<int8_t> side_;       // per component: its whole side at the node, or 0
+  std::vector<uint32_t> touched_;  // components with polygons at the node grouped last
+};
+
+// Planes between components (bsp_build.cpp): x = c (or y, z) through three input points, where c is
+// a component's extreme coordinate that no component at the node reaches across.
+class SeparatingPlanes {
+ public:
+  /// After Components::group() with more than one component: the most balanced such plane, registered
+  /// in the kernel; kNone if there is none.
+  uint32_t find(const Components& components, Fragments& f, BuildStats& stats);
+
+ private:
+  const uint32_t* points_at(const Components& components, const Fragments& f, int axis, double c);
+  struct Level {
+    uint32_t point[3] = {};
+    uint32_t count = 0;
+  };
+  FlatMap<Key128, Key128Hash> level_ids_;  // (axis, coordinate) -> levels_
+  std::vector<Level> levels_;
+};
+
+// The certificate of a convex shell (see ConvexShells::certify): its surface after the edge flips that
+// make it convex is the boundary of a convex body K whose vertices are exactly the component's points.
+struct ConvexShell {
+  glm::dvec3 inside{0.0};                // a point strictly inside K
+  std::vector<uint32_t> hull_tris;       // input triangles that are faces of K's boundary, ascending
+  std::vector<uint32_t> reflex_tris;     // the others (flipped away; chords of K), ascending
+  std::vector<uint32_t> points;          // K's vertices (point ids) by local id
+  std::vector<uint32_t> adj_first, adj;  // edges of K's triangulated boundary, CSR over local ids
+};
+
+// Closed convex components laid out as chains (convex_shells.cpp): the certificates, computed once
+// per component, and the chain layout at a node.
+class ConvexShells {
+ public:
+  /// After Components::group(): lays the node out as a chain when it holds (pieces of) a certified
+  /// shell and the rest is proven inside; pushes what is left below the chain. False: nothing was made.
+  bool try_chain(Work& w, Components& components, BuildContext& at);
+  /// The certificates are dropped once no tried subtree is left to build.
+  void release() {
+    cache_.clear();
+    cache_.shrink_to_fit();
+  }
+  std::size_t bytes() const { return tri_poly_.capacity() * sizeof(uint32_t); }
+
+ private:
+  class Chain;   // one node's layout
+  struct Ball {  // proven to hold every polygon at the node outside the shell
+    glm::dvec3 center{0.0};
+    double radius = 0.0;
+    bool others = false;  // there are such polygons
+  };
+  uint32_t pick(const Components& components) const;
+  Ball others_ball(uint32_t best, const std::vector<uint32_t>& polys, const Components& components,
+                   Fragments& f);
+  bool certify(const Components& components, const Fragments& f, uint32_t component, ConvexShell& shell);
+  const ConvexShell* shell_of(Components& components, const Fragments& f, uint32_t component);
+  void retire(Components& components, uint32_t component);
+
+  // Certified shells not yet laid out (shared by a TryPlan's copies: a shell is not changed once made).
+  std::vector<std::shared_ptr<const ConvexShell>> cache_;
+  detail::BigVector<uint32_t> point_local_;  // scratch: point -> local vertex of the shell at hand, or kNone
+  detail::BigVector<uint32_t> tri_poly_;     // scratch: input triangle -> its polygon at the node, or kNone
+  double position_error_ = -1.0;             // bound on |position_of - exact| (distance), once needed
+};
+// A candidate plane's placements of a node's fragments (a sample's, when scoring), and its score.
+struct PlaneCounts {
+  std::size_t front = 0, back = 0, spans = 0, on = 0;
+  // sides: bit 0 a vertex in front, bit 1 one behind (compares, not a branch or a table: front and
+  // back alternate unpredictably from polygon to polygon).
+  void add_sides(unsigned sides) {
+    front += sides == 1;
+    back += sides == 2;
+    spans += sides == 3;
+    on += sides == 0;
+  }
+  // The splitter's score (Splitter::choose), lower is better.
+  double score(const BuildOptions& o) const {
+    constexpr double kOnWeight = 4.0;
+    return o.split_weight * double(spans) + std::fabs(double(front) - double(back)) - kOnWeight * double(on) -
+           (spans == 0 ? o.free_cut : 0.0);
+  }
+  bool operator==(const PlaneCounts& o) const {
+    return front == o.front && back == o.back && spans == o.spans && on == o.on;
+  }
+};
+
+// What Splitter::choose decided for a node.
+struct SplitterChoice {
+  uint32_t plane = kNone;  // a support plane, or kNone: the plane through `points` (three input points)
+  std::array<uint32_t, 3> points{kNone, kNone, kNone};
+  // When the winner is a free cut: the other free cuts scored, best first, for the children to try.
+  std::vector<PlaneChoice> free_cuts;
+  // The winner's counts when it was scored on a sample of every polygon (for the tree's check
+  // against the classification), else empty.
+  std::optional<PlaneCounts> whole;
+  uint32_t inherited_tried = 0;  // the parent's free cuts tested here (one pass over the sample each)
+  bool inherited = false;        // the winner is one of them, taken unscored
+  // The free-plane search: what the node knows of its support planes, ascending by plane, for the
+  // children; the fragments it tested; whether the winner is a free plane only the search proposed.
+  std::vector<Witness> witnesses;
+  std::size_t search_tests = 0;
+  bool searched = false;
+};
+
+// Choosing a node's splitting plane (bsp_splitter.cpp): candidates scored on a sample of the node's
+// fragments, read-only on them, so that the nodes of a level are scored in parallel, each thread with
+// its own Scratch.
+class Splitter {
+ public:
   // An evenly strided sample of a node's polygons, scored against one candidate plane after another:
   // each vertex with the input points that may settle its side, and those points gathered once, so
   // that a candidate's side tests on them are one pass of the orient3d filter (signs).
@@ -333,9 +497,9 @@ class Builder {
       // Indices in `signs`: the input point (twice), the ends of the cut edge, or (ThreePlane) the
       // extra 0 at the end.
       uint32_t a = kNone, b = kNone;
-      uint32_t c = kNone;    // EdgePlane: the cutting plane (defs_[def].c, kept here for the inner loop)
-      uint32_t def = kNone;  // cut vertices: the definition
-      exact::Kernel::EdgeCut cut;    // EdgePlane: for Kernel::filtered_cut_side
+      uint32_t c = kNone;          // EdgePlane: the cutting plane (defs[def].c, kept here for the inner loop)
+      uint32_t def = kNone;        // cut vertices: the definition
+      exact::Kernel::EdgeCut cut;  // EdgePlane: for Kernel::filtered_cut_side
       exact::Kernel::Enclosure box;  // ThreePlane: for Kernel::filtered_enclosure_side
     };
     std::vector<uint32_t> polys, first;  // vertices of polys[k]: first[k] to first[k + 1]
@@ -352,14 +516,6 @@ class Builder {
     std::vector<int8_t> signs;   // of `points` for the candidate being scored, then a 0
     std::vector<uint8_t> sides;  // `signs` as bits (1 in front, 2 behind, 0 on), made by count_sample
   };
-  void sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,
-              Sample& s) const;
-  template <class Constructed>
-  unsigned constructed_sides(const Sample& s, std::size_t k, uint32_t plane,
-                             const detail::PlaneFilter& filter, Constructed&& constructed) const;
-  template <class Constructed, class Coplanar>
-  PlaneCounts count_sample(Sample& s, uint32_t plane, const detail::PlaneFilter& filter,
-                           Constructed&& constructed, Coplanar&& coplanar) const;
   // Per thread: what scoring needs to write.
   struct Scratch {
     exact::KernelStats stats;
@@ -387,82 +543,127 @@ class Builder {
     std::vector<std::pair<uint32_t, uint32_t>> planes;  // (plane, place of its first polygon)
     std::vector<uint32_t> free_planes;
   };
+
+  Splitter(const Fragments& fragments, const BuildOptions& options) : f_(fragments), options_(options) {}
+  /// The plane of the node `work` (its polygons, its parent's free cuts and witnesses), into `out`.
+  void choose(const Work& work, uint64_t seed, Scratch& local, SplitterChoice& out) const;
+
+ private:
+  class Node;  // one node's choice
+  void sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,
+              Sample& s) const;
+  template <class Constructed>
+  unsigned constructed_sides(const Sample& s, std::size_t k, uint32_t plane,
+                             const detail::PlaneFilter& filter, Constructed&& constructed) const;
+  template <class Constructed, class Coplanar>
+  PlaneCounts count_sample(Sample& s, uint32_t plane, const detail::PlaneFilter& filter,
+                           Constructed&& constructed, Coplanar&& coplanar) const;
+  PlaneCounts count_support_plane(Sample& on, uint32_t plane, exact::KernelStats& stats) const;
+  PlaneCounts count_point_plane(Sample& on, const std::array<uint32_t, 3>& through,
+                                exact::KernelStats& stats) const;
   void search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                           const std::vector<Witness>& inherited, SplitterChoice& out) const;
   void keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local,
                       const std::vector<Witness>& inherited, std::vector<Witness>& kept) const;
-  unsigned vertex_sides(uint32_t poly, uint32_t plane, exact::KernelStats& stats,
-                        std::vector<int>* sides) const;
-  bool spans(uint32_t poly, uint32_t plane, exact::KernelStats& stats) const;
-  void choose_splitter(const Work& work, uint64_t seed, Scratch& local, SplitterChoice& out) const;
-  const uint32_t* points_at(int axis, double c);
-  Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
-  void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
-  uint32_t vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane);
-  uint32_t intern(const VertexDef& def);
-  const glm::dvec3& position_of(uint32_t vertex);
+
+  const Fragments& f_;
+  const BuildOptions& options_;
+};
+
+// Phases 3 and 4 (bsp_output.cpp): the tree's polygons with unique vertices along every line and
+// T-junctions repaired, then triangulated into the model.
+class Output {
+ public:
+  using Progress = std::function<void(const char* phase, double fraction)>;
+  Output(const Scene& scene, Fragments& fragments, const Tree& tree, BuildStats& stats)
+      : scene_(scene), f_(fragments), tree_(tree), stats_(stats) {}
   void repair_tjunctions();
-  std::vector<std::vector<uint32_t>> vertex_planes(const std::vector<uint32_t>& geom) const;
-  void emit_model(BuildResult& result);
-  void progress(const char* phase, double fraction) const {
-    if (progress_) progress_(phase, fraction);
-  }
+  void emit_model(BuildResult& result, bool exact_vertices, const Progress& progress);
+
+ private:
+  struct Vertices;  // emit_model's output vertices
   uint64_t line_key(uint32_t tri, uint32_t label) const;
+  void collect_lines();
+  bool merge_equal_vertices();
+  void rewrite_polygons();
+  uint32_t output_vertex(Vertices& out, uint32_t tri, uint32_t g);
+  std::vector<std::vector<uint32_t>> vertex_planes(const std::vector<uint32_t>& geom) const;
 
   const Scene& scene_;
-  const BuildOptions& options_;
-  TryPlan* plan_ = nullptr;
-  Progress progress_;
-  std::chrono::steady_clock::time_point start_, lap_;
-  std::vector<glm::dvec3> points_;
-  detail::BigVector<InputTriangle> tris_;
-  // Shared only between the copy constructor's two steps: each builder has a kernel of its own.
-  std::shared_ptr<Kernel> kernel_;
-  detail::BigVector<VertexDef> defs_;
-  detail::BigVector<glm::dvec3> positions_;   // cache of kernel_->position, NaN until computed
-  FlatMap<Key128, Key128Hash> def_ids_;       // vertices on edges and of three planes
-  detail::BigVector<uint32_t> input_vertex_;  // input point -> its vertex, kNone until used
-  std::vector<uint32_t> split_scratch_[4];
-  PolygonStore store_;
-  detail::BigVector<BuildNode> nodes_;
-  detail::BigVector<uint32_t> node_polys_;
-  int32_t root_ = kNoChild;
-  std::vector<Work> stack_;
-  std::vector<Work> deferred_;                  // build_top(): the tried subtrees' roots, in order made
-  std::size_t live_ = 0;                        // fragments in the tree
-  std::size_t placed_ = 0;                      // of those, stored at a node
-  detail::BigVector<uint32_t> component_of_;    // per input triangle
-  detail::BigVector<uint32_t> component_tris_;  // input triangles grouped by component
-  std::vector<Component> components_;
-  std::size_t eligible_components_ = 0;
-  std::vector<uint32_t> component_count_;  // scratch of try_convex_chain, zero between calls
-  std::vector<int8_t> component_side_;     // scratch of the general path: a whole component's side, or 0
-  std::vector<uint32_t> touched_;          // components with polygons at the node being built
-  // Certified shells not yet laid out (shared by a TryPlan's copies: a shell is not changed once made).
-  std::vector<std::shared_ptr<const ConvexShell>> shell_cache_;
-  detail::BigVector<uint32_t>
-      point_local_;  // scratch: point -> local vertex of the shell being laid out, or kNone
-  detail::BigVector<uint32_t> tri_poly_;  // scratch: input triangle -> its polygon at the node, or kNone
-  double position_error_ = -1.0;          // bound on |position_of - exact| (distance), once needed
-  struct Level {
-    uint32_t point[3] = {};
-    uint32_t count = 0;
-  };
-  FlatMap<Key128, Key128Hash> level_ids_;  // (axis, coordinate) -> levels_, for separating_plane
-  std::vector<Level> levels_;
-  std::size_t max_fragments_ = 0;
-  std::size_t max_memory_ = 0;
-  std::size_t checked_capacity_ = 0;  // the polygon store's capacity at the last check_limits
-  std::size_t memory_estimate() const;
-  int workers() const;  // the threads a parallel level runs on: options.threads, at most one per core
-  BuildStats stats_;
-  exact::KernelStats sequential_stats_;  // side tests of classify() in the builder's own thread
+  Fragments& f_;
+  const Tree& tree_;
+  BuildStats& stats_;
+  // The lines of the node polygons' edges: per edge (node polygons in node order, edges in order) its
+  // line, per line its vertices (CSR: line_vertex_[line_first_[l], + line_size_[l])), sorted along it
+  // once merged.
+  std::vector<uint32_t> edge_line_, line_first_, line_vertex_, line_size_;
   // Final polygons after T-junction repair: polygon k has input triangle final_tri_[k] and vertices
   // (with the line of the edge from each) final_vertex_/final_line_[final_first_[k], final_first_[k+1]);
   // node n owns polygons [final_node_first_[n], final_node_first_[n + 1]).
   detail::BigVector<uint32_t> final_node_first_, final_tri_, final_first_, final_vertex_, final_line_;
-  detail::BigVector<uint32_t>
-      merged_into_;  // union-find result of repair_tjunctions: vertex -> canonical vertex
+  detail::BigVector<uint32_t> merged_into_;  // union-find result: vertex -> canonical vertex
+};
+
+// The phases in order (bsp_build.cpp): input, planes, the tree level by level (convex chains,
+// separating planes, scored splitters, classification), then Output.
+class Builder {
+ public:
+  using Progress = std::function<void(const char* phase, double fraction)>;
+  Builder(const Scene& scene, const BuildOptions& options, TryPlan* plan = nullptr)
+      : scene_(scene), options_(options), progress_(options.progress), todo_(plan) {}
+  /// A copy of `top` after build_top(), for a trial (plan->trial, vertices made per root in plan->made),
+  /// reporting its tree's progress to `progress`.
+  Builder(const Builder& top, TryPlan* plan, Progress progress);
+
+  BuildResult run();
+  /// Under a TryPlan: the input and the tree down to the tried subtrees' roots.
+  void build_top();
+  /// After build_top() (on the builder itself or a copy): the tried subtrees.
+  void build_subtrees();
+  /// After the tree: T-junctions and the model.
+  BuildResult finish();
+
+ private:
+  Builder(const Builder&) = default;  // for the trials' constructor (Fragments' copy has its own kernel)
+  struct Item;                        // a node of the level being built
+  struct Threads;                     // where a level's splitters are scored
+  void prepare();
+  void gather_input();
+  void set_limits();
+  void merge_coplanar_planes();
+  void start_tree();
+  // The levels on the worklist, down to the leaves; with defer_tried, the tried subtrees' roots are
+  // deferred instead (build_top).
+  void grow_tree(bool defer_tried = false);
+  void chains_and_separators(std::vector<Work>& level, std::vector<Item>& items);
+  void score_splitters(std::vector<Item>& items, Threads& threads);
+  void build_node(Item& item, std::vector<int>& sides);
+  void check_scoring(const SplitterChoice& choice, const BuildNode& node, std::size_t on_before,
+                     std::size_t spans, std::size_t front, std::size_t back);
+  // The time since the last lap, added to `seconds`.
+  void lap(double& seconds);
+  void check_limits();
+  std::size_t memory_estimate() const;
+  int workers() const;  // the threads a parallel level runs on: options.threads, at most one per core
+  void progress(const char* phase, double fraction) const {
+    if (progress_) progress_(phase, fraction);
+  }
+
+  const Scene& scene_;
+  const BuildOptions& options_;
+  Progress progress_;
+  std::chrono::steady_clock::time_point start_, lap_;
+  Fragments fragments_;
+  Tree tree_;
+  Worklist todo_;
+  Components components_;
+  SeparatingPlanes separating_;
+  ConvexShells shells_;
+  std::size_t next_report_ = 0;  // the placed fragments at which the tree's progress is reported next
+  std::size_t max_fragments_ = 0;
+  std::size_t max_memory_ = 0;
+  std::size_t checked_capacity_ = 0;  // the polygon store's capacity at the last check_limits
+  BuildStats stats_;
 };
 
 BuildResult build_tried(const Scene& scene, const BuildOptions& options);

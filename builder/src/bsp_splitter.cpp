@@ -11,13 +11,13 @@ namespace lucent::bsp {
 
 // polys[0], polys[step], ... with their vertices and their input points (each once, in the order they are
 // met; `slot` maps a point to its index while the sample is gathered and is all kNone again after).
-void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,
-                     Sample& s) const {
+void Splitter::sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,
+                      Sample& s) const {
   s.polys.clear(), s.first.clear(), s.deepest.clear(), s.vertices.clear(), s.groups.clear();
   s.last_group.clear();
   std::vector<uint32_t>& ids = s.points.ids;
   ids.clear();
-  slot.resize(points_.size(), kNone);
+  slot.resize(f_.points.size(), kNone);
   auto index = [&](uint32_t p) {
     if (slot[p] == kNone) slot[p] = static_cast<uint32_t>(ids.size()), ids.push_back(p);
     return slot[p];
@@ -25,11 +25,11 @@ void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, std::
   for (std::size_t i = 0; i < polys.size(); i += step) {
     s.polys.push_back(polys[i]);
     s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
-    const PolygonStore::Polygon& P = store_.polygons[polys[i]];
+    const PolygonStore::Polygon& P = f_.store.polygons[polys[i]];
     VertexKind deepest = VertexKind::Input;
     for (uint32_t k = 0; k < P.count; ++k) {
-      const uint32_t id = store_.vertex[P.first + k];
-      const VertexDef& d = defs_[id];
+      const uint32_t id = f_.store.vertex[P.first + k];
+      const VertexDef& d = f_.defs[id];
       Sample::Vertex v;
       v.kind = d.kind;
       switch (d.kind) {
@@ -38,11 +38,11 @@ void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, std::
           break;
         case VertexKind::EdgePlane:
           v.a = index(d.a), v.b = index(d.b), v.c = d.c, v.def = id;
-          v.cut = kernel_->edge_cut(d);
+          v.cut = f_.kernel->edge_cut(d);
           break;
         case VertexKind::ThreePlane:
           v.def = id;
-          v.box = kernel_->enclosure(d);
+          v.box = f_.kernel->enclosure(d);
           break;
       }
       deepest = std::max(deepest, d.kind);
@@ -65,7 +65,7 @@ void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, std::
     }
   }
   for (uint32_t p : ids) slot[p] = kNone;
-  kernel_->gather(s.points);
+  f_.kernel->gather(s.points);
   s.signs.assign(ids.size() + 1, 0);
   s.sides.assign(ids.size() + 1, 0);
 }
@@ -74,8 +74,8 @@ void Builder::sample(const std::vector<uint32_t>& polys, std::size_t step, std::
 // it open: what the points leave open goes to constructed(v). `plane` is the candidate's id, kNone for
 // a probe. Returns bit 0 if a vertex is in front, bit 1 if one is behind.
 template <class Constructed>
-unsigned Builder::constructed_sides(const Sample& s, std::size_t k, uint32_t plane,
-                                    const detail::PlaneFilter& filter, Constructed&& constructed) const {
+unsigned Splitter::constructed_sides(const Sample& s, std::size_t k, uint32_t plane,
+                                     const detail::PlaneFilter& filter, Constructed&& constructed) const {
   bool pos = false, neg = false;
   for (uint32_t j = s.first[k]; j < s.first[k + 1]; ++j) {
     const Sample::Vertex& v = s.vertices[j];
@@ -89,10 +89,10 @@ unsigned Builder::constructed_sides(const Sample& s, std::size_t k, uint32_t pla
         const exact::Kernel::PointBatch& p = s.points;
         const double pa[3] = {p.x[v.a], p.y[v.a], p.z[v.a]}, pb[3] = {p.x[v.b], p.y[v.b], p.z[v.b]};
         side = exact::Kernel::filtered_cut_side(filter, pa, pb, v.cut);
-        if (side == 2) side = constructed(defs_[v.def]);
+        if (side == 2) side = constructed(f_.defs[v.def]);
       }
     } else {
-      const VertexDef& d = defs_[v.def];
+      const VertexDef& d = f_.defs[v.def];
       if (d.a == plane || d.b == plane || d.c == plane) {
         side = 0;
       } else {
@@ -110,8 +110,8 @@ unsigned Builder::constructed_sides(const Sample& s, std::size_t k, uint32_t pla
 // by PlaneCounts::add_sides. coplanar(k): sample polygon k lies on the candidate (a support plane), known
 // without a test. The same decisions as classify(), polygon by polygon.
 template <class Constructed, class Coplanar>
-PlaneCounts Builder::count_sample(Sample& s, uint32_t plane, const detail::PlaneFilter& filter,
-                                  Constructed&& constructed, Coplanar&& coplanar) const {
+PlaneCounts Splitter::count_sample(Sample& s, uint32_t plane, const detail::PlaneFilter& filter,
+                                   Constructed&& constructed, Coplanar&& coplanar) const {
   // The points' signs as side bits, once per point, so that a vertex costs a load and an or.
   const int8_t* signs = s.signs.data();
   uint8_t* point_sides = s.sides.data();
@@ -141,30 +141,6 @@ PlaneCounts Builder::count_sample(Sample& s, uint32_t plane, const detail::Plane
   return counts;
 }
 
-// The exact sides of a polygon's vertices against a plane it is not on: bit 0 if one is strictly in
-// front, bit 1 if one is strictly behind. With `sides`, every vertex's side goes there (for split());
-// without, the scan stops at the first two opposite sides.
-unsigned Builder::vertex_sides(uint32_t poly, uint32_t plane, exact::KernelStats& stats,
-                               std::vector<int>* sides) const {
-  const PolygonStore::Polygon& P = store_.polygons[poly];
-  if (sides) sides->resize(P.count);
-  unsigned seen = 0;
-  for (uint32_t i = 0; i < P.count; ++i) {
-    const int s = kernel_->side(plane, defs_[store_.vertex[P.first + i]], stats);
-    seen |= unsigned(s > 0) | unsigned(s < 0) << 1;
-    if (sides)
-      (*sides)[i] = s;
-    else if (seen == 3)
-      break;
-  }
-  return seen;
-}
-
-// Whether some vertex of the polygon is strictly in front of the plane and another strictly behind.
-bool Builder::spans(uint32_t poly, uint32_t plane, exact::KernelStats& stats) const {
-  return tris_[store_.polygons[poly].tri].plane != plane && vertex_sides(poly, plane, stats, nullptr) == 3;
-}
-
 // The free-plane search (BuildOptions::free_search): the node's support planes that none of its
 // polygons spans, into local.free_planes (up to options.free_search, a seeded choice), and what the
 // node knows of each of its planes into out.witnesses. A plane free at the parent is free here; one
@@ -172,11 +148,11 @@ bool Builder::spans(uint32_t poly, uint32_t plane, exact::KernelStats& stats) co
 // polygons, outward from the plane's own polygon, until one spans it, within
 // options.free_search_budget tests per polygon of the node (planes left untested are left out of
 // out.witnesses, so a child tests them).
-void Builder::search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
-                                 const std::vector<Witness>& inherited, SplitterChoice& out) const {
+void Splitter::search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
+                                  const std::vector<Witness>& inherited, SplitterChoice& out) const {
   constexpr uint32_t kUntested = kNone - 1;
   const std::size_t n = polys.size();
-  local.in_node.resize(store_.polygons.size(), 0);
+  local.in_node.resize(f_.store.polygons.size(), 0);
   const uint32_t stamp = local.next_stamp();
   // The node's planes, each with the place in `polys` of its first polygon (the scan for a spanning
   // polygon starts there: one nearby is likelier to stay in the same child as the plane's polygons).
@@ -184,7 +160,7 @@ void Builder::search_free_planes(const std::vector<uint32_t>& polys, uint64_t se
   planes.clear();
   for (std::size_t i = 0; i < n; ++i) {
     local.in_node[polys[i]] = stamp;
-    planes.push_back({tris_[store_.polygons[polys[i]].tri].plane, uint32_t(i)});
+    planes.push_back({f_.plane_of(polys[i]), uint32_t(i)});
   }
   std::sort(planes.begin(), planes.end());
   planes.erase(std::unique(planes.begin(), planes.end(),
@@ -216,7 +192,7 @@ void Builder::search_free_planes(const std::vector<uint32_t>& polys, uint64_t se
       const std::size_t step = (i + 1) / 2;
       const std::size_t at = i % 2 ? (from + step) % n : (from + n - step) % n;  // step <= n / 2
       const uint32_t p = polys[at];
-      if (spans(p, w.plane, local.stats)) {
+      if (f_.spans(p, w.plane, local.stats)) {
         w.poly = p;
         ++tests;
         break;
@@ -243,19 +219,39 @@ void Builder::search_free_planes(const std::vector<uint32_t>& polys, uint64_t se
 
 // The entries of `inherited` for planes of the node's polygons (a node that searched nothing hands on
 // what its parent knew, without the planes it lost, so that the lists do not outgrow the nodes).
-void Builder::keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local,
-                             const std::vector<Witness>& inherited, std::vector<Witness>& kept) const {
+void Splitter::keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local,
+                              const std::vector<Witness>& inherited, std::vector<Witness>& kept) const {
   kept.clear();
   if (inherited.empty()) return;
-  local.plane_mark.resize(kernel_->plane_count(), 0);
+  local.plane_mark.resize(f_.kernel->plane_count(), 0);
   const uint32_t stamp = local.next_stamp();
-  for (uint32_t p : polys) local.plane_mark[tris_[store_.polygons[p].tri].plane] = stamp;
+  for (uint32_t p : polys) local.plane_mark[f_.plane_of(p)] = stamp;
   for (const Witness& w : inherited)
     if (local.plane_mark[w.plane] == stamp) kept.push_back(w);
 }
 
-// The splitter of a node, from two families of candidates scored alike on an evenly strided sample
-// of options.score_sample polygons, split_weight * spanning + |front - back| - kOnWeight * on, less
+// Counts on a sample for a support plane.
+PlaneCounts Splitter::count_support_plane(Sample& on, uint32_t plane, exact::KernelStats& stats) const {
+  const detail::PlaneFilter filter = f_.kernel->sides_of_points(plane, on.points, on.signs.data(), stats);
+  auto constructed = [&](const VertexDef& v) { return f_.kernel->side_of_constructed(plane, v, stats); };
+  return count_sample(on, plane, filter, constructed,
+                      [&](std::size_t k) { return f_.plane_of(on.polys[k]) == plane; });
+}
+
+// Counts on a sample for the unregistered plane through three input points.
+PlaneCounts Splitter::count_point_plane(Sample& on, const std::array<uint32_t, 3>& through,
+                                        exact::KernelStats& stats) const {
+  const detail::PlaneFilter filter = f_.kernel->sides_of_points(through, on.points, on.signs.data(), stats);
+  std::optional<Kernel::Probe> probe;  // its interval plane, made when a cut vertex first needs it
+  auto constructed = [&](const VertexDef& v) {
+    if (!probe) probe = f_.kernel->probe(through[0], through[1], through[2]);
+    return f_.kernel->side_of_constructed(*probe, v, stats);
+  };
+  return count_sample(on, kNone, filter, constructed, [](std::size_t) { return false; });
+}
+
+// Splitter::choose: the splitter of a node, from two families of candidates scored alike on an evenly strided
+// sample of options.score_sample polygons, split_weight * spanning + |front - back| - kOnWeight * on, less
 // options.free_cut for a candidate that spans no sampled polygon (a free cut: taken even when unbalanced, it
 // peels polygons off that a balanced cut would have split later; README, "How the splitter chooses"):
 //  - support planes of the node's polygons (all distinct ones up to options.candidates, else a seeded
@@ -270,176 +266,212 @@ void Builder::keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local,
 // sample, and takes the first still free (polygons on both sides, or on it) unscored, handing the rest
 // on. Large nodes otherwise score all candidates anew at every level of a run of free cuts, each of
 // which peels off only a few polygons (docs/performance.md, "Free cuts" and "Inherited free cuts").
-// The winner goes to `out` (see SplitterChoice).
-void Builder::choose_splitter(const Work& work, uint64_t seed, Scratch& local, SplitterChoice& out) const {
-  const std::vector<uint32_t>& polys = work.polys;
-  const std::vector<PlaneChoice>& inherited = work.free_cuts;
-  const std::size_t n = polys.size();
-  const std::size_t stride = std::max<std::size_t>(1, n / std::max<uint32_t>(1, options_.score_sample));
-  auto plane_of = [&](uint32_t p) { return tris_[store_.polygons[p].tri].plane; };
-  // Counts on a sample for the unregistered plane through three input points.
-  auto count_point_plane = [&](Sample& on, const std::array<uint32_t, 3>& through) {
-    const detail::PlaneFilter filter =
-        kernel_->sides_of_points(through, on.points, on.signs.data(), local.stats);
-    std::optional<Kernel::Probe> probe;  // its interval plane, made when a cut vertex first needs it
-    auto constructed = [&](const VertexDef& v) {
-      if (!probe) probe = kernel_->probe(through[0], through[1], through[2]);
-      return kernel_->side_of_constructed(*probe, v, local.stats);
-    };
-    return count_sample(on, kNone, filter, constructed, [](std::size_t) { return false; });
-  };
+// The winner goes to `out` (see SplitterChoice). Splitter::Node runs the steps, in this order.
+// One node's choice: the steps of Splitter::choose, on the node's samples and the running best.
+class Splitter::Node {
+ public:
+  Node(const Splitter& splitter, const Work& work, uint64_t seed, Scratch& local, SplitterChoice& out)
+      : sp_(splitter),
+        f_(splitter.f_),
+        options_(splitter.options_),
+        work_(work),
+        polys_(work.polys),
+        n_(work.polys.size()),
+        stride_(std::max<std::size_t>(1, n_ / std::max<uint32_t>(1, options_.score_sample))),
+        seed_(seed),
+        local_(local),
+        out_(out) {}
+  void choose();
 
-  // Counts on a sample for a support plane.
-  auto count_support_plane = [&](Sample& on, uint32_t plane) {
-    const detail::PlaneFilter filter =
-        kernel_->sides_of_points(plane, on.points, on.signs.data(), local.stats);
-    auto constructed = [&](const VertexDef& v) {
-      return kernel_->side_of_constructed(plane, v, local.stats);
-    };
-    return count_sample(on, plane, filter, constructed,
-                        [&](std::size_t k) { return plane_of(on.polys[k]) == plane; });
-  };
+ private:
   // A free cut that is sure progress: sampled polygons on both sides, or (support planes) on it.
-  auto free_progress = [](const PlaneCounts& c, bool support) {
+  static bool free_progress(const PlaneCounts& c, bool support) {
     return c.spans == 0 && ((c.front > 0 && c.back > 0) || (support && c.on > 0));
-  };
-  out = SplitterChoice{};
-  std::vector<PlaneChoice>& free_cuts = out.free_cuts;
-  std::array<uint32_t, 3>& points = out.points;
-  Sample& full = local.full;
-  bool full_gathered = false;  // `full` holds this node's sample
-  // The parent's other free cuts first: the first still free here is taken unscored.
-  if (!inherited.empty() && n > 1) {
-    sample(polys, stride, local.slot, full);
-    full_gathered = true;
-    for (std::size_t i = 0; i < inherited.size(); ++i) {
-      const PlaneChoice& c = inherited[i];
-      const bool support = c.plane != kNone;
-      const PlaneCounts counts =
-          support ? count_support_plane(full, c.plane) : count_point_plane(full, c.points);
-      ++out.inherited_tried;
-      if (free_progress(counts, support)) {
-        free_cuts.assign(inherited.begin() + std::ptrdiff_t(i) + 1, inherited.end());
-        out.plane = c.plane;
-        points = c.points;
-        out.inherited = true;
-        if (stride == 1) out.whole = counts;
-        keep_witnesses(polys, local, work.witnesses, out.witnesses);
-        return;
-      }
+  }
+  bool take_inherited();
+  void score_support_planes();
+  void draw_point_planes();
+  void score_point_planes();
+  void found_free(const PlaneCounts& counts, double score, const PlaneChoice& c) {
+    if (inherit_ && free_progress(counts, c.plane != kNone)) local_.free_found.push_back({score, c});
+  }
+  uint32_t input_point(const PolygonStore::Polygon& P, uint32_t other);
+  void finish(const PlaneChoice& winner);
+
+  const Splitter& sp_;
+  const Fragments& f_;
+  const BuildOptions& options_;
+  const Work& work_;
+  const std::vector<uint32_t>& polys_;
+  const std::size_t n_, stride_;
+  const uint64_t seed_;
+  Scratch& local_;
+  SplitterChoice& out_;
+  uint64_t s_ = 0;              // the draws' random state, after the support planes' sample
+  bool full_gathered_ = false;  // local_.full holds this node's sample
+  bool inherit_ = false;        // free cuts are handed on
+  std::size_t sampled_ = 0;     // the sampled support planes; the candidates after these are the search's
+  uint32_t best_ = kNone;
+  double best_score_ = 0.0;
+  std::optional<PlaneCounts> best_counts_;  // the winner's, when scored
+  bool point_plane_ = false;                // the winner is a point plane
+};
+
+void Splitter::choose(const Work& work, uint64_t seed, Scratch& local, SplitterChoice& out) const {
+  Node(*this, work, seed, local, out).choose();
+}
+
+void Splitter::Node::choose() {
+  out_ = SplitterChoice{};
+  if (take_inherited()) return;
+  local_.free_found.clear();
+  inherit_ = options_.free_cut > 0.0 && options_.free_cut_inherit > 0;
+  score_support_planes();
+  if (n_ < 2 || options_.point_candidates == 0) {
+    out_.plane = best_;
+    finish({best_, out_.points});
+    return;
+  }
+  draw_point_planes();
+  score_point_planes();
+  out_.plane = point_plane_ ? kNone : best_;
+  out_.searched &= !point_plane_;
+  finish({out_.plane, out_.points});
+}
+
+// The parent's other free cuts first: the first still free here is taken unscored.
+bool Splitter::Node::take_inherited() {
+  const std::vector<PlaneChoice>& inherited = work_.free_cuts;
+  if (inherited.empty() || n_ <= 1) return false;
+  sp_.sample(polys_, stride_, local_.slot, local_.full);
+  full_gathered_ = true;
+  for (std::size_t i = 0; i < inherited.size(); ++i) {
+    const PlaneChoice& c = inherited[i];
+    const bool support = c.plane != kNone;
+    const PlaneCounts counts = support ? sp_.count_support_plane(local_.full, c.plane, local_.stats)
+                                       : sp_.count_point_plane(local_.full, c.points, local_.stats);
+    ++out_.inherited_tried;
+    if (free_progress(counts, support)) {
+      out_.free_cuts.assign(inherited.begin() + std::ptrdiff_t(i) + 1, inherited.end());
+      out_.plane = c.plane;
+      out_.points = c.points;
+      out_.inherited = true;
+      if (stride_ == 1) out_.whole = counts;
+      sp_.keep_witnesses(polys_, local_, work_.witnesses, out_.witnesses);
+      return true;
     }
   }
-  local.free_found.clear();
-  const bool inherit = options_.free_cut > 0.0 && options_.free_cut_inherit > 0;
-  auto found_free = [&](const PlaneCounts& counts, double score, const PlaneChoice& c) {
-    if (inherit && free_progress(counts, c.plane != kNone)) local.free_found.push_back({score, c});
-  };
+  return false;
+}
 
-  std::vector<uint32_t>& candidates = local.candidates;
-  uint64_t s = detail::sample_support_planes(polys, seed, options_, plane_of, candidates);
-  const std::size_t sampled = candidates.size();  // the candidates after these are the search's
-  if (options_.free_search > 0 && n > 1) {
-    search_free_planes(polys, mix(seed ^ 0x5eedu), local, work.witnesses, out);
-    for (uint32_t plane : local.free_planes)  // distinct: only the sampled ones may repeat them
+// The support planes: a seeded sample of the node's, with the free planes the search finds, scored
+// on the full sample when there is a choice to make.
+void Splitter::Node::score_support_planes() {
+  std::vector<uint32_t>& candidates = local_.candidates;
+  s_ = detail::sample_support_planes(
+      polys_, seed_, options_, [&](uint32_t p) { return f_.plane_of(p); }, candidates);
+  sampled_ = candidates.size();
+  if (options_.free_search > 0 && n_ > 1) {
+    sp_.search_free_planes(polys_, mix(seed_ ^ 0x5eedu), local_, work_.witnesses, out_);
+    for (uint32_t plane : local_.free_planes)  // distinct: only the sampled ones may repeat them
       if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end())
         candidates.push_back(plane);
   }
-  uint32_t best = candidates[0];
-  double best_score = 0.0;
-  std::optional<PlaneCounts> best_counts;  // the winner's, when scored
-  const bool score_faces = candidates.size() > 1 || (options_.point_candidates > 0 && n > 1);
-  if (score_faces) {
-    if (!full_gathered) sample(polys, stride, local.slot, full);
-    for (std::size_t c = 0; c < candidates.size(); ++c) {
-      const uint32_t plane = candidates[c];
-      const PlaneCounts counts = count_support_plane(full, plane);
-      const double score = counts.score(options_);
-      found_free(counts, score, {plane, {kNone, kNone, kNone}});
-      if (c == 0 || score < best_score)
-        best = plane, best_score = score, best_counts = counts, out.searched = c >= sampled;
-    }
+  best_ = candidates[0];
+  const bool score_faces = candidates.size() > 1 || (options_.point_candidates > 0 && n_ > 1);
+  if (!score_faces) return;
+  if (!full_gathered_) sp_.sample(polys_, stride_, local_.slot, local_.full);
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const uint32_t plane = candidates[c];
+    const PlaneCounts counts = sp_.count_support_plane(local_.full, plane, local_.stats);
+    const double score = counts.score(options_);
+    found_free(counts, score, {plane, {kNone, kNone, kNone}});
+    if (c == 0 || score < best_score_)
+      best_ = plane, best_score_ = score, best_counts_ = counts, out_.searched = c >= sampled_;
   }
-  // The winner's counts for build_tree's check; when it is a free cut, the other free cuts for the
-  // children, best first (ties in scoring order).
-  auto finish = [&](const PlaneChoice& winner) {
-    if (stride == 1) out.whole = best_counts;
-    if (!best_counts || best_counts->spans != 0) return;
-    std::stable_sort(local.free_found.begin(), local.free_found.end(),
-                     [](const auto& x, const auto& y) { return x.first < y.first; });
-    for (const auto& [score, c] : local.free_found) {
-      if (free_cuts.size() == options_.free_cut_inherit) break;
-      if (!(c == winner)) free_cuts.push_back(c);
-    }
-  };
-  if (n < 2 || options_.point_candidates == 0) {
-    out.plane = best;
-    finish({best, points});
-    return;
-  }
+}
 
-  // An input point among a polygon's vertices, drawn at random (a few tries: cut vertices are not).
-  auto input_point = [&](const PolygonStore::Polygon& P, uint32_t other) {
-    for (int tries = 0; tries < 8; ++tries) {
-      s = mix(s);
-      const VertexDef& d = defs_[store_.vertex[P.first + (s >> 20) % P.count]];
-      if (d.kind == VertexKind::Input && d.a != other) return d.a;
-    }
-    return kNone;
-  };
-  local.tried.clear();
-  local.shortlist.clear();
-  Sample& coarse = local.coarse;
-  sample(polys, 8 * stride, local.slot, coarse);
-  bool point_plane = false;
+// An input point among a polygon's vertices, drawn at random (a few tries: cut vertices are not).
+uint32_t Splitter::Node::input_point(const PolygonStore::Polygon& P, uint32_t other) {
+  for (int tries = 0; tries < 8; ++tries) {
+    s_ = mix(s_);
+    const VertexDef& d = f_.defs[f_.store.vertex[P.first + (s_ >> 20) % P.count]];
+    if (d.kind == VertexKind::Input && d.a != other) return d.a;
+  }
+  return kNone;
+}
+
+// The point planes drawn (two input points of a polygon, one of another), each distinct one scored on
+// the coarse sample (every eighth polygon of the scoring sample) into the shortlist, which keeps the
+// best kShortlist.
+void Splitter::Node::draw_point_planes() {
+  local_.tried.clear();
+  local_.shortlist.clear();
+  Sample& coarse = local_.coarse;
+  sp_.sample(polys_, 8 * stride_, local_.slot, coarse);
   // A small node has few distinct such planes: a few draws per polygon find most of them.
-  const std::size_t attempts = std::min<std::size_t>(options_.point_candidates, 8 * n);
+  const std::size_t attempts = std::min<std::size_t>(options_.point_candidates, 8 * n_);
   for (std::size_t attempt = 0; attempt < attempts; ++attempt) {
-    s = mix(s);
-    const PolygonStore::Polygon& A = store_.polygons[polys[s % n]];
+    s_ = mix(s_);
+    const PolygonStore::Polygon& A = f_.store.polygons[polys_[s_ % n_]];
     const uint32_t a = input_point(A, kNone);
     if (a == kNone) continue;
     const uint32_t b = input_point(A, a);
     if (b == kNone) continue;
-    s = mix(s);
-    const uint32_t c = input_point(store_.polygons[polys[s % n]], kNone);
+    s_ = mix(s_);
+    const uint32_t c = input_point(f_.store.polygons[polys_[s_ % n_]], kNone);
     if (c == kNone || c == a || c == b) continue;
     // On A's support plane: that is a support plane (a candidate of the other family), with its id.
-    if (kernel_->side_of_point(tris_[A.tri].plane, c, local.stats) == 0) continue;
+    if (f_.kernel->side_of_point(f_.tris[A.tri].plane, c, local_.stats) == 0) continue;
     std::array<uint32_t, 3> key{a, b, c};
     std::sort(key.begin(), key.end());
-    const auto at = std::lower_bound(local.tried.begin(), local.tried.end(), key);  // kept sorted
-    if (at != local.tried.end() && *at == key) continue;
-    local.tried.insert(at, key);
+    const auto at = std::lower_bound(local_.tried.begin(), local_.tried.end(), key);  // kept sorted
+    if (at != local_.tried.end() && *at == key) continue;
+    local_.tried.insert(at, key);
     int cross[3];
-    detail::cross_signs(&points_[a][0], &points_[b][0], &points_[c][0], cross);
+    detail::cross_signs(&f_.points[a][0], &f_.points[b][0], &f_.points[c][0], cross);
     if (cross[0] == 0 && cross[1] == 0 && cross[2] == 0) continue;  // collinear
-    // First on a coarse sample (every eighth of the scoring sample); the best few get the full one.
     const std::array<uint32_t, 3> through{a, b, c};
-    local.shortlist.push_back({count_point_plane(coarse, through).score(options_) * 8.0, key, through});
+    local_.shortlist.push_back(
+        {sp_.count_point_plane(coarse, through, local_.stats).score(options_) * 8.0, key, through});
   }
   constexpr std::size_t kShortlist = 16;
-  if (local.shortlist.size() > kShortlist) {
-    std::partial_sort(local.shortlist.begin(), local.shortlist.begin() + kShortlist, local.shortlist.end(),
+  if (local_.shortlist.size() > kShortlist) {
+    std::partial_sort(local_.shortlist.begin(), local_.shortlist.begin() + kShortlist, local_.shortlist.end(),
                       [](const auto& x, const auto& y) {
                         return x.score < y.score || (x.score == y.score && x.key < y.key);
                       });
-    local.shortlist.resize(kShortlist);
+    local_.shortlist.resize(kShortlist);
   }
-  for (const auto& entry : local.shortlist) {
-    const PlaneCounts counts = count_point_plane(full, entry.points);
+}
+
+// The shortlist on the full sample: a point plane wins only with sampled polygons on both sides.
+void Splitter::Node::score_point_planes() {
+  for (const auto& entry : local_.shortlist) {
+    const PlaneCounts counts = sp_.count_point_plane(local_.full, entry.points, local_.stats);
     if (counts.front + counts.spans == 0 || counts.back + counts.spans == 0) continue;  // no progress
     const double score = counts.score(options_);
     found_free(counts, score, {kNone, entry.points});
-    if (score < best_score) {
-      best_score = score;
-      best_counts = counts;
-      points = entry.points;
-      point_plane = true;
+    if (score < best_score_) {
+      best_score_ = score;
+      best_counts_ = counts;
+      out_.points = entry.points;
+      point_plane_ = true;
     }
   }
-  out.plane = point_plane ? kNone : best;
-  out.searched &= !point_plane;
-  finish({out.plane, points});
+}
+
+// The winner's counts for the tree's check; when it is a free cut, the other free cuts for the
+// children, best first (ties in scoring order).
+void Splitter::Node::finish(const PlaneChoice& winner) {
+  if (stride_ == 1) out_.whole = best_counts_;
+  if (!best_counts_ || best_counts_->spans != 0) return;
+  std::stable_sort(local_.free_found.begin(), local_.free_found.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (const auto& [score, c] : local_.free_found) {
+    if (out_.free_cuts.size() == options_.free_cut_inherit) break;
+    if (!(c == winner)) out_.free_cuts.push_back(c);
+  }
 }
 
 }  // namespace lucent::bsp
