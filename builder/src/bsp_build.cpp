@@ -4,28 +4,29 @@
 // input points: through an edge or diagonal of a fragment and a point of another (the splitter's point
 // planes), or between objects (separating planes). Either way every side test is on input doubles.
 //
-// Phases, in the order they run (bsp_builder.hpp declares the builder they share):
-//  1. (this file) Gather the translucent triangles, weld their positions exactly, and merge coplanar
-//     support planes (exactly) so that every geometric plane has one id.
-//  2. (this file) Build iteratively with an explicit stack. At each node, choose a plane
-//     (bsp_splitter.cpp: a bounded, deterministic set of candidates, each scored on a bounded sample of
-//     fragments for splits and balance), and classify every fragment exactly against it: front, back,
-//     coplanar (stays in the node) or spanning (cut into a front and a back part). Fragments are convex
-//     polygons whose vertices are defined from the input (see exact_kernel.hpp) and whose edges
-//     remember the line they lie on. A connected component whose ball is proven on one side moves there
-//     whole, unclassified; where the node holds several, a plane between them that cuts none is
-//     preferred.
-//     2a. (convex_shells.cpp) When a node holds (pieces of) a closed component proven to be in convex
-//     position and everything else is proven inside it, the component becomes one chain of nodes with
-//     no pair classified, which turns nested shells from quadratic into linear work.
-//  3. (bsp_output.cpp) Make vertices unique along every line (exact comparisons) and repair
+// Phases, in the order they run (bsp_builder.hpp declares the builder's parts, each with its state):
+//  1. (this file, Builder) Gather the translucent triangles, weld their positions exactly, and merge
+//     coplanar support planes (exactly) so that every geometric plane has one id.
+//  2. (this file, Builder::grow_tree over a Worklist) Build level by level. At each node, choose a
+//     plane (bsp_splitter.cpp, Splitter: a bounded, deterministic set of candidates, each scored on a
+//     bounded sample of fragments for splits and balance), and classify every fragment exactly against
+//     it (Fragments, this file): front, back, coplanar (stays in the node) or spanning (cut into a
+//     front and a back part). Fragments are convex polygons whose vertices are defined from the input
+//     (see exact_kernel.hpp) and whose edges remember the line they lie on. A connected component
+//     (Components, convex_shells.cpp) whose ball is proven on one side moves there whole, unclassified;
+//     where the node holds several, a plane between them that cuts none is preferred
+//     (SeparatingPlanes, this file).
+//     2a. (convex_shells.cpp, ConvexShells) When a node holds (pieces of) a closed component proven to
+//     be in convex position and everything else is proven inside it, the component becomes one chain of
+//     nodes with no pair classified, which turns nested shells from quadratic into linear work.
+//  3. (bsp_output.cpp, Output) Make vertices unique along every line (exact comparisons) and repair
 //     T-junctions: a vertex that lies strictly inside an edge of another fragment on the same line is
 //     inserted into it, so that neighbouring fragments meet vertex to vertex and rasterisation leaves no
 //     crack.
-//  4. (bsp_output.cpp) Triangulate each polygon without zero-area triangles (ear clipping at strict
-//     corners; collinearity is known from the edge lines, no geometry needed), interpolate attributes,
-//     lay the nodes out in depth-first order with each node's triangles contiguous, and append the
-//     opaque objects.
+//  4. (bsp_output.cpp, Output) Triangulate each polygon without zero-area triangles (ear clipping at
+//     strict corners; collinearity is known from the edge lines, no geometry needed), interpolate
+//     attributes, lay the nodes out in depth-first order with each node's triangles contiguous, and
+//     append the opaque objects.
 
 #include <algorithm>
 #include <chrono>

@@ -333,7 +333,7 @@ struct BuildContext {
 
 // A connected component of the input (triangles sharing points), a candidate convex shell.
 struct Component {
-  uint32_t first = 0, count = 0;  // its triangles: Components::tris(first), count of them, ascending
+  uint32_t first = 0, count = 0;  // its triangles (Components::tris), ascending
   glm::dvec3 center{0.0};
   double radius = 0.0;       // proven: every point of the component is within radius of center
   uint32_t extreme[6] = {};  // points of smallest and largest x, y, z (the first such point)

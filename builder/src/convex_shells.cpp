@@ -1,4 +1,5 @@
-// The exact builder, phase 2a: closed convex components laid out as chains (see bsp_build.cpp).
+// The exact builder, phase 2a: the input's connected components, and the closed convex ones laid out as
+// chains (see bsp_build.cpp).
 #include <algorithm>
 #include <cassert>
 #include <cmath>
