@@ -80,19 +80,23 @@ void write_obj(const OutputMesh& m, std::FILE* f, const std::vector<std::string>
 
 void write_mesh(const OutputMesh& mesh, const std::string& path, const std::vector<std::string>& comments) {
   MeshFormat format = mesh_format_for(path);
-  OutputFile out(path);
-  switch (format) {
-    case MeshFormat::Ply:
-      write_ply(mesh, out.stream(), comments);
-      break;
-    case MeshFormat::Off:
-      write_off(mesh, out.stream(), comments);
-      break;
-    case MeshFormat::Obj:
-      write_obj(mesh, out.stream(), comments);
-      break;
+  try {
+    AtomicFile out(path);
+    switch (format) {
+      case MeshFormat::Ply:
+        write_ply(mesh, out.stream(), comments);
+        break;
+      case MeshFormat::Off:
+        write_off(mesh, out.stream(), comments);
+        break;
+      case MeshFormat::Obj:
+        write_obj(mesh, out.stream(), comments);
+        break;
+    }
+    out.commit();
+  } catch (const AtomicFileError& e) {
+    throw_output_error(e);
   }
-  out.commit();
 }
 
 }  // namespace lucent::cli

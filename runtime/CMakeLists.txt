@@ -13,10 +13,13 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   endif()
 endif()
 
-# lucent_runtime: .lbsp reader/writer, traversal, baseline sorts. Plain C++17: it must never link CGAL,
-# OpenMesh, GMP or GL (tests/runtime/runtime_deps_test enforces it). Its only public header is
-# include/lucent/runtime.hpp.
+# lucent_runtime: .lbsp reader/writer, traversal, baseline sorts, atomic file writing. Plain C++17: it
+# must never link CGAL, OpenMesh, GMP or GL (tests/runtime/runtime_deps_test enforces it). Its public
+# headers are include/lucent/runtime.hpp and include/lucent/atomic_file.hpp; the operating-system calls
+# are in src/platform.cpp (POSIX, with a plain C++17 fallback).
 add_library(lucent_runtime
+  src/atomic_file.cpp
+  src/platform.cpp
   src/lbsp_io.cpp
   src/traversal.cpp
   src/robust_orient3d.cpp
@@ -26,7 +29,7 @@ target_include_directories(lucent_runtime
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE internal)
 
-# The runtime's internal headers (robust_orient3d.hpp, huge_pages.hpp, order_kernels.hpp), for the
+# The runtime's internal headers (robust_orient3d.hpp, huge_pages.hpp, order_kernels.hpp, platform.hpp), for the
 # builder, the tests and the benchmarks inside this repository only; never installed.
 add_library(lucent_runtime_internal INTERFACE)
 target_include_directories(lucent_runtime_internal INTERFACE

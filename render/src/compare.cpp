@@ -5,9 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 
+#include "lucent/atomic_file.hpp"
 #include "lucent/render.hpp"
 
 namespace lucent {
@@ -49,18 +49,6 @@ std::string json_string(const std::string& s) {
     out += c;
   }
   return out + "\"";
-}
-
-void write_text_atomically(const std::string& path, const std::string& text) {
-  const std::string temp = path + ".tmp";
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) throw std::runtime_error(path + ": cannot write");
-  }
-  std::error_code error;
-  std::filesystem::rename(temp, path, error);
-  if (error) throw std::runtime_error(path + ": cannot rename into place: " + error.message());
 }
 
 }  // namespace
@@ -163,7 +151,8 @@ std::vector<CompareRow> compare_methods(const BspModel& original, const BspModel
     std::vector<Image> all = images;
     all.insert(all.end(), diffs.begin(), diffs.end());
     write_png((dir / "sheet.png").string(), contact_sheet(all, labels, int(rows.size())));
-    write_text_atomically((dir / "metrics.json").string(), compare_json(rows, options));
+    const std::string json = compare_json(rows, options);
+    write_file_atomically((dir / "metrics.json").string(), json.data(), json.size());
   }
   return rows;
 }

@@ -1,13 +1,12 @@
-// PNG reading and writing through libpng's simplified API. Writes go to a temporary file in the same
-// folder, renamed into place once complete, so a reader never sees half a picture.
+// PNG reading and writing through libpng's simplified API. Writes go through lucent::AtomicFile, so a
+// reader never sees half a picture.
 #include <png.h>
 
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 
-#include <unistd.h>
-
+#include "lucent/atomic_file.hpp"
 #include "lucent/render.hpp"
 
 namespace lucent {
@@ -20,16 +19,11 @@ void write_png(const std::string& path, const Image& image) {
   png.width = png_uint_32(image.width);
   png.height = png_uint_32(image.height);
   png.format = PNG_FORMAT_RGBA;
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
-  if (!png_image_write_to_file(&png, temp.c_str(), 0, image.rgba.data(), png_int_32(image.width * 4),
-                               nullptr)) {
-    std::remove(temp.c_str());
+  AtomicFile out(path);  // throws AtomicFileError, a std::runtime_error naming the path
+  if (!png_image_write_to_stdio(&png, out.stream(), 0, image.rgba.data(), png_int_32(image.width * 4),
+                                nullptr))
     throw std::runtime_error(path + ": cannot write PNG: " + png.message);
-  }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    std::remove(temp.c_str());
-    throw std::runtime_error(path + ": cannot rename the temporary PNG into place");
-  }
+  out.commit();
 }
 
 Image read_png(const std::string& path) {

@@ -4,7 +4,8 @@
 // page fault per 4 KiB. On the project's virtual machines a fault costs microseconds, and faults were a
 // fifth of a 10^6-triangle build (perf: pvm_irq_enable under exc_page_fault). Linux backs memory that is
 // marked MADV_HUGEPAGE with 2 MiB pages where transparent huge pages are enabled as "madvise" (Debian's
-// default) or "always": one fault per 2 MiB. Elsewhere the advice is ignored and nothing changes.
+// default) or "always": one fault per 2 MiB. Elsewhere the advice is ignored and nothing changes. The
+// system calls (mmap, madvise) are in platform.hpp.
 #pragma once
 
 #include <cstddef>
@@ -12,7 +13,7 @@
 #include <new>
 #include <vector>
 
-#include <sys/mman.h>
+#include "platform.hpp"
 
 namespace lucent::detail {
 
@@ -36,14 +37,10 @@ constexpr std::size_t kHugePage = std::size_t(2) << 20;
 /// already faulted in stays small until the kernel's background merging). For memory the caller cannot
 /// allocate itself, such as a std::vector's after reserve(). Does nothing for small ranges.
 inline void advise_huge_pages(const void* p, std::size_t bytes) {
-#ifdef MADV_HUGEPAGE
   if (bytes < kHugePageMinBytes) return;
   const auto begin = (reinterpret_cast<std::uintptr_t>(p) + kHugePage - 1) & ~(kHugePage - 1);
   const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHugePage - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-  (void)p, (void)bytes;
-#endif
+  if (end > begin) platform::advise_huge_pages(reinterpret_cast<void*>(begin), end - begin);
 }
 
 /// v.reserve(n), with the new storage advised for huge pages (a std::vector whose type is not ours).
@@ -69,23 +66,17 @@ struct HugePageAllocator {
   T* allocate(std::size_t n) {
     if (n > std::size_t(-1) / sizeof(T)) throw std::bad_array_new_length();
     if (n * sizeof(T) < kHugePageMinBytes) return static_cast<T*>(::operator new(n * sizeof(T)));
-    // Map one huge page more than needed, then unmap the unaligned head and the tail.
     const std::size_t bytes = mapped_bytes(n);
-    void* raw = mmap(nullptr, bytes + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    if (raw == MAP_FAILED) throw std::bad_alloc();
-    const auto start = reinterpret_cast<std::uintptr_t>(raw);
-    const auto aligned = (start + kHugePage - 1) & ~(kHugePage - 1);
-    if (aligned > start) munmap(raw, aligned - start);
-    const std::uintptr_t tail = aligned + bytes, end = start + bytes + kHugePage;
-    if (end > tail) munmap(reinterpret_cast<void*>(tail), end - tail);
-    advise_huge_pages(reinterpret_cast<void*>(aligned), bytes);
-    return reinterpret_cast<T*>(aligned);
+    void* p = platform::map_aligned(bytes, kHugePage);
+    if (!p) throw std::bad_alloc();
+    advise_huge_pages(p, bytes);
+    return static_cast<T*>(p);
   }
   void deallocate(T* p, std::size_t n) noexcept {
     if (n * sizeof(T) < kHugePageMinBytes)
       ::operator delete(p);
     else
-      munmap(p, mapped_bytes(n));
+      platform::unmap_aligned(p, mapped_bytes(n), kHugePage);
   }
   template <class U>
   bool operator==(const HugePageAllocator<U>&) const {

@@ -1,4 +1,4 @@
-// lbsp_io.cpp — the .lbsp file: encode, decode with full validation, atomic write, read.
+// lbsp_io.cpp — the .lbsp file: encode, decode with full validation, atomic write (AtomicFile), read.
 //
 // The layout is specified in docs/lbsp-format.md. Everything is written field by field in little-endian
 // order, so the bytes depend only on the model (no struct padding, no host byte order). Checksums are
@@ -12,21 +12,19 @@
 //   3. parsing into a BspModel (allocations are now bounded by the file size), then
 //      validate_lbsp_model() checks every value, index, range, and proves the nodes form a tree.
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <array>
-#include <atomic>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
 #include "huge_pages.hpp"
+#include "lucent/atomic_file.hpp"
 #include "lucent/runtime.hpp"
 #include "robust_orient3d.hpp"
 
@@ -720,80 +718,26 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
 }
 
 // ---------------------------------------------------------------------------------------------------
-// Files. POSIX calls, because the atomic replace needs O_EXCL, fsync and rename.
-
-namespace {
-
-[[noreturn]] void fail_io(const std::string& path, const std::string& what, int err) {
-  throw std::runtime_error(path + ": " + what + ": " + std::strerror(err));
-}
-
-std::string folder_of(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  if (slash == std::string::npos) return ".";
-  return slash == 0 ? "/" : path.substr(0, slash);
-}
-
-}  // namespace
+// Files.
 
 void write_lbsp(const BspModel& model, const std::string& path) {
   const std::vector<uint8_t> bytes = encode_lbsp(model);  // may throw; nothing touched yet
-
-  // The temporary lives next to the target so that rename() is atomic (same file system).
-  static std::atomic<uint64_t> counter{0};
-  std::string tmp;
-  int fd = -1;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) fail_io(path, "cannot create temporary file " + tmp, errno);
-  }
-  if (fd < 0) fail_io(path, "cannot create a temporary file", EEXIST);
-
-  auto abandon = [&](const std::string& what) {
-    const int err = errno;
-    if (fd >= 0) ::close(fd);
-    ::unlink(tmp.c_str());
-    fail_io(path, what, err);
-  };
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) abandon("cannot write " + tmp);
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) abandon("cannot flush " + tmp);
-  const int fd_closing = fd;
-  fd = -1;
-  if (::close(fd_closing) != 0) abandon("cannot close " + tmp);
-  if (::rename(tmp.c_str(), path.c_str()) != 0) abandon("cannot rename " + tmp + " over the target");
-
-  // Make the rename itself durable; failing here leaves a complete file, so it is not an error.
-  const int dir = ::open(folder_of(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir >= 0) {
-    ::fsync(dir);
-    ::close(dir);
-  }
+  write_file_atomically(path, bytes.data(), bytes.size());
 }
 
 BspModel read_lbsp(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw LbspError(path + ": cannot open: " + std::strerror(errno));
-  struct stat st;
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file) throw LbspError(path + ": cannot open: " + std::strerror(errno));
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || !std::filesystem::is_regular_file(path, ec)) {
+    std::fclose(file);
     throw LbspError(path + ": not a regular file");
   }
-  std::vector<uint8_t> bytes(static_cast<std::size_t>(st.st_size));
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;  // a shrinking file is reported as truncated below
-    done += static_cast<std::size_t>(n);
-  }
-  ::close(fd);
+  std::vector<uint8_t> bytes(static_cast<std::size_t>(size));
+  // A shrinking file reads short and is reported as truncated by decode_lbsp.
+  const std::size_t done = bytes.empty() ? 0 : std::fread(bytes.data(), 1, bytes.size(), file);
+  std::fclose(file);
   return decode_lbsp(bytes.data(), done, path);
 }
 

@@ -1,9 +1,10 @@
-# Tests of lucent_runtime: .lbsp I/O, traversal, baseline orders, the predicate (lucent_test(), see
-# tests/CMakeLists.txt).
+# Tests of lucent_runtime: .lbsp I/O, atomic file writing, traversal, baseline orders, the predicate
+# (lucent_test(), see tests/CMakeLists.txt).
 # Linked to lucent_runtime only. runtime_alloc_counter.cpp replaces the global operator new of this
 # binary to count allocations (steady-state traversal, decoding huge counts).
 lucent_test(runtime_test
-  SOURCES runtime_lbsp_io_test.cpp runtime_lbsp_write_test.cpp runtime_traversal_test.cpp
+  SOURCES runtime_lbsp_io_test.cpp runtime_lbsp_write_test.cpp runtime_atomic_file_test.cpp
+          runtime_traversal_test.cpp
           runtime_baseline_test.cpp runtime_orient3d_test.cpp runtime_prepared_order_test.cpp
           runtime_alloc_counter.cpp
   LIBS lucent_runtime)
