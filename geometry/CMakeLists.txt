@@ -1,7 +1,9 @@
 # lucent_geometry: scene model, loading (OpenMesh, JSON), validation and generators. CGAL is confined to
-# degenerate.cpp (one exact predicate); OpenMesh to mesh_io.cpp.
+# degenerate.cpp (one exact predicate); OpenMesh to mesh_io.cpp (STL)
+# and mesh_topology.cpp (the halfedge mesh that validation checks connectivity with).
 add_library(lucent_geometry
   src/mesh_io.cpp
+  src/mesh_topology.cpp
   src/obj_reader.cpp
   src/off_reader.cpp
   src/ply_reader.cpp

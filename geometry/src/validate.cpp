@@ -2,7 +2,9 @@
 //
 // Checks every value the later stages rely on (finite numbers, indices in range, attribute arrays of
 // the right size, usable cameras) and removes zero-area triangles with the exact collinearity test, so
-// that the BSP builder never sees a triangle without a plane.
+// that the BSP builder never sees a triangle without a plane. It records each mesh's topology
+// (mesh_topology: closed or open, boundary and non-manifold edges) in the scene's LoadStats; an open or
+// non-manifold mesh is valid input, so it is reported, not refused.
 #include <cmath>
 #include <limits>
 
@@ -27,12 +29,25 @@ bool finite(const glm::vec<N, float>& v) {
   return true;
 }
 
+void add_counts(MeshTopology& sum, const MeshTopology& t) {
+  sum.vertices += t.vertices;
+  sum.components += t.components;
+  sum.boundary_edges += t.boundary_edges;
+  sum.boundary_loops += t.boundary_loops;
+  sum.non_manifold_edges += t.non_manifold_edges;
+  sum.misoriented_edges += t.misoriented_edges;
+  sum.non_manifold_vertices += t.non_manifold_vertices;
+  sum.rejected_faces += t.rejected_faces;
+  sum.collapsed_faces += t.collapsed_faces;
+}
+
 class SceneValidator {
  public:
   explicit SceneValidator(Scene& scene) : scene_(scene) {}
 
   void run() {
-    std::size_t dropped = 0, total = 0;
+    std::size_t dropped = 0, total = 0, closed = 0;
+    MeshTopology topology;
     for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
       Object& o = scene_.objects[i];
       element_ = "objects[" + std::to_string(i) + "] (" + o.name + ")";
@@ -40,6 +55,9 @@ class SceneValidator {
       check_material(o.material);
       dropped += drop_degenerate(o.mesh);
       total += o.mesh.triangles.size();
+      const MeshTopology t = mesh_topology(o.mesh);
+      closed += t.closed;
+      add_counts(topology, t);
       if (total > kMaxTriangles)
         fail("more than " + std::to_string(kMaxTriangles) + " triangles in the scene");
     }
@@ -47,6 +65,9 @@ class SceneValidator {
     // Repeated validation (a generated scene placed in a scene file) must not count twice.
     scene_.stats.dropped_degenerate += dropped;
     scene_.stats.input_triangles = total + scene_.stats.dropped_degenerate;
+    scene_.stats.closed_objects = closed;  // recomputed on every validation: assigned, not added
+    topology.closed = closed == scene_.objects.size();
+    scene_.stats.topology = topology;
     if (total == 0) {
       element_.clear();
       fail(scene_.stats.dropped_degenerate > 0

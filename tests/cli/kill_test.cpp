@@ -1,7 +1,7 @@
 // `lucent build` killed with SIGKILL at any moment leaves either no output and no temporary, or the
 // previous output byte-identical (atomic output). SIGKILL runs no destructor and no handler,
 // so this holds only because the output is written to an unnamed temporary (O_TMPFILE) that is named
-// and renamed onto the target when complete (cli/output_file.cpp).
+// and renamed onto the target when complete (lucent::AtomicFile, runtime/src/atomic_file.cpp).
 #include <gtest/gtest.h>
 
 #include "cli_fixture.hpp"

@@ -2,7 +2,8 @@
 //
 // A Scene is a list of Objects (triangle meshes in world space, double precision) plus cameras. Loading
 // applies each object's transform, validates every value, and drops zero-area triangles (counted in
-// Scene::stats). Everything here is plain C++17 and GLM; CGAL and OpenMesh stay inside the .cpp files.
+// Scene::stats). Everything here is plain C++17 and GLM; CGAL and OpenMesh stay inside the .cpp files
+// (OpenMesh: STL reading and mesh_topology's halfedge mesh).
 //
 // Errors in user input are thrown as InputError whose message names the file, the element and the
 // problem, e.g. "bunny.ply: face 1203 has a non-finite vertex".
@@ -70,9 +71,32 @@ struct Camera {
   bool orthographic = false;  ///< view direction is target - eye; the eye point is then only a hint
 };
 
+/// How a triangle mesh is connected (mesh_topology()), after welding vertices at bit-identical positions.
+/// An edge is a pair of welded vertices; a face uses an edge in one of its two directions.
+struct MeshTopology {
+  std::size_t vertices = 0;               ///< distinct positions
+  std::size_t components = 0;             ///< parts: faces that share a vertex belong to one part
+  std::size_t boundary_edges = 0;         ///< edges of exactly one face
+  std::size_t boundary_loops = 0;         ///< holes: closed chains of boundary edges (OpenMesh)
+  std::size_t non_manifold_edges = 0;     ///< edges of more than two faces
+  std::size_t misoriented_edges = 0;      ///< edges of two faces that run along it in the same direction
+  std::size_t non_manifold_vertices = 0;  ///< vertices whose (accepted) faces form more than one fan
+  /// Faces OpenMesh's halfedge mesh refused (add_face): each would have made an edge or a vertex
+  /// non-manifold or contradicted a neighbour's orientation. Every non-manifold edge costs at least one.
+  std::size_t rejected_faces = 0;
+  std::size_t collapsed_faces = 0;  ///< faces with two corners at one position (skipped)
+  /// Every edge has exactly two faces running along it in opposite directions, no face was refused or
+  /// collapsed, and every vertex has one fan: the mesh bounds a volume (possibly several).
+  bool closed = false;
+};
+
 struct LoadStats {
   std::size_t input_triangles = 0;     ///< triangles read, before dropping degenerate ones
   std::size_t dropped_degenerate = 0;  ///< zero-area triangles removed (exact collinearity test)
+  /// Of the meshes after dropping zero-area triangles (validate_scene): the objects whose mesh is closed
+  /// and the sums of every object's counts (topology.closed: all objects are closed).
+  std::size_t closed_objects = 0;
+  MeshTopology topology;
 };
 
 struct Bounds {
@@ -123,7 +147,8 @@ Scene load_scene(const std::string& path, const LoadOptions& options = {});
 Scene generate_scene(const std::string& generator, const std::string& params_json = "{}");
 
 /// Checks every value (finite coordinates, indices in range, attribute sizes) and drops zero-area
-/// triangles, counting them in scene.stats. Throws InputError naming scene.source and the element.
+/// triangles, counting them in scene.stats, where it also records each mesh's topology (closed objects,
+/// boundary and non-manifold edges). Throws InputError naming scene.source and the element.
 void validate_scene(Scene& scene);
 
 /// The scene with every position and camera point p replaced by p * scale + offset (rounded as doubles;
@@ -132,6 +157,9 @@ Scene scaled_and_moved(Scene scene, double scale, const glm::dvec3& offset);
 
 /// Three cameras on the bounding sphere of `bounds`, looking at its centre, for scenes without cameras.
 std::vector<Camera> default_cameras(const Bounds& bounds);
+
+/// Connectivity of `mesh` (see MeshTopology), through OpenMesh's halfedge structure.
+MeshTopology mesh_topology(const Mesh& mesh);
 
 /// Exact test (CGAL predicates on the double input): true when a, b, c are collinear.
 bool is_degenerate_triangle(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c);
