@@ -7,6 +7,8 @@
 // non-manifold mesh is valid input, so it is reported, not refused.
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "lucent/geometry.hpp"
 
@@ -29,25 +31,13 @@ bool finite(const glm::vec<N, float>& v) {
   return true;
 }
 
-void add_counts(MeshTopology& sum, const MeshTopology& t) {
-  sum.vertices += t.vertices;
-  sum.components += t.components;
-  sum.boundary_edges += t.boundary_edges;
-  sum.boundary_loops += t.boundary_loops;
-  sum.non_manifold_edges += t.non_manifold_edges;
-  sum.misoriented_edges += t.misoriented_edges;
-  sum.non_manifold_vertices += t.non_manifold_vertices;
-  sum.rejected_faces += t.rejected_faces;
-  sum.collapsed_faces += t.collapsed_faces;
-}
-
 class SceneValidator {
  public:
   explicit SceneValidator(Scene& scene) : scene_(scene) {}
 
   void run() {
-    std::size_t dropped = 0, total = 0, closed = 0;
-    MeshTopology topology;
+    std::size_t dropped = 0, total = 0;
+    std::vector<MeshTopology> topology;
     for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
       Object& o = scene_.objects[i];
       element_ = "objects[" + std::to_string(i) + "] (" + o.name + ")";
@@ -55,9 +45,7 @@ class SceneValidator {
       check_material(o.material);
       dropped += drop_degenerate(o.mesh);
       total += o.mesh.triangles.size();
-      const MeshTopology t = mesh_topology(o.mesh);
-      closed += t.closed;
-      add_counts(topology, t);
+      topology.push_back(mesh_topology(o.mesh));
       if (total > kMaxTriangles)
         fail("more than " + std::to_string(kMaxTriangles) + " triangles in the scene");
     }
@@ -65,9 +53,7 @@ class SceneValidator {
     // Repeated validation (a generated scene placed in a scene file) must not count twice.
     scene_.stats.dropped_degenerate += dropped;
     scene_.stats.input_triangles = total + scene_.stats.dropped_degenerate;
-    scene_.stats.closed_objects = closed;  // recomputed on every validation: assigned, not added
-    topology.closed = closed == scene_.objects.size();
-    scene_.stats.topology = topology;
+    scene_.stats.topology = std::move(topology);  // recomputed on every validation: assigned, not added
     if (total == 0) {
       element_.clear();
       fail(scene_.stats.dropped_degenerate > 0
@@ -173,6 +159,12 @@ class SceneValidator {
 
 void validate_scene(Scene& scene) {
   SceneValidator(scene).run();
+}
+
+std::size_t LoadStats::closed_objects() const {
+  std::size_t n = 0;
+  for (const MeshTopology& t : topology) n += t.closed;
+  return n;
 }
 
 std::size_t Scene::triangle_count() const {

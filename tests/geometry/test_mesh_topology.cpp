@@ -22,17 +22,33 @@ Mesh tetrahedron() {
                    {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}});
 }
 
+// Every count of `actual` against `expected`, so that no field goes unchecked.
+void expect_topology(const MeshTopology& actual, const MeshTopology& expected) {
+  EXPECT_EQ(actual.vertices, expected.vertices);
+  EXPECT_EQ(actual.components, expected.components);
+  EXPECT_EQ(actual.boundary_edges, expected.boundary_edges);
+  EXPECT_EQ(actual.boundary_loops, expected.boundary_loops);
+  EXPECT_EQ(actual.non_manifold_edges, expected.non_manifold_edges);
+  EXPECT_EQ(actual.misoriented_edges, expected.misoriented_edges);
+  EXPECT_EQ(actual.non_manifold_vertices, expected.non_manifold_vertices);
+  EXPECT_EQ(actual.rejected_faces, expected.rejected_faces);
+  EXPECT_EQ(actual.collapsed_faces, expected.collapsed_faces);
+  EXPECT_EQ(actual.closed, expected.closed);
+}
+
+MeshTopology counts(std::size_t vertices, std::size_t components, std::size_t boundary_edges,
+                    std::size_t boundary_loops, bool closed) {
+  MeshTopology t;
+  t.vertices = vertices;
+  t.components = components;
+  t.boundary_edges = boundary_edges;
+  t.boundary_loops = boundary_loops;
+  t.closed = closed;
+  return t;
+}
+
 TEST(MeshTopology, TetrahedronIsClosedAndOnePart) {
-  const MeshTopology t = mesh_topology(tetrahedron());
-  EXPECT_TRUE(t.closed);
-  EXPECT_EQ(t.components, 1u);
-  EXPECT_EQ(t.vertices, 4u);
-  EXPECT_EQ(t.boundary_edges, 0u);
-  EXPECT_EQ(t.boundary_loops, 0u);
-  EXPECT_EQ(t.non_manifold_edges, 0u);
-  EXPECT_EQ(t.misoriented_edges, 0u);
-  EXPECT_EQ(t.rejected_faces, 0u);
-  EXPECT_EQ(t.non_manifold_vertices, 0u);
+  expect_topology(mesh_topology(tetrahedron()), counts(4, 1, 0, 0, true));
 }
 
 TEST(MeshTopology, SplitVerticesAreWeldedByPosition) {
@@ -44,43 +60,34 @@ TEST(MeshTopology, SplitVerticesAreWeldedByPosition) {
     for (uint32_t v : tri) split.positions.push_back(tet.positions[v]);
     split.triangles.push_back({base, base + 1, base + 2});
   }
-  const MeshTopology t = mesh_topology(split);
-  EXPECT_TRUE(t.closed);
-  EXPECT_EQ(t.components, 1u);
-  EXPECT_EQ(t.vertices, 4u);
+  expect_topology(mesh_topology(split), counts(4, 1, 0, 0, true));
 }
 
 TEST(MeshTopology, OpenSquareHasOneBoundaryLoop) {
-  const MeshTopology t =
-      mesh_topology(make_mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 2, 3}}));
-  EXPECT_FALSE(t.closed);
-  EXPECT_EQ(t.components, 1u);
-  EXPECT_EQ(t.boundary_edges, 4u);
-  EXPECT_EQ(t.boundary_loops, 1u);
-  EXPECT_EQ(t.non_manifold_edges, 0u);
-  EXPECT_EQ(t.rejected_faces, 0u);
+  expect_topology(
+      mesh_topology(make_mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 2, 3}})),
+      counts(4, 1, 4, 1, false));
 }
 
 TEST(MeshTopology, ThreeTrianglesOnOneEdgeAreNonManifold) {
-  // Edge 0-1 carries three faces: OpenMesh accepts two of them and refuses the third.
-  const MeshTopology t = mesh_topology(
-      make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}}, {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}}));
-  EXPECT_FALSE(t.closed);
-  EXPECT_EQ(t.components, 1u);
-  EXPECT_EQ(t.non_manifold_edges, 1u);
-  EXPECT_EQ(t.rejected_faces, 1u);
-  EXPECT_EQ(t.boundary_edges, 6u);  // the two other edges of each triangle
+  // Edge 0-1 carries three faces: OpenMesh accepts two of them and refuses the third, whose two other
+  // edges stay boundary edges in the table but are no halfedges in OpenMesh's mesh (one loop, of 4).
+  MeshTopology expected = counts(5, 1, 6, 1, false);
+  expected.non_manifold_edges = 1;
+  expected.rejected_faces = 1;
+  expect_topology(mesh_topology(make_mesh({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}},
+                                          {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}})),
+                  expected);
 }
 
 TEST(MeshTopology, FlippedFaceIsMisorientedAndNotClosed) {
+  // OpenMesh refuses the flipped face: its three edges become one hole in the halfedge mesh.
   Mesh m = tetrahedron();
   std::swap(m.triangles[3][1], m.triangles[3][2]);
-  const MeshTopology t = mesh_topology(m);
-  EXPECT_FALSE(t.closed);
-  EXPECT_EQ(t.misoriented_edges, 3u);
-  EXPECT_EQ(t.boundary_edges, 0u);
-  EXPECT_EQ(t.rejected_faces, 1u);
-  EXPECT_EQ(t.components, 1u);
+  MeshTopology expected = counts(4, 1, 0, 1, false);
+  expected.misoriented_edges = 3;
+  expected.rejected_faces = 1;
+  expect_topology(mesh_topology(m), expected);
 }
 
 TEST(MeshTopology, TwoTetrahedraAreTwoParts) {
@@ -88,19 +95,29 @@ TEST(MeshTopology, TwoTetrahedraAreTwoParts) {
   for (int v = 0; v < 4; ++v) m.positions.push_back(m.positions[v] + glm::dvec3(5, 0, 0));
   for (int f = 0; f < 4; ++f)
     m.triangles.push_back({m.triangles[f][0] + 4, m.triangles[f][1] + 4, m.triangles[f][2] + 4});
-  const MeshTopology t = mesh_topology(m);
-  EXPECT_TRUE(t.closed);
-  EXPECT_EQ(t.components, 2u);
+  expect_topology(mesh_topology(m), counts(8, 2, 0, 0, true));
 }
 
 TEST(MeshTopology, CollapsedFaceIsCountedAndSkipped) {
   Mesh m = tetrahedron();
   m.positions.push_back(m.positions[0]);  // vertex 4 welds onto vertex 0
   m.triangles.push_back({0, 4, 1});
-  const MeshTopology t = mesh_topology(m);
-  EXPECT_EQ(t.collapsed_faces, 1u);
-  EXPECT_FALSE(t.closed);
-  EXPECT_EQ(t.boundary_edges, 0u);
+  MeshTopology expected = counts(4, 1, 0, 0, false);
+  expected.collapsed_faces = 1;
+  expect_topology(mesh_topology(m), expected);
+}
+
+TEST(MeshTopology, ValidationRecordsItPerObject) {
+  Scene scene = load_scene(mesh_path("pig.off"));
+  ASSERT_EQ(scene.stats.topology.size(), 1u);
+  EXPECT_FALSE(scene.stats.topology[0].closed);
+  EXPECT_EQ(scene.stats.closed_objects(), 0u);
+  scene = load_scene(mesh_path("elephant.off"));
+  ASSERT_EQ(scene.stats.topology.size(), 1u);
+  EXPECT_TRUE(scene.stats.topology[0].closed);
+  EXPECT_EQ(scene.stats.closed_objects(), 1u);
+  validate_scene(scene);  // again: recomputed, not appended
+  EXPECT_EQ(scene.stats.topology.size(), 1u);
 }
 
 struct MeshRow {

@@ -14,34 +14,14 @@
 #include <vector>
 
 #include "lucent/atomic_file.hpp"
+#include "runtime_temp_folder.hpp"
 
 namespace lucent::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-class AtomicFiles : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "lucent-atomic-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-  static std::string contents(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }
-
-  fs::path dir_;
-};
+using AtomicFiles = TempFolderTest;
 
 // Every byte value, a NUL and a CR LF among them (no text-mode translation), then a long tail.
 std::string all_bytes() {
@@ -62,7 +42,7 @@ TEST_F(AtomicFiles, WritesExactlyTheBytes) {
 
 TEST_F(AtomicFiles, StreamAndWriteMixAndReplaceTheOldFile) {
   const fs::path path = dir_ / "out.txt";
-  std::ofstream(path) << "old";
+  put_file(path, "old");
   {
     AtomicFile out(path.string());
     std::fprintf(out.stream(), "%d %s", 42, "printed");
@@ -103,7 +83,7 @@ TEST_F(AtomicFiles, CheckOutputPathRefusesAFolderAndAnEmptyPath) {
 
 TEST_F(AtomicFiles, DestroyedWithoutCommitLeavesTheOldFileAndNoTemporary) {
   const fs::path path = dir_ / "keep.txt";
-  std::ofstream(path) << "previous";
+  put_file(path, "previous");
   {
     AtomicFile out(path.string());
     const std::string big(1 << 20, 'x');  // past stdio's buffer: the temporary really has data
@@ -116,7 +96,7 @@ TEST_F(AtomicFiles, DestroyedWithoutCommitLeavesTheOldFileAndNoTemporary) {
 TEST_F(AtomicFiles, FailedRenameLeavesTheTargetAndNoTemporary) {
   const fs::path target = dir_ / "target";
   fs::create_directory(target);
-  std::ofstream(target / "inside") << "x";
+  put_file(target / "inside", "x");
   try {
     write_file_atomically(target.string(), "abc", 3);
     ADD_FAILURE() << "writing over a folder succeeded";

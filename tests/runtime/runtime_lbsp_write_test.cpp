@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "lucent/runtime.hpp"
+#include "runtime_temp_folder.hpp"
 #include "runtime_test_model.hpp"
 
 namespace lucent::test {
@@ -23,34 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class LbspFiles : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "lucent-rt-XXXXXX").string();
-    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    fs::permissions(dir_, fs::perms::owner_all, fs::perm_options::add);
-    fs::remove_all(dir_);
-  }
-
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-  static std::string contents(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }
-  static void put_file(const fs::path& p, const std::string& bytes) {
-    std::ofstream(p, std::ios::binary) << bytes;
-  }
-
-  fs::path dir_;
-};
+using LbspFiles = TempFolderTest;
 
 TEST_F(LbspFiles, WritesAndReadsBack) {
   const BspModel m = three_node_model();

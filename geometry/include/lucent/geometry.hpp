@@ -93,10 +93,9 @@ struct MeshTopology {
 struct LoadStats {
   std::size_t input_triangles = 0;     ///< triangles read, before dropping degenerate ones
   std::size_t dropped_degenerate = 0;  ///< zero-area triangles removed (exact collinearity test)
-  /// Of the meshes after dropping zero-area triangles (validate_scene): the objects whose mesh is closed
-  /// and the sums of every object's counts (topology.closed: all objects are closed).
-  std::size_t closed_objects = 0;
-  MeshTopology topology;
+  /// Per object (as Scene::objects), of its mesh after dropping zero-area triangles (validate_scene).
+  std::vector<MeshTopology> topology;
+  std::size_t closed_objects() const;  ///< objects whose mesh is closed
 };
 
 struct Bounds {
