@@ -2,9 +2,13 @@
 //
 // Checks every value the later stages rely on (finite numbers, indices in range, attribute arrays of
 // the right size, usable cameras) and removes zero-area triangles with the exact collinearity test, so
-// that the BSP builder never sees a triangle without a plane.
+// that the BSP builder never sees a triangle without a plane. It records each mesh's topology
+// (mesh_topology: closed or open, boundary and non-manifold edges) in the scene's LoadStats; an open or
+// non-manifold mesh is valid input, so it is reported, not refused.
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "lucent/geometry.hpp"
 
@@ -33,6 +37,7 @@ class SceneValidator {
 
   void run() {
     std::size_t dropped = 0, total = 0;
+    std::vector<MeshTopology> topology;
     for (std::size_t i = 0; i < scene_.objects.size(); ++i) {
       Object& o = scene_.objects[i];
       element_ = "objects[" + std::to_string(i) + "] (" + o.name + ")";
@@ -40,6 +45,7 @@ class SceneValidator {
       check_material(o.material);
       dropped += drop_degenerate(o.mesh);
       total += o.mesh.triangles.size();
+      topology.push_back(mesh_topology(o.mesh));
       if (total > kMaxTriangles)
         fail("more than " + std::to_string(kMaxTriangles) + " triangles in the scene");
     }
@@ -47,6 +53,7 @@ class SceneValidator {
     // Repeated validation (a generated scene placed in a scene file) must not count twice.
     scene_.stats.dropped_degenerate += dropped;
     scene_.stats.input_triangles = total + scene_.stats.dropped_degenerate;
+    scene_.stats.topology = std::move(topology);  // recomputed on every validation: assigned, not added
     if (total == 0) {
       element_.clear();
       fail(scene_.stats.dropped_degenerate > 0
@@ -152,6 +159,12 @@ class SceneValidator {
 
 void validate_scene(Scene& scene) {
   SceneValidator(scene).run();
+}
+
+std::size_t LoadStats::closed_objects() const {
+  std::size_t n = 0;
+  for (const MeshTopology& t : topology) n += t.closed;
+  return n;
 }
 
 std::size_t Scene::triangle_count() const {
