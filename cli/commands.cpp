@@ -145,6 +145,12 @@ int run(const BuildCommand& c) {
   write_file_atomically(c.output, bytes.data(), bytes.size());
 
   const BuildStats& s = result.stats;
+  // The input's topology, summed over its objects (validate_scene records it; nothing is refused).
+  std::size_t boundary_edges = 0, non_manifold_edges = 0;
+  for (const MeshTopology& t : scene.stats.topology) {
+    boundary_edges += t.boundary_edges;
+    non_manifold_edges += t.non_manifold_edges;
+  }
   json j = {{"input", c.input.path},
             {"output", c.output},
             {"bytes", bytes.size()},
@@ -152,6 +158,10 @@ int run(const BuildCommand& c) {
             {"input_triangles", s.input_triangles},
             {"dropped_degenerate", s.dropped_degenerate},
             {"opaque_triangles", s.opaque_triangles},
+            {"objects", scene.objects.size()},
+            {"closed_objects", scene.stats.closed_objects()},
+            {"boundary_edges", boundary_edges},
+            {"non_manifold_edges", non_manifold_edges},
             {"polygons", s.polygons},
             {"fragments", s.fragments},
             {"splits", s.splits},
@@ -189,6 +199,9 @@ int run(const BuildCommand& c) {
   std::printf("input_triangles: %zu\n", s.input_triangles);
   std::printf("dropped_degenerate: %zu\n", s.dropped_degenerate);
   std::printf("opaque_triangles: %zu\n", s.opaque_triangles);
+  std::printf("objects: %zu (%zu closed)\n", scene.objects.size(), scene.stats.closed_objects());
+  std::printf("boundary_edges: %zu\n", boundary_edges);
+  std::printf("non_manifold_edges: %zu\n", non_manifold_edges);
   std::printf("polygons: %zu\n", s.polygons);
   std::printf("fragments: %zu\n", s.fragments);
   std::printf("splits: %zu\n", s.splits);
