@@ -13,6 +13,7 @@
 #include <cctype>
 #include <cstring>
 #include <functional>
+#include <ostream>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -72,6 +73,11 @@ struct Param {
   std::string name;
   robustness::KernelVariant kernel;
 };
+
+// What CTest shows after a test's name: the case and the kernel, not the object's bytes.
+void PrintTo(const Param& p, std::ostream* os) {
+  *os << p.name << " [" << p.kernel.name << "]";
+}
 
 std::vector<Param> params() {
   std::vector<Param> out;

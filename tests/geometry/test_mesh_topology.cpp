@@ -2,6 +2,7 @@
 // and small hand-made cases: a tetrahedron, an open square, three triangles on one edge, a flipped face.
 #include <gtest/gtest.h>
 
+#include <ostream>
 #include <string>
 
 #include "geometry_test_util.hpp"
@@ -125,6 +126,11 @@ struct MeshRow {
   bool closed;
   std::size_t parts;
 };
+
+// What CTest shows after a test's name: the file, not the object's bytes.
+void PrintTo(const MeshRow& m, std::ostream* os) {
+  *os << m.file;
+}
 
 // The MANIFEST counts parts by vertex index. That agrees with welded positions everywhere except the
 // teapot: its 32 parts there are the 32 Bezier patches of the Utah teapot, each stored with vertices of

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -306,6 +307,11 @@ struct Patch {
   std::function<void(Bytes&)> apply;
   std::string problem;
 };
+
+// What CTest shows after a test's name: the patch, not the object's bytes.
+void PrintTo(const Patch& p, std::ostream* os) {
+  *os << p.what;
+}
 
 std::size_t node_field(const Bytes& b, int node, std::size_t field_offset) {
   return find_section(b, "NODE").payload + node * kNodeSize + field_offset;
