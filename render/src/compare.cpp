@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 
@@ -14,15 +15,34 @@ namespace lucent {
 
 namespace {
 
-constexpr const char* kPeelFront = "peel-front:";
-
-// K of "peel-front:K", or 0 when `method` is not of that form.
-int peel_front_layers(const std::string& method) {
-  const std::string prefix = kPeelFront;
+// K of "<prefix>K", or 0 when `method` is not of that form, -1 when K is not a whole number.
+int whole_parameter(const std::string& method, const std::string& prefix) {
   if (method.compare(0, prefix.size(), prefix) != 0) return 0;
   const std::string k = method.substr(prefix.size());
   if (k.empty() || k.size() > 6 || k.find_first_not_of("0123456789") != std::string::npos) return -1;
   return std::stoi(k);
+}
+
+int peel_front_layers(const std::string& method) {
+  return whole_parameter(method, "peel-front:");
+}
+
+// N of "raycast" (1) or "raycast:N"; 0 for other methods, -1 for a bad N.
+int raycast_samples(const std::string& method) {
+  if (method == "raycast") return 1;
+  const int n = whole_parameter(method, "raycast:");
+  return n > 16 ? -1 : n;
+}
+
+// K of "abuffer:K" (a positive number), 0 for "abuffer" (sized from the scene), -1 for other methods.
+double abuffer_layers(const std::string& method) {
+  if (method == "abuffer") return 0.0;
+  const std::string prefix = "abuffer:";
+  if (method.compare(0, prefix.size(), prefix) != 0) return -1.0;
+  const std::string k = method.substr(prefix.size());
+  if (k.empty() || k.size() > 8 || k.find_first_not_of("0123456789.") != std::string::npos) return -1.0;
+  const double v = std::strtod(k.c_str(), nullptr);
+  return v > 0.0 && v <= 4096.0 ? v : -1.0;
 }
 
 bool is_order_method(const std::string& m) {
@@ -54,10 +74,19 @@ std::string json_string(const std::string& s) {
 }  // namespace
 
 void check_method_name(const std::string& method) {
-  if (is_order_method(method) || method == "peel" || peel_front_layers(method) >= 1) return;
-  throw std::invalid_argument(
-      "unknown method '" + method +
-      "' (expected bsp, unsorted, object, triangle, peel or peel-front:K with K >= 1)");
+  if (is_order_method(method) || method == "peel" || peel_front_layers(method) >= 1 ||
+      method == "peel-dual" || method == "wboit" || abuffer_layers(method) >= 0.0 ||
+      raycast_samples(method) >= 1)
+    return;
+  throw std::invalid_argument("unknown method '" + method +
+                              "' (expected bsp, unsorted, object, triangle, peel, peel-front:K with K >= 1, "
+                              "peel-dual, abuffer, abuffer:K with K > 0, wboit, raycast or raycast:N with N "
+                              "in 1..16)");
+}
+
+std::vector<std::string> method_names() {
+  return {"bsp",       "unsorted", "object",    "triangle", "peel",    "peel-front:4",
+          "peel-dual", "abuffer",  "abuffer:4", "wboit",    "raycast", "raycast:4"};
 }
 
 bool method_needs_bsp(const std::string& method) {
@@ -86,12 +115,20 @@ MethodResult render_method(Renderer& renderer, const std::string& method, const 
     RenderResult r = renderer.draw_sorted(*model, camera, order, settings);
     out.image = std::move(r.image);
     out.stats = r.stats;
-  } else if (method == "peel") {
-    RenderResult r = renderer.peel_back_to_front(original, camera, settings, max_layers);
-    out.image = std::move(r.image);
-    out.stats = r.stats;
   } else {
-    RenderResult r = renderer.peel_front_to_back(original, camera, settings, peel_front_layers(method));
+    RenderResult r;
+    if (method == "peel")
+      r = renderer.peel_back_to_front(original, camera, settings, max_layers);
+    else if (method == "peel-dual")
+      r = renderer.peel_dual(original, camera, settings, max_layers);
+    else if (method == "wboit")
+      r = renderer.weighted_blended(original, camera, settings);
+    else if (abuffer_layers(method) >= 0.0)
+      r = renderer.abuffer(original, camera, settings, abuffer_layers(method));
+    else if (raycast_samples(method) >= 1)
+      r = ray_cast(original, camera, settings, raycast_samples(method));
+    else
+      r = renderer.peel_front_to_back(original, camera, settings, peel_front_layers(method));
     out.image = std::move(r.image);
     out.stats = r.stats;
   }
@@ -132,6 +169,8 @@ std::vector<CompareRow> compare_methods(const BspModel& original, const BspModel
     row.draw_ms = r.stats.draw_ms;
     row.passes = r.stats.passes;
     row.triangles = r.stats.triangles;
+    row.fragments = r.stats.fragments;
+    row.overflow = r.stats.overflow;
     row.metrics = compare_images(r.image, images.empty() ? r.image : images.front());
     rows.push_back(row);
     images.push_back(std::move(r.image));
@@ -171,7 +210,11 @@ std::string compare_json(const std::vector<CompareRow>& rows, const CompareOptio
          ", \"rmse\": " + json_number(r.metrics.rmse) + ", \"psnr\": " + json_number(r.metrics.psnr) +
          ", \"frac_gt1\": " + json_number(r.metrics.frac_gt1) +
          ", \"frac_gt2\": " + json_number(r.metrics.frac_gt2) +
-         ", \"frac_gt8\": " + json_number(r.metrics.frac_gt8) + "}";
+         ", \"frac_gt8\": " + json_number(r.metrics.frac_gt8);
+    if (abuffer_layers(r.name) >= 0.0)
+      s +=
+          ", \"fragments\": " + std::to_string(r.fragments) + ", \"overflow\": " + std::to_string(r.overflow);
+    s += "}";
   }
   s += "\n]}\n";
   return s;

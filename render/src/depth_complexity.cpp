@@ -12,9 +12,9 @@ namespace lucent {
 
 namespace {
 
-struct ScreenVertex {
-  double x, y, z;  // window coordinates (y up, pixel centres at +0.5) and depth in [0, 1]
-};
+using detail::edge_function;
+using detail::owns_edge;
+using detail::ScreenVertex;
 
 // Sutherland-Hodgman against one clip-space plane dot(plane, p) >= 0.
 void clip_polygon(std::vector<glm::dvec4>& poly, const glm::dvec4& plane, std::vector<glm::dvec4>& scratch) {
@@ -27,14 +27,6 @@ void clip_polygon(std::vector<glm::dvec4>& poly, const glm::dvec4& plane, std::v
     if ((da >= 0) != (db >= 0)) scratch.push_back(a + (b - a) * (da / (da - db)));
   }
   poly.swap(scratch);
-}
-
-// Top-left rule for counter-clockwise triangles in y-up window coordinates: a sample exactly on an
-// edge belongs to the triangle when the edge is a left edge (going down) or a top edge (horizontal,
-// going left).
-bool owns_edge(const ScreenVertex& a, const ScreenVertex& b) {
-  const double dx = b.x - a.x, dy = b.y - a.y;
-  return dy < 0 || (dy == 0 && dx < 0);
 }
 
 template <class Visit>
@@ -50,14 +42,12 @@ void rasterise(ScreenVertex a, ScreenVertex b, ScreenVertex c, int width, int he
   const int y0 = std::max(0, int(std::floor(std::min({a.y, b.y, c.y}) - 0.5)));
   const int y1 = std::min(height - 1, int(std::ceil(std::max({a.y, b.y, c.y}) - 0.5)));
   const bool own_ab = owns_edge(a, b), own_bc = owns_edge(b, c), own_ca = owns_edge(c, a);
-  auto edge = [](const ScreenVertex& p, const ScreenVertex& q, double x, double y) {
-    return (q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x);
-  };
   for (int y = y0; y <= y1; ++y) {
     const double sy = y + 0.5;
     for (int x = x0; x <= x1; ++x) {
       const double sx = x + 0.5;
-      const double w0 = edge(b, c, sx, sy), w1 = edge(c, a, sx, sy), w2 = edge(a, b, sx, sy);
+      const double w0 = edge_function(b, c, sx, sy), w1 = edge_function(c, a, sx, sy),
+                   w2 = edge_function(a, b, sx, sy);
       if (w0 < 0 || w1 < 0 || w2 < 0) continue;
       if ((w0 == 0 && !own_bc) || (w1 == 0 && !own_ca) || (w2 == 0 && !own_ab)) continue;
       visit(x, y, (w0 * a.z + w1 * b.z + w2 * c.z) / area);

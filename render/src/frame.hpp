@@ -19,4 +19,22 @@ struct FrameTransform {
 /// Throws std::invalid_argument for a degenerate camera (eye == target, up parallel to the view) or size.
 FrameTransform frame_transform(const BspModel& model, const Camera& camera, int width, int height);
 
+/// A projected vertex: window coordinates (y up, pixel centres at +0.5) and depth in [0, 1].
+struct ScreenVertex {
+  double x, y, z;
+};
+
+/// Twice the signed area of (p, q, (x, y)): positive when the point is left of p -> q (y up).
+inline double edge_function(const ScreenVertex& p, const ScreenVertex& q, double x, double y) {
+  return (q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x);
+}
+
+/// Top-left rule for counter-clockwise triangles in y-up window coordinates: a sample exactly on an
+/// edge belongs to the triangle when the edge is a left edge (going down) or a top edge (horizontal,
+/// going left). A sample on an edge shared by two triangles then belongs to exactly one of them.
+inline bool owns_edge(const ScreenVertex& a, const ScreenVertex& b) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  return dy < 0 || (dy == 0 && dx < 0);
+}
+
 }  // namespace lucent::detail

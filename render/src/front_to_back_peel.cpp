@@ -51,20 +51,24 @@ RenderResult Renderer::peel_front_to_back(const BspModel& model, const Camera& c
     previous = target;
   }
 
-  // Over the opaque image: rgb = C + T * D; alpha = coverage + T_alpha * A, in two masked steps.
-  r.begin_composite(r.main_fbo, r.accum_color[0], r.accum_color[1]);
-  gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
-  gl::BlendFuncSeparate(GL_ONE, GL_SRC_ALPHA, GL_ZERO, GL_ONE);
-  r.draw_full_screen(kCompositeFinalColor, 0);
-  gl::ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
-  gl::BlendFuncSeparate(GL_ZERO, GL_ONE, GL_ZERO, GL_SRC_ALPHA);
-  r.draw_full_screen(kCompositeFinalAlphaT, 0);
-  gl::BlendFuncSeparate(GL_ZERO, GL_ONE, GL_ONE, GL_ONE);
-  r.draw_full_screen(kCompositeFinalAlphaC, 0);
-  gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  gl::Disable(GL_BLEND);
+  r.composite_under_opaque();
   r.end_timed_frame(result, frame.start, "front-to-back peeling");
   return result;
+}
+
+void Renderer::Impl::composite_under_opaque() {
+  // rgb = C + T * D; alpha = coverage + T_alpha * A, in two masked steps.
+  begin_composite(main_fbo, accum_color[0], accum_color[1]);
+  gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
+  gl::BlendFuncSeparate(GL_ONE, GL_SRC_ALPHA, GL_ZERO, GL_ONE);
+  draw_full_screen(kCompositeFinalColor, 0);
+  gl::ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
+  gl::BlendFuncSeparate(GL_ZERO, GL_ONE, GL_ZERO, GL_SRC_ALPHA);
+  draw_full_screen(kCompositeFinalAlphaT, 0);
+  gl::BlendFuncSeparate(GL_ZERO, GL_ONE, GL_ONE, GL_ONE);
+  draw_full_screen(kCompositeFinalAlphaC, 0);
+  gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  gl::Disable(GL_BLEND);
 }
 
 }  // namespace lucent

@@ -68,7 +68,16 @@
   X(PFNGLDELETEQUERIESPROC, DeleteQueries)                     \
   X(PFNGLBEGINQUERYPROC, BeginQuery)                           \
   X(PFNGLENDQUERYPROC, EndQuery)                               \
-  X(PFNGLGETQUERYOBJECTUIVPROC, GetQueryObjectuiv)
+  X(PFNGLGETQUERYOBJECTUIVPROC, GetQueryObjectuiv)             \
+  X(PFNGLBLENDFUNCSEPARATEIPROC, BlendFuncSeparatei)           \
+  X(PFNGLBLENDEQUATIONSEPARATEIPROC, BlendEquationSeparatei)   \
+  X(PFNGLBINDBUFFERBASEPROC, BindBufferBase)                   \
+  X(PFNGLBUFFERSUBDATAPROC, BufferSubData)                     \
+  X(PFNGLGETBUFFERSUBDATAPROC, GetBufferSubData)               \
+  X(PFNGLBINDIMAGETEXTUREPROC, BindImageTexture)               \
+  X(PFNGLCLEARTEXIMAGEPROC, ClearTexImage)                     \
+  X(PFNGLMEMORYBARRIERPROC, MemoryBarrier)                     \
+  X(PFNGLUNIFORM1UIPROC, Uniform1ui)
 
 namespace lucent::gl {
 

@@ -1,6 +1,8 @@
 // Renderer set-up shared by every pass: shaders, framebuffers, model and texture uploads, the opaque
 // pass, per-run state changes and readback. The passes themselves live in draw_passes.cpp,
-// depth_peel.cpp (Mammen 1989) and front_to_back_peel.cpp (Everitt 2001).
+// depth_peel.cpp (Mammen 1989), front_to_back_peel.cpp (Everitt 2001), dual_depth_peel.cpp (Bavoil and
+// Myers 2008), abuffer.cpp (Yang et al. 2010) and weighted_blended_oit.cpp (McGuire and Bavoil 2013);
+// the shader functions of the last three are theirs, linked into the programs here.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -56,6 +58,12 @@ uniform sampler2D u_prev_depth;
 uniform sampler2D u_opaque_depth;
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out vec4 o_extra;
+layout(location = 2) out vec4 o_extra2;
+layout(location = 3) out vec4 o_extra3;
+)";
+
+// After the methods' functions (abuffer_append, wboit_accumulate, dual_peel; see link()).
+const char* kFragmentMain = R"(
 void main() {
   float z = gl_FragCoord.z;
   ivec2 px = ivec2(gl_FragCoord.xy);
@@ -82,11 +90,17 @@ void main() {
   if (u_pass == 1) { o_color = m; return; }
   if (u_pass == 2) { o_color = vec4(m.rgb, 1.0); return; }
   if (u_pass == 3) { o_color = m; o_extra = vec4(float(u_mode + 1), 0.0, 0.0, 0.0); return; }
-  // Front to back: premultiplied contribution P, colour transmittance t, coverage, alpha transmittance.
-  if (u_mode == 2) { o_color = vec4(c, m.a); o_extra = vec4(0.0, 0.0, 0.0, 1.0); return; }
-  if (u_mode == 3) { o_color = vec4(c * a, 1.0); o_extra = vec4(0.0, 0.0, 0.0, 1.0); return; }
-  o_color = vec4(c * a, 1.0 - a);
-  o_extra = vec4(a, 0.0, 0.0, 1.0 - a);
+  // Front to back: premultiplied contribution P, colour transmittance t (f0), coverage and alpha
+  // transmittance (f1.r, f1.a).
+  vec4 f0 = vec4(c * a, 1.0 - a), f1 = vec4(a, 0.0, 0.0, 1.0 - a);
+  if (u_mode == 2) { f0 = vec4(c, m.a); f1 = vec4(0.0, 0.0, 0.0, 1.0); }
+  if (u_mode == 3) { f0 = vec4(c * a, 1.0); f1 = vec4(0.0, 0.0, 0.0, 1.0); }
+  if (u_pass == 4) { o_color = f0; o_extra = f1; return; }
+  if (z >= texelFetch(u_opaque_depth, px, 0).r) discard;
+  if (u_pass == 5) { abuffer_append(px, z, f0, f1); discard; }
+  if (u_pass == 6) { wboit_accumulate(f0, u_mode == 3); return; }
+  if (u_pass == 7) { o_color = vec4(-z, z, 0.0, 0.0); return; }
+  dual_peel(px, z, m, f0, f1);
 }
 )";
 
@@ -105,11 +119,27 @@ uniform sampler2D u_layer0;
 uniform sampler2D u_layer1;
 layout(location = 0) out vec4 o_color;
 layout(location = 1) out vec4 o_extra;
+)";
+
+// After abuffer_resolve.
+const char* kCompositeFragmentMain = R"(
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
   vec4 l0 = texelFetch(u_layer0, px, 0);
   vec4 l1 = texelFetch(u_layer1, px, 0);
-  if (u_composite == 0) {
+  if (u_composite == 5) {
+    abuffer_resolve(px);
+  } else if (u_composite == 6) {
+    // Weighted blended resolve: the weighted average colour, scaled to the total coverage, plus the
+    // additive sum; (C, T) like a front-to-back sum.
+    float t = l1.a;
+    vec3 average = l0.a > 0.0 ? l0.rgb / l0.a : vec3(0.0);
+    o_color = vec4(average * (1.0 - t) + l1.rgb, t);
+    o_extra = vec4(1.0 - t, 0.0, 0.0, t);
+  } else if (u_composite == 7) {
+    if (int(l1.g + 0.5) != u_mode + 1) discard;
+    o_color = l0;
+  } else if (u_composite == 0) {
     if (int(l1.r + 0.5) != u_mode + 1) discard;
     o_color = l0;
   } else if (u_composite == 1) {
@@ -139,17 +169,17 @@ void require_status(GLuint object, GLenum status, PFNGLGETSHADERIVPROC get_statu
   throw RenderError(std::string("shader ") + what + " does not " + failed + ": " + log);
 }
 
-GLuint compile(GLenum type, const char* source, const char* what) {
+GLuint compile(GLenum type, const std::vector<const char*>& sources, const char* what) {
   const GLuint shader = gl::CreateShader(type);
-  gl::ShaderSource(shader, 1, &source, nullptr);
+  gl::ShaderSource(shader, GLsizei(sources.size()), sources.data(), nullptr);
   gl::CompileShader(shader);
   require_status(shader, GL_COMPILE_STATUS, gl::GetShaderiv, gl::GetShaderInfoLog, gl::DeleteShader, what,
                  "compile");
   return shader;
 }
 
-GLuint link(const char* vs, const char* fs, const char* what) {
-  const GLuint v = compile(GL_VERTEX_SHADER, vs, what);
+GLuint link(const char* vs, const std::vector<const char*>& fs, const char* what) {
+  const GLuint v = compile(GL_VERTEX_SHADER, {vs}, what);
   const GLuint f = compile(GL_FRAGMENT_SHADER, fs, what);
   const GLuint program = gl::CreateProgram();
   gl::AttachShader(program, v);
@@ -207,7 +237,12 @@ uint64_t model_hash(const BspModel& m) {
   return h.h;
 }
 
-GLuint make_texture(GLenum internal, int w, int h, GLenum format, GLenum type) {
+constexpr std::size_t kCachedModels = 4;
+constexpr int kVertexFloats = 15;  // position 3, normal 3, colour 4, uv 2, face normal 3
+
+}  // namespace
+
+GLuint Renderer::Impl::make_texture(GLenum internal, int w, int h, GLenum format, GLenum type) {
   GLuint t = 0;
   gl::GenTextures(1, &t);
   gl::BindTexture(GL_TEXTURE_2D, t);
@@ -219,7 +254,7 @@ GLuint make_texture(GLenum internal, int w, int h, GLenum format, GLenum type) {
   return t;
 }
 
-void check_framebuffer(const char* what) {
+void Renderer::Impl::check_framebuffer(const char* what) {
   const GLenum status = gl::CheckFramebufferStatus(GL_FRAMEBUFFER);
   if (status != GL_FRAMEBUFFER_COMPLETE) {
     char code[16];
@@ -227,11 +262,6 @@ void check_framebuffer(const char* what) {
     throw RenderError(std::string("framebuffer ") + what + " incomplete: " + code);
   }
 }
-
-constexpr std::size_t kCachedModels = 4;
-constexpr int kVertexFloats = 15;  // position 3, normal 3, colour 4, uv 2, face normal 3
-
-}  // namespace
 
 // ---- public odds and ends -------------------------------------------------------------------------
 
@@ -296,8 +326,13 @@ void Renderer::forget_models() {
 
 Renderer::Impl::Impl() {
   gl::ensure_context();
-  program = link(kVertexShader, kFragmentShader, "draw");
-  composite_program = link(kCompositeVertexShader, kCompositeFragmentShader, "composite");
+  program =
+      link(kVertexShader,
+           {kFragmentShader, glsl::kABufferAppend, glsl::kWboitAccumulate, glsl::kDualPeel, kFragmentMain},
+           "draw");
+  composite_program =
+      link(kCompositeVertexShader, {kCompositeFragmentShader, glsl::kABufferResolve, kCompositeFragmentMain},
+           "composite");
   gl::GenVertexArrays(1, &empty_vao);
   gl::GenBuffers(1, &index_buffer);
   gl::GenQueries(1, &query);
@@ -324,6 +359,8 @@ Renderer::Impl::~Impl() {
   }
   for (auto& t : textures) gl::DeleteTextures(1, &t.second);
   resize(0, 0);
+  release_abuffer();
+  release_dual_targets();
   gl::DeleteProgram(program);
   gl::DeleteProgram(composite_program);
   gl::DeleteVertexArrays(1, &empty_vao);

@@ -21,6 +21,11 @@ enum PassKind : int {
   kPassDepthBuffered = 2,  ///< translucent drawn as opaque: (mode colour, 1)
   kPassPeelBack = 3,       ///< Mammen layer: discard z >= previous layer; mode colour + mode id
   kPassPeelFront = 4,      ///< Everitt layer: discard z <= previous layer or behind opaque; (P, t)
+  // The passes below discard fragments behind the opaque depth (u_opaque_depth) first.
+  kPassABuffer = 5,   ///< count (u_store 0) or append (u_store 1) the fragment to its pixel's list
+  kPassWboit = 6,     ///< weighted sums: (w P, w (1 - t)) and (additive P, t)
+  kPassDualInit = 7,  ///< (-z, z) for MAX blending: the nearest and farthest depth
+  kPassDualPeel = 8,  ///< one dual-peel pass: next depths, front layer (P, t), back layer
 };
 
 /// What the full-screen shader does (uniform u_composite).
@@ -30,7 +35,18 @@ enum CompositeKind : int {
   kCompositeFinalColor = 2,   ///< (C, T) of the front-to-back sum, blended (ONE, SRC_ALPHA)
   kCompositeFinalAlphaT = 3,  ///< alpha = T_alpha, blended (ZERO, SRC_ALPHA)
   kCompositeFinalAlphaC = 4,  ///< alpha = coverage, blended (ONE, ONE)
+  kCompositeABuffer = 5,      ///< sort and composite each pixel's list into (C, T) and the alpha sums
+  kCompositeWboit = 6,        ///< normalise the weighted sums into (C, T) and the alpha sums
+  kCompositeDualBack = 7,     ///< copy the dual pass's back layer where its mode is u_mode
 };
+
+/// GLSL functions of the methods, linked into the draw and composite programs (renderer.cpp).
+namespace glsl {
+extern const char* const kABufferAppend;    ///< abuffer.cpp: abuffer_append()
+extern const char* const kABufferResolve;   ///< abuffer.cpp: abuffer_resolve()
+extern const char* const kWboitAccumulate;  ///< weighted_blended_oit.cpp: wboit_accumulate()
+extern const char* const kDualPeel;         ///< dual_depth_peel.cpp: dual_peel()
+}  // namespace glsl
 
 /// A contiguous stretch of triangles that share the GL state (blend mode, texture).
 struct DrawRun {
@@ -66,6 +82,11 @@ struct Renderer::Impl {
   GLuint main_fbo = 0, main_color = 0, main_depth = 0;                     ///< RGBA8 + DEPTH32F_STENCIL8
   GLuint layer_fbo = 0, layer_color[2] = {0, 0}, layer_depth[2] = {0, 0};  ///< RGBA32F x2, DEPTH32F x2
   GLuint accum_fbo = 0, accum_color[2] = {0, 0};  ///< RGBA32F x2 (front-to-back sums)
+
+  GLuint dual_fbo = 0, dual_color[5] = {0, 0, 0, 0, 0};  ///< RGBA32F: depths x2, front x2, back
+  int dual_width = 0, dual_height = 0;
+  GLuint abuffer_heads = 0, abuffer_nodes = 0, abuffer_counter = 0;  ///< SSBOs and the atomic counters
+  std::size_t abuffer_pixels = 0, abuffer_capacity = 0;
 
   std::vector<uint32_t> index_scratch;
   std::vector<DrawRun> run_scratch;
@@ -119,6 +140,20 @@ struct Renderer::Impl {
   /// Binds `fbo` for full-screen composites: depth test off, blending on with GL_FUNC_ADD (the caller
   /// sets the function), `source0` and `source1` on units 3 and 4 (u_layer0, u_layer1).
   void begin_composite(GLuint fbo, GLuint source0, GLuint source1);
+
+  /// Over the opaque image in the main FBO, what accum_fbo holds: rgb = C + T * D (target 0: C, T) and
+  /// alpha = coverage + T_alpha * A (target 1: coverage in r, T_alpha in a).
+  void composite_under_opaque();
+  /// Sizes the dual-peeling targets to the frame (dual_depth_peel.cpp).
+  void ensure_dual_targets();
+  void release_dual_targets();
+  /// Sizes the abuffer's heads to the frame and its pool to `capacity` nodes (abuffer.cpp).
+  void ensure_abuffer(std::size_t capacity);
+  void release_abuffer();
+
+  static GLuint make_texture(GLenum internal, int w, int h, GLenum format, GLenum type);
+  /// Throws RenderError when the bound framebuffer is incomplete.
+  static void check_framebuffer(const char* what);
 
   /// Sets the blend function of a mode for kPassBlend / kCompositeLayer.
   static void set_blend(int mode);

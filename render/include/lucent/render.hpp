@@ -117,6 +117,9 @@ struct DrawStats {
   int passes = 0;             ///< geometry passes (a sorted draw is 1; peeling counts every layer pass)
   double draw_ms = 0.0;       ///< wall time of the GL work, glFinish to glFinish; excludes upload, readback
   std::size_t triangles = 0;  ///< triangles submitted, summed over passes (opaque ones included)
+  std::size_t fragments = 0;  ///< translucent fragments stored per pixel (abuffer; 0 for the others)
+  std::size_t overflow = 0;   ///< fragments dropped for want of room (abuffer; never dropped silently)
+  std::size_t gpu_bytes = 0;  ///< GPU memory of the method's own buffers and targets beyond the frame's
 };
 
 struct RenderResult {
@@ -164,6 +167,30 @@ class Renderer {
   RenderResult peel_front_to_back(const BspModel& model, const Camera& camera, const RenderSettings& settings,
                                   int layers);
 
+  /// Multiple depths per pixel: per-pixel linked lists (an A-buffer after L. Carpenter, "The A-buffer,
+  /// an antialiased hidden surface method", SIGGRAPH 1984, built on the GPU as in J. C. Yang, J. Hensley,
+  /// H. Gruen, N. Thibieroz, "Real-time concurrent linked list construction on the GPU", EGSR 2010).
+  /// One geometry pass appends every translucent fragment in front of the opaque depth to a node pool
+  /// (a shader storage buffer and an atomic counter); a resolve pass sorts each pixel's list by depth
+  /// and composites it. `layers_per_pixel` > 0 sizes the pool to that many nodes per pixel on average
+  /// (one pass); 0 sizes it from the scene with a counting pass first (two passes). Fragments that do
+  /// not fit the pool, or beyond 64 in one pixel, are dropped and counted in stats.overflow.
+  RenderResult abuffer(const BspModel& model, const Camera& camera, const RenderSettings& settings,
+                       double layers_per_pixel = 0.0);
+
+  /// Weighted blended order-independent transparency (McGuire and Bavoil 2013): one geometry pass sums
+  /// weighted premultiplied colour and the product of transmittances, one composite pass normalises.
+  /// Approximate wherever layers overlap (the weight only approximates the order); see
+  /// weighted_blended_oit.cpp for the weight and its dependence on the scene's scale.
+  RenderResult weighted_blended(const BspModel& model, const Camera& camera, const RenderSettings& settings);
+
+  /// Dual depth peeling (Bavoil and Myers 2008): each pass peels the nearest and the farthest remaining
+  /// layer. Exact like peel_back_to_front (the same equal-depth limit), in about half the passes: an
+  /// initial depth pass, then ceil(layers / 2) passes, then one that finds nothing (occlusion query),
+  /// unless `max_passes` stops it first.
+  RenderResult peel_dual(const BspModel& model, const Camera& camera, const RenderSettings& settings,
+                         int max_passes = 64);
+
   /// Drops every cached upload and texture.
   void forget_models();
 
@@ -180,6 +207,16 @@ class Renderer {
 /// depth_complexity + 1 passes (unless some overlap at equal depth, see peel_back_to_front).
 int depth_complexity(const BspModel& model, const Camera& camera, const RenderSettings& settings,
                      std::vector<uint32_t>* per_pixel = nullptr);
+
+/// The exact CPU reference (ray_cast.cpp): a ray through each of `samples` x `samples` points of every
+/// pixel (1: the pixel centre), all hits found with CGAL's AABB tree, depths and attributes in double,
+/// the nearest opaque hit ending the ray, translucent hits in front of it composited far to near with
+/// exactly the blend equations above (each step clamped to [0, 1] like the RGBA8 target), alpha textures
+/// sampled as GL samples them, rounded to 8 bits once. A sample on an edge shared by two triangles
+/// belongs to one of them (the rasteriser's top-left rule). Multi-threaded (TBB); needs no GL context.
+/// stats.draw_ms is its wall time. Throws std::invalid_argument for samples outside 1..16.
+RenderResult ray_cast(const BspModel& model, const Camera& camera, const RenderSettings& settings,
+                      int samples = 1);
 
 // ---- coverage -----------------------------------------------------------------------------------
 
@@ -249,8 +286,12 @@ Image read_png(const std::string& path);
 // ---- methods and comparisons --------------------------------------------------------------------
 
 /// Method names: "bsp", "unsorted", "object", "triangle" (runtime orders; bsp draws the BSP model, the
-/// others the original), "peel" (peel_back_to_front on the original), "peel-front:K" (K >= 1 layers).
-/// Throws std::invalid_argument for anything else.
+/// others the original), "peel" (peel_back_to_front on the original), "peel-front:K" (K >= 1 layers),
+/// "peel-dual" (peel_dual), "abuffer" or "abuffer:K" (abuffer sized from the scene, or K nodes per pixel
+/// on average, K a positive number), "wboit" (weighted_blended), "raycast" or "raycast:N" (ray_cast
+/// with N x N samples per pixel, 1..16). Every method but bsp draws the original. Throws
+/// std::invalid_argument for anything else. Every method is called by name through render_method(),
+/// which returns its image, time and counters, so a study can put any of them against any reference.
 void check_method_name(const std::string& method);
 /// True for "bsp": the only method that needs the BSP model.
 bool method_needs_bsp(const std::string& method);
@@ -260,6 +301,9 @@ struct MethodResult {
   double order_ms = 0.0;  ///< CPU time of back_to_front_triangles (0 for peeling)
   DrawStats stats;
 };
+
+/// All method names, parameterised ones with a typical parameter: what --help and studies list.
+std::vector<std::string> method_names();
 
 /// Renders one method. `bsp` may be null unless method_needs_bsp(method). `max_layers` caps "peel".
 MethodResult render_method(Renderer& renderer, const std::string& method, const BspModel& original,
@@ -283,7 +327,8 @@ struct CompareRow {
   double draw_ms = 0.0;
   int passes = 0;
   std::size_t triangles = 0;
-  ImageMetrics metrics;  ///< against the reference (zero for the reference itself)
+  ImageMetrics metrics;                     ///< against the reference (zero for the reference itself)
+  std::size_t fragments = 0, overflow = 0;  ///< DrawStats' (abuffer)
 };
 
 /// Renders the reference and every method (the reference once, first, even when it is also listed),
@@ -292,7 +337,8 @@ struct CompareRow {
 ///   images left to right in row order, labelled, then their diff maps), metrics.json:
 ///   {"reference": "peel", "size": [W, H], "methods": [{"name", "order_ms", "draw_ms", "passes",
 ///    "triangles", "max_abs", "rmse", "psnr", "frac_gt1", "frac_gt2", "frac_gt8"}]}
-///   (psnr is null when infinite). File names use the method name as given ("peel-front:4.png").
+///   (psnr is null when infinite; abuffer rows add "fragments" and "overflow"). File names use the method
+///   name as given ("peel-front:4.png").
 std::vector<CompareRow> compare_methods(const BspModel& original, const BspModel& bsp,
                                         const CompareOptions& options);
 
