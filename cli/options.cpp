@@ -115,7 +115,7 @@ double parse_fov(const std::string& text) {
   return fov;
 }
 
-/// A method of render.hpp (bsp, unsorted, object, triangle, peel, peel-front:K).
+/// A method of render.hpp (check_method_name lists them).
 std::string parse_render_method(const std::string& text) {
   check_method_name(text);
   return text;
@@ -482,7 +482,7 @@ void add_render(CLI::App* sub, RenderCommand& c) {
   add_input_options(sub, c.input, true);
   add_parsed(
       sub, "--method", "TEXT", parse_render_method, [&c](const std::string& m) { c.method = m; },
-      "bsp, unsorted, object, triangle, peel or peel-front:K")
+      "bsp, unsorted, object, triangle, peel, peel-front:K, peel-dual, abuffer[:K], wboit or raycast[:N]")
       ->default_str(c.method);
   sub->add_option("-o,--output", c.output, "output .png")->required();
   add_drawing_options(sub, c.camera, c.settings, c.input.load, c.build, c.max_layers);

@@ -2,3 +2,5 @@
 lucent_test(render_test SOURCES render_test.cpp LIBS lucent_render)
 # BSP against peeling on generated scenes and the meshes of data/meshes (needs the builder).
 lucent_test(bsp_compare_test SOURCES bsp_compare_test.cpp LIBS lucent_render lucent_build)
+# The methods against the CPU ray-cast reference (generated scenes, hand-built stacks).
+lucent_test(methods_test SOURCES methods_test.cpp LIBS lucent_render lucent_build)
