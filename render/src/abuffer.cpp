@@ -21,10 +21,13 @@ namespace lucent {
 
 namespace glsl {
 
-const char* const kABufferAppend = R"(
-struct ABufferNode { vec4 value; vec2 alpha; float depth; uint next; };
-layout(std430, binding = 1) buffer ABufferNodes { ABufferNode nodes[]; };
-layout(binding = 0, r32ui) uniform coherent uimage2D u_abuffer_heads;
+// The list storage both programs see: the node pool and the head image.
+#define LUCENT_ABUFFER_STORAGE                                                  \
+  "struct ABufferNode { vec4 value; vec2 alpha; float depth; uint next; };\n"   \
+  "layout(std430, binding = 1) buffer ABufferNodes { ABufferNode nodes[]; };\n" \
+  "layout(binding = 0, r32ui) uniform coherent uimage2D u_abuffer_heads;\n"
+
+const char* const kABufferAppend = LUCENT_ABUFFER_STORAGE R"(
 layout(binding = 0, offset = 0) uniform atomic_uint u_abuffer_count;
 uniform uint u_abuffer_capacity;
 uniform int u_abuffer_store;
@@ -42,10 +45,7 @@ void abuffer_append(ivec2 px, float z, vec4 f0, vec4 f1) {
 }
 )";
 
-const char* const kABufferResolve = R"(
-struct ABufferNode { vec4 value; vec2 alpha; float depth; uint next; };
-layout(std430, binding = 1) buffer ABufferNodes { ABufferNode nodes[]; };
-layout(binding = 0, r32ui) uniform coherent uimage2D u_abuffer_heads;
+const char* const kABufferResolve = LUCENT_ABUFFER_STORAGE R"(
 layout(binding = 0, offset = 4) uniform atomic_uint u_abuffer_dropped;
 uniform int u_width;
 const int kMaxFragments = 64;
@@ -88,6 +88,8 @@ void abuffer_resolve(ivec2 px) {
   o_extra = vec4(coverage, 0.0, 0.0, t_alpha);
 }
 )";
+
+#undef LUCENT_ABUFFER_STORAGE
 
 }  // namespace glsl
 
