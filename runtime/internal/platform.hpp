@@ -47,4 +47,35 @@ void unmap_aligned(void* p, std::size_t bytes, std::size_t alignment) noexcept;
 /// has no such advice.
 void advise_huge_pages(void* p, std::size_t bytes) noexcept;
 
+/// A whole file mapped read-only into memory (POSIX mmap), or, where the system has no mmap or the file
+/// cannot be mapped (empty, a pipe), read into an owned buffer aligned to 16 bytes: either way `data`
+/// holds `size` bytes at an address aligned to at least 16, for as long as the object lives.
+class FileBytes {
+ public:
+  FileBytes() = default;
+  FileBytes(const FileBytes&) = delete;
+  FileBytes& operator=(const FileBytes&) = delete;
+  FileBytes(FileBytes&& other) noexcept;
+  FileBytes& operator=(FileBytes&& other) noexcept;
+  ~FileBytes();
+
+  const unsigned char* data() const { return data_; }
+  std::size_t size() const { return size_; }
+  bool mapped() const { return mapped_; }  ///< true when the bytes are the system's mapping of the file
+
+ private:
+  friend std::error_code map_file(const std::string& path, bool map, FileBytes& out);
+  void release() noexcept;
+  unsigned char* data_ = nullptr;
+  std::size_t size_ = 0;
+  bool mapped_ = false;
+};
+
+/// Opens a regular file and maps it read-only (`map` true, where the system can) or reads it into an
+/// owned buffer. Errors: the file cannot be opened or read (errno's code), or it is not a regular file
+/// (std::errc::invalid_argument). A file that shrinks while it is read reads short (`out.size()` is what
+/// was read); a mapped file must not be truncated while it is mapped (the system would signal SIGBUS on
+/// access), which is why read_lbsp reads and only MappedLbsp maps.
+std::error_code map_file(const std::string& path, bool map, FileBytes& out);
+
 }  // namespace lucent::platform

@@ -157,6 +157,11 @@ void object_order(const BspModel& m, const View& view, std::vector<uint32_t>& ou
 
 void baseline_back_to_front(const BspModel& model, const View& view, OrderMethod method,
                             std::vector<uint32_t>& out) {
+  // A MappedLbsp's model has no vertex arrays; the depth keys below would read past them.
+  if (method != OrderMethod::Unsorted && method != OrderMethod::Bsp && model.positions.empty() &&
+      model.triangle_count() > 0)
+    throw std::invalid_argument(std::string("baseline_back_to_front: ") + order_method_name(method) +
+                                " order needs the model's vertex positions, and it has none");
   switch (method) {
     case OrderMethod::Unsorted:
       submission_order(model, out);

@@ -15,6 +15,7 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -26,6 +27,7 @@
 #include "huge_pages.hpp"
 #include "lucent/atomic_file.hpp"
 #include "lucent/runtime.hpp"
+#include "platform.hpp"
 #include "robust_orient3d.hpp"
 
 namespace lucent {
@@ -310,6 +312,19 @@ struct Frame {
   uint64_t length = 0;
 };
 
+// The four vertex attribute sections left in the file's bytes (MappedLbsp) instead of the model's
+// arrays; decode_model checks them there exactly as validate_model checks the arrays.
+struct VertexSections {
+  uint64_t vertices = 0;
+  Frame positions, normals, colors, uvs;
+  Frame indices;  // also parsed into the model (the orders read it there); kept for the view
+};
+
+// Element i of a little-endian float section, wherever the vertex data lives.
+float float_at(const Frame& f, std::size_t i) {
+  return Reader(f.payload + 4 * i).f32();
+}
+
 void check_finite(const std::string& name, const double* v, int n, const char* what) {
   for (int k = 0; k < n; ++k)
     if (!std::isfinite(v[k])) fail(name, std::string(what) + " is not finite");
@@ -372,11 +387,20 @@ void check_plane_points(const BspModel& m, std::size_t i, const std::string& nam
 
 // ---------------------------------------------------------------------------------------------------
 
-void validate_lbsp_model(const BspModel& m, const std::string& name) {
+namespace {
+
+// validate_lbsp_model, with the vertex attributes either in the model's arrays (`in_place` null) or
+// left in the file's sections (whose lengths decode_lbsp's framing has already matched to the counts).
+void validate_model(const BspModel& m, const std::string& name, const VertexSections* in_place) {
   // Array sizes agree with each other and fit the file's integer types.
-  if (m.positions.size() % 3 != 0)
-    fail(name, "positions size " + str(m.positions.size()) + " is not 3 per vertex");
-  const uint64_t nv = m.positions.size() / 3;
+  uint64_t nv = 0;
+  if (in_place) {
+    nv = in_place->vertices;
+  } else {
+    if (m.positions.size() % 3 != 0)
+      fail(name, "positions size " + str(m.positions.size()) + " is not 3 per vertex");
+    nv = m.positions.size() / 3;
+  }
   if (nv > kMaxVertices) fail(name, "vertex count " + str(nv) + " exceeds " + str(kMaxVertices));
   if (!m.normals.empty() && m.normals.size() != 3 * nv)
     fail(name, "normals size " + str(m.normals.size()) + " is neither 0 nor 3 per vertex");
@@ -413,6 +437,17 @@ void validate_lbsp_model(const BspModel& m, const std::string& name) {
     fail(name, "build_seconds is not a finite value >= 0");
 
   // Vertex attributes.
+  if (in_place) {
+    for (std::size_t i = 0; i < in_place->positions.length / 4; ++i)
+      if (!std::isfinite(float_at(in_place->positions, i)))
+        fail(name, "vertex " + str(i / 3) + " has a non-finite position");
+    for (std::size_t i = 0; i < in_place->normals.length / 4; ++i)
+      if (!std::isfinite(float_at(in_place->normals, i)))
+        fail(name, "vertex " + str(i / 3) + " has a non-finite normal");
+    for (std::size_t i = 0; i < in_place->uvs.length / 4; ++i)
+      if (!std::isfinite(float_at(in_place->uvs, i)))
+        fail(name, "vertex " + str(i / 2) + " has a non-finite uv");
+  }
   for (std::size_t i = 0; i < m.positions.size(); ++i)
     if (!std::isfinite(m.positions[i])) fail(name, "vertex " + str(i / 3) + " has a non-finite position");
   for (std::size_t i = 0; i < m.normals.size(); ++i)
@@ -509,6 +544,12 @@ void validate_lbsp_model(const BspModel& m, const std::string& name) {
       if (!visited[i]) fail(name, "node " + str(i) + " is not reachable from the root");
 }
 
+}  // namespace
+
+void validate_lbsp_model(const BspModel& m, const std::string& name) {
+  validate_model(m, name, nullptr);
+}
+
 std::vector<uint8_t> encode_lbsp(const BspModel& m) {
   validate_lbsp_model(m, "encode_lbsp");  // never write a file that would not load
 
@@ -568,7 +609,12 @@ std::vector<uint8_t> encode_lbsp(const BspModel& m) {
   return bytes;
 }
 
-BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& name) {
+namespace {
+
+// decode_lbsp; with `in_place`, the vertex attribute sections are left in `data` (described there)
+// instead of being copied into the model, and are checked where they are.
+BspModel decode_model(const uint8_t* data, std::size_t size, const std::string& name,
+                      VertexSections* in_place) {
   // Phase 1: header.
   if (size < 4) fail(name, "truncated: header needs " + str(kHeaderSize) + " bytes, " + str(size) + " left");
   if (std::memcmp(data, kMagic, 4) != 0) fail(name, "not an .lbsp file (bad magic)");
@@ -658,10 +704,19 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
   if (pos != size) fail(name, str(size - pos) + " trailing bytes after the last section");
 
   // Phase 3: parse (sizes are now backed by bytes that are present), then validate the values.
-  parse_floats(frames[kPositions], m.positions);
-  parse_floats(frames[kNormals], m.normals);
-  m.colors.assign(frames[kColors].payload, frames[kColors].payload + frames[kColors].length);
-  parse_floats(frames[kUvs], m.uvs);
+  if (in_place) {
+    in_place->vertices = c.vertices;
+    in_place->positions = frames[kPositions];
+    in_place->normals = frames[kNormals];
+    in_place->colors = frames[kColors];
+    in_place->uvs = frames[kUvs];
+    in_place->indices = frames[kIndices];
+  } else {
+    parse_floats(frames[kPositions], m.positions);
+    parse_floats(frames[kNormals], m.normals);
+    m.colors.assign(frames[kColors].payload, frames[kColors].payload + frames[kColors].length);
+    parse_floats(frames[kUvs], m.uvs);
+  }
   parse_u32s(frames[kIndices], m.indices);
   parse_u32s(frames[kTriangleObject], m.triangle_object);
   parse_u32s(frames[kTriangleSource], m.triangle_source);
@@ -713,8 +768,14 @@ BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& n
     fail(name, "section 'objects' has " + str(static_cast<uint64_t>(objects_end - orr.position())) +
                    " unused bytes");
 
-  validate_lbsp_model(m, name);
+  validate_model(m, name, in_place);
   return m;
+}
+
+}  // namespace
+
+BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& name) {
+  return decode_model(data, size, name, nullptr);
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -725,20 +786,125 @@ void write_lbsp(const BspModel& model, const std::string& path) {
   write_file_atomically(path, bytes.data(), bytes.size());
 }
 
-BspModel read_lbsp(const std::string& path) {
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (!file) throw LbspError(path + ": cannot open: " + std::strerror(errno));
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec || !std::filesystem::is_regular_file(path, ec)) {
-    std::fclose(file);
-    throw LbspError(path + ": not a regular file");
+namespace {
+
+platform::FileBytes file_bytes(const std::string& path, bool map) {
+  platform::FileBytes bytes;
+  if (const std::error_code error = platform::map_file(path, map, bytes)) {
+    if (error == std::errc::invalid_argument) throw LbspIoError(path + ": not a regular file");
+    throw LbspIoError(path + ": cannot open: " + error.message());
   }
-  std::vector<uint8_t> bytes(static_cast<std::size_t>(size));
-  // A shrinking file reads short and is reported as truncated by decode_lbsp.
-  const std::size_t done = bytes.empty() ? 0 : std::fread(bytes.data(), 1, bytes.size(), file);
-  std::fclose(file);
-  return decode_lbsp(bytes.data(), done, path);
+  return bytes;
+}
+
+bool little_endian_host() {
+  const uint32_t one = 1;
+  uint8_t first;
+  std::memcpy(&first, &one, 1);
+  return first == 1;
+}
+
+// A section of 4-byte little-endian values used in place when the host reads them as they are stored
+// and the payload is aligned for T; otherwise copied (decoded) into `copy`.
+template <typename T>
+const T* in_place_or_copy(const Frame& f, std::vector<T>& copy, bool& copied) {
+  static_assert(sizeof(T) == 4, "4-byte values");
+  if (f.length == 0) return nullptr;
+  if (little_endian_host() && reinterpret_cast<std::uintptr_t>(f.payload) % alignof(T) == 0)
+    return reinterpret_cast<const T*>(f.payload);
+  copy.resize(f.length / 4);
+  Reader r(f.payload);
+  for (T& v : copy) {
+    const uint32_t bits = r.u32();
+    std::memcpy(&v, &bits, 4);
+  }
+  copied = true;
+  return copy.data();
+}
+
+}  // namespace
+
+BspModel read_lbsp(const std::string& path) {
+  // Read, not mapped: a file truncated by another process while it is decoded then reads short and is
+  // reported as truncated, where a mapping would fault.
+  const platform::FileBytes bytes = file_bytes(path, false);
+  return decode_lbsp(bytes.data(), bytes.size(), path);
+}
+
+struct MappedLbsp::Data {
+  platform::FileBytes file;  // empty when borrowing the caller's bytes
+  BspModel model;
+  std::size_t vertices = 0;
+  const float* positions = nullptr;
+  const float* normals = nullptr;
+  const uint8_t* colors = nullptr;
+  const float* uvs = nullptr;
+  const uint32_t* indices = nullptr;
+  bool zero_copy = true;
+  std::vector<float> positions_copy, normals_copy,
+      uvs_copy;  // only where a section could not be used in place
+  std::vector<uint32_t> indices_copy;
+};
+
+MappedLbsp::MappedLbsp() = default;
+MappedLbsp::MappedLbsp(MappedLbsp&&) noexcept = default;
+MappedLbsp& MappedLbsp::operator=(MappedLbsp&&) noexcept = default;
+MappedLbsp::~MappedLbsp() = default;
+
+MappedLbsp MappedLbsp::open(const std::string& path) {
+  platform::FileBytes file = file_bytes(path, true);
+  MappedLbsp mapped = borrow(file.data(), file.size(), path);
+  mapped.d_->file = std::move(file);  // moving keeps the bytes where they are
+  return mapped;
+}
+
+MappedLbsp MappedLbsp::borrow(const void* data, std::size_t size, const std::string& name) {
+  auto d = std::make_unique<Data>();
+  VertexSections v;
+  const auto* bytes = static_cast<const uint8_t*>(data);
+  d->model = decode_model(bytes, size, name, &v);
+  d->vertices = static_cast<std::size_t>(v.vertices);
+  bool copied = false;
+  d->positions = in_place_or_copy(v.positions, d->positions_copy, copied);
+  d->normals = in_place_or_copy(v.normals, d->normals_copy, copied);
+  d->uvs = in_place_or_copy(v.uvs, d->uvs_copy, copied);
+  d->colors = v.colors.length ? v.colors.payload : nullptr;  // bytes: always in place
+  // The index section: the validated copy in model().indices is what the orders read; the view is the
+  // stored section itself. (The two hold the same values.)
+  d->indices = in_place_or_copy(v.indices, d->indices_copy, copied);
+  d->zero_copy = !copied;
+  MappedLbsp mapped;
+  mapped.d_ = std::move(d);
+  return mapped;
+}
+
+const BspModel& MappedLbsp::model() const {
+  static const BspModel kEmpty;
+  return d_ ? d_->model : kEmpty;
+}
+std::size_t MappedLbsp::vertex_count() const {
+  return d_ ? d_->vertices : 0;
+}
+const float* MappedLbsp::positions() const {
+  return d_ ? d_->positions : nullptr;
+}
+const float* MappedLbsp::normals() const {
+  return d_ ? d_->normals : nullptr;
+}
+const uint8_t* MappedLbsp::colors() const {
+  return d_ ? d_->colors : nullptr;
+}
+const float* MappedLbsp::uvs() const {
+  return d_ ? d_->uvs : nullptr;
+}
+const uint32_t* MappedLbsp::indices() const {
+  return d_ ? d_->indices : nullptr;
+}
+bool MappedLbsp::zero_copy() const {
+  return d_ ? d_->zero_copy : true;
+}
+bool MappedLbsp::mapped() const {
+  return d_ && d_->file.mapped();
 }
 
 }  // namespace lucent

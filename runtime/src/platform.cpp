@@ -13,6 +13,7 @@
 #define LUCENT_POSIX 1
 #include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #endif
 
@@ -47,6 +48,27 @@ std::string temporary_name(const std::string& folder, const std::string& target_
 }
 
 constexpr int kNameAttempts = 100;
+constexpr std::size_t kBufferAlignment = 16;
+
+// Reads up to `size` bytes of `file` into a new buffer aligned to kBufferAlignment; `read` is what was
+// read (less when the file shrank).
+std::error_code read_buffer(std::FILE* file, std::size_t size, unsigned char*& data, std::size_t& read) {
+  data = nullptr;
+  read = 0;
+  if (size == 0) return {};
+  data = static_cast<unsigned char*>(::operator new(size, std::align_val_t(kBufferAlignment), std::nothrow));
+  if (!data) return std::make_error_code(std::errc::not_enough_memory);
+  errno = 0;
+  read = std::fread(data, 1, size, file);
+  if (std::ferror(file)) {
+    const std::error_code error = errno ? last_error() : std::make_error_code(std::errc::io_error);
+    ::operator delete(data, std::align_val_t(kBufferAlignment));
+    data = nullptr;
+    read = 0;
+    return error;
+  }
+  return {};
+}
 
 std::error_code flush(std::FILE* file) {
   errno = 0;
@@ -55,6 +77,30 @@ std::error_code flush(std::FILE* file) {
 }
 
 }  // namespace
+
+FileBytes::FileBytes(FileBytes&& other) noexcept
+    : data_(other.data_), size_(other.size_), mapped_(other.mapped_) {
+  other.data_ = nullptr;
+  other.size_ = 0;
+  other.mapped_ = false;
+}
+
+FileBytes& FileBytes::operator=(FileBytes&& other) noexcept {
+  if (this != &other) {
+    release();
+    data_ = other.data_;
+    size_ = other.size_;
+    mapped_ = other.mapped_;
+    other.data_ = nullptr;
+    other.size_ = 0;
+    other.mapped_ = false;
+  }
+  return *this;
+}
+
+FileBytes::~FileBytes() {
+  release();
+}
 
 #ifdef LUCENT_POSIX
 
@@ -142,6 +188,52 @@ void unmap_aligned(void* p, std::size_t bytes, std::size_t) noexcept {
   ::munmap(p, bytes);
 }
 
+void FileBytes::release() noexcept {
+  if (mapped_)
+    ::munmap(data_, size_);
+  else if (data_)
+    ::operator delete(data_, std::align_val_t(kBufferAlignment));
+  data_ = nullptr;
+  size_ = 0;
+  mapped_ = false;
+}
+
+std::error_code map_file(const std::string& path, bool map, FileBytes& out) {
+  out = FileBytes();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return last_error();
+  struct stat st;
+  if (::fstat(fd, &st) != 0) {
+    const std::error_code error = last_error();
+    ::close(fd);
+    return error;
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return std::make_error_code(std::errc::invalid_argument);
+  }
+  const auto size = static_cast<std::size_t>(st.st_size);
+  if (map && size > 0) {
+    void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+    if (p != MAP_FAILED) {
+      ::close(fd);  // the mapping keeps the file
+      out.data_ = static_cast<unsigned char*>(p);
+      out.size_ = size;
+      out.mapped_ = true;
+      return {};
+    }
+  }
+  std::FILE* file = ::fdopen(fd, "rb");
+  if (!file) {
+    const std::error_code error = last_error();
+    ::close(fd);
+    return error;
+  }
+  const std::error_code error = read_buffer(file, size, out.data_, out.size_);
+  std::fclose(file);
+  return error;
+}
+
 void advise_huge_pages(void* p, std::size_t bytes) noexcept {
 #ifdef MADV_HUGEPAGE
   ::madvise(p, bytes, MADV_HUGEPAGE);
@@ -200,6 +292,29 @@ void unmap_aligned(void* p, std::size_t, std::size_t alignment) noexcept {
 }
 
 void advise_huge_pages(void*, std::size_t) noexcept {}
+
+void FileBytes::release() noexcept {
+  if (data_) ::operator delete(data_, std::align_val_t(kBufferAlignment));
+  data_ = nullptr;
+  size_ = 0;
+  mapped_ = false;
+}
+
+std::error_code map_file(const std::string& path, bool, FileBytes& out) {
+  out = FileBytes();
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file) return last_error();
+  std::error_code ec;
+  const bool regular = std::filesystem::is_regular_file(path, ec);
+  const auto size = regular ? std::filesystem::file_size(path, ec) : 0;
+  if (!regular || ec) {
+    std::fclose(file);
+    return ec ? ec : std::make_error_code(std::errc::invalid_argument);
+  }
+  const std::error_code error = read_buffer(file, static_cast<std::size_t>(size), out.data_, out.size_);
+  std::fclose(file);
+  return error;
+}
 
 #endif
 

@@ -6,7 +6,7 @@ lucent_test(runtime_test
   SOURCES runtime_lbsp_io_test.cpp runtime_lbsp_write_test.cpp runtime_atomic_file_test.cpp
           runtime_traversal_test.cpp
           runtime_baseline_test.cpp runtime_orient3d_test.cpp runtime_prepared_order_test.cpp
-          runtime_alloc_counter.cpp
+          runtime_mapped_test.cpp runtime_alloc_counter.cpp
   LIBS lucent_runtime)
 # runtime_orient3d_test.cpp tests the internal predicate header.
 target_link_libraries(runtime_test PRIVATE lucent_runtime_internal)
@@ -15,7 +15,8 @@ target_link_libraries(runtime_test PRIVATE lucent_runtime_internal)
 # archive (checked with nm at run time) and the target's transitive link closure (computed when the
 # whole project has been configured, so links added anywhere later are seen too).
 lucent_test(runtime_deps_test SOURCES runtime_deps_test.cpp LIBS lucent_runtime)
-target_compile_definitions(runtime_deps_test PRIVATE LUCENT_RUNTIME_ARCHIVE="$<TARGET_FILE:lucent_runtime>")
+target_compile_definitions(runtime_deps_test PRIVATE LUCENT_RUNTIME_ARCHIVE="$<TARGET_FILE:lucent_runtime>"
+  LUCENT_RUNTIME_SHARED_LIBRARY="$<TARGET_FILE:lucent_runtime_shared>")
 
 # Every item target `root` links, directly or through other targets: names, paths, flags, and
 # generator expressions (kept as text).
@@ -70,15 +71,35 @@ function(lucent_link_closure root out_var)
 endfunction()
 
 function(lucent_define_runtime_link_closure)
-  lucent_link_closure(lucent_runtime closure)
-  # As text for the test: '|' between items, and $<...> disarmed so that CMake does not evaluate it.
-  string(REPLACE "$<" "$[" closure "${closure}")
-  string(REPLACE ">" "]" closure "${closure}")
-  string(REPLACE "\"" "'" closure "${closure}")
-  string(REPLACE ";" "|" closure "${closure}")
-  set_property(TARGET runtime_deps_test APPEND PROPERTY
-    COMPILE_DEFINITIONS "LUCENT_RUNTIME_LINK_CLOSURE=\"${closure}\"")
+  foreach(pair IN ITEMS "lucent_runtime|LUCENT_RUNTIME_LINK_CLOSURE"
+                        "lucent_runtime_shared|LUCENT_RUNTIME_SHARED_LINK_CLOSURE")
+    string(REPLACE "|" ";" pair "${pair}")
+    list(GET pair 0 target)
+    list(GET pair 1 macro)
+    lucent_link_closure(${target} closure)
+    # As text for the test: '|' between items, and $<...> disarmed so that CMake does not evaluate it.
+    string(REPLACE "$<" "$[" closure "${closure}")
+    string(REPLACE ">" "]" closure "${closure}")
+    string(REPLACE "\"" "'" closure "${closure}")
+    string(REPLACE ";" "|" closure "${closure}")
+    set_property(TARGET runtime_deps_test APPEND PROPERTY
+      COMPILE_DEFINITIONS "${macro}=\"${closure}\"")
+  endforeach()
 endfunction()
 cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL lucent_define_runtime_link_closure)
 # The huge-page allocation helper of runtime/internal.
 lucent_test(huge_pages_test SOURCES huge_pages_test.cpp LIBS lucent_runtime_internal)
+
+# c_api_test: the C API used from C (compiled as C11), linked to the shared library. Its model is built
+# by `lucent build` first (a CTest fixture); every file of the hostile corpus tests/corpus/lbsp is given
+# to it too, and it makes more hostile inputs itself (every truncation, every flipped byte).
+add_executable(c_api_test c_api_test.c)
+set_target_properties(c_api_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(c_api_test PRIVATE lucent_runtime_shared)
+set(c_api_model ${CMAKE_CURRENT_BINARY_DIR}/c_api_model.lbsp)
+add_test(NAME c_api_model COMMAND lucent build data/meshes/tetra_intersected_by_triangle.off -o ${c_api_model}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(c_api_model PROPERTIES FIXTURES_SETUP c_api_model)
+file(GLOB_RECURSE hostile_lbsp ${PROJECT_SOURCE_DIR}/tests/corpus/lbsp/*)
+add_test(NAME c_api_test COMMAND c_api_test ${c_api_model} ${hostile_lbsp})
+set_tests_properties(c_api_test PROPERTIES FIXTURES_REQUIRED c_api_model)

@@ -1,7 +1,9 @@
 // lucent_runtime must never depend on CGAL, OpenMesh, GMP/MPFR or GL: a game or viewer embeds it.
 // Three independent checks, each of which would catch a different way of breaking that rule:
-//   1. the link closure CMake computed for the target (every library it would pull in, transitively);
-//   2. the undefined symbols of the built archive (nm), which catch a header-only use that needs a
+//   1. the link closure CMake computed for each target (static and shared) (every library it would pull in,
+//   transitively);
+//   2. the undefined symbols of the built archive and shared library (nm), and the shared library's
+//      NEEDED entries (readelf), which catch a header-only use that needs a
 //      library at link time even when CMake was not told;
 //   3. the shared objects mapped into this process, which links nothing but lucent_runtime and gtest.
 // The matchers are tested on forbidden inputs first, so a check that can never fail is caught too.
@@ -27,6 +29,9 @@
 #endif
 #ifndef LUCENT_RUNTIME_ARCHIVE
 #error "LUCENT_RUNTIME_ARCHIVE must be defined by tests/runtime/CMakeLists.txt"
+#endif
+#if !defined(LUCENT_RUNTIME_SHARED_LIBRARY) || !defined(LUCENT_RUNTIME_SHARED_LINK_CLOSURE)
+#error "LUCENT_RUNTIME_SHARED_LIBRARY and _LINK_CLOSURE must be defined by tests/runtime/CMakeLists.txt"
 #endif
 
 namespace {
@@ -117,25 +122,54 @@ TEST(RuntimeDeps, LinkClosureHasNoForbiddenLibrary) {
   // Items are separated by '|'; generator expressions come with $<...> rewritten as $[...].
   for (const std::string& item : split(LUCENT_RUNTIME_LINK_CLOSURE, '|'))
     EXPECT_FALSE(forbidden_library(item)) << "lucent_runtime links " << item;
+  for (const std::string& item : split(LUCENT_RUNTIME_SHARED_LINK_CLOSURE, '|'))
+    EXPECT_FALSE(forbidden_library(item)) << "lucent_runtime_shared links " << item;
 }
 
-TEST(RuntimeDeps, ArchiveHasNoForbiddenSymbols) {
-  const std::string command = std::string("nm -C --undefined-only '") + LUCENT_RUNTIME_ARCHIVE + "' 2>&1";
+// The output lines of `command`, which must exit with status 0.
+std::vector<std::string> command_lines(const std::string& command) {
+  std::vector<std::string> lines;
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(::popen(command.c_str(), "r"), ::pclose);
-  ASSERT_NE(pipe, nullptr) << command;
-  std::string line;
-  std::size_t undefined = 0;
+  EXPECT_NE(pipe, nullptr) << command;
+  if (!pipe) return lines;
   char buf[4096];
   while (std::fgets(buf, sizeof buf, pipe.get())) {
-    line = buf;
+    std::string line = buf;
     if (!line.empty() && line.back() == '\n') line.pop_back();
-    if (is_undefined_symbol_line(line)) ++undefined;
-    EXPECT_FALSE(forbidden_symbol(line)) << LUCENT_RUNTIME_ARCHIVE << ": " << line;
+    lines.push_back(line);
   }
   const int status = ::pclose(pipe.release());
   EXPECT_EQ(status, 0) << command;
-  // The archive certainly calls memcpy or operator new: zero lines would mean nm read nothing.
+  return lines;
+}
+
+void expect_no_forbidden_symbols(const std::string& nm_command, const std::string& file) {
+  const std::string command = nm_command + " '" + file + "' 2>&1";
+  std::size_t undefined = 0;
+  for (const std::string& line : command_lines(command)) {
+    if (is_undefined_symbol_line(line)) ++undefined;
+    EXPECT_FALSE(forbidden_symbol(line)) << file << ": " << line;
+  }
+  // The library certainly calls memcpy or operator new: zero lines would mean nm read nothing.
   EXPECT_GT(undefined, 0u) << command;
+}
+
+TEST(RuntimeDeps, ArchiveHasNoForbiddenSymbols) {
+  expect_no_forbidden_symbols("nm -C --undefined-only", LUCENT_RUNTIME_ARCHIVE);
+}
+
+TEST(RuntimeDeps, SharedLibraryHasNoForbiddenSymbolsOrLibraries) {
+  expect_no_forbidden_symbols("nm -D -C --undefined-only", LUCENT_RUNTIME_SHARED_LIBRARY);
+  // The libraries it needs at load time (its DT_NEEDED entries).
+  std::size_t needed = 0;
+  for (const std::string& line :
+       command_lines(std::string("readelf -d '") + LUCENT_RUNTIME_SHARED_LIBRARY + "'"))
+    if (line.find("(NEEDED)") != std::string::npos) {
+      ++needed;
+      EXPECT_FALSE(forbidden_library(line.substr(line.find('['))))
+          << LUCENT_RUNTIME_SHARED_LIBRARY << " needs " << line;
+    }
+  EXPECT_GT(needed, 0u) << "readelf found no NEEDED entry (libc at least)";
 }
 
 TEST(RuntimeDeps, ProcessMapsHaveNoForbiddenLibrary) {

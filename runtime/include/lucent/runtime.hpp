@@ -35,6 +35,12 @@ class LbspError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The file itself could not be opened or read, or is not a regular file (an LbspError too).
+class LbspIoError : public LbspError {
+ public:
+  using LbspError::LbspError;
+};
+
 constexpr int32_t kNoChild = -1;
 
 /// One BSP node. The plane is in world coordinates: a point p is in front when it is on the side that
@@ -105,12 +111,60 @@ struct BspModel {
 
 /// Serialises to bytes (deterministic: equal models give equal bytes).
 std::vector<uint8_t> encode_lbsp(const BspModel& model);
-/// Parses and validates; `name` is used in error messages. Throws LbspError.
+/// Parses and validates a whole .lbsp held in memory (`size` bytes at `data`, any alignment; nothing is
+/// kept pointing into it); `name` is used in error messages. Throws LbspError.
 BspModel decode_lbsp(const uint8_t* data, std::size_t size, const std::string& name);
 /// Writes atomically: a temporary in the same folder, renamed when complete. Throws std::runtime_error.
 void write_lbsp(const BspModel& model, const std::string& path);
-/// Reads and validates. Throws LbspError naming the file.
+/// Reads and validates a file (read into a buffer, then decode_lbsp). Throws LbspError naming the file.
 BspModel read_lbsp(const std::string& path);
+
+/// A validated .lbsp whose vertex sections stay where the file's bytes are: a read-only memory mapping
+/// of the file (open), or the caller's memory (borrow). For an engine that uploads the vertex data once
+/// and keeps only the tree: nothing of the positions, normals, colours and UVs is copied into the heap.
+///
+/// Validation is exactly read_lbsp's (every count, checksum, index, range, finite value, the tree), with
+/// the vertex sections checked in place. model() holds every other section decoded (the nodes, the
+/// objects, the per-triangle ids and a copy of the index buffer, which the orders read), and its
+/// positions, normals, colors and uvs are EMPTY: use the views below, and give model() to
+/// BackToFrontOrder or back_to_front_indices/_triangles with OrderMethod::Bsp (which never read vertex
+/// data); the engine-style orders need positions and throw std::invalid_argument on it.
+///
+/// Zero-copy: a view points into the file's bytes when the host is little-endian and the section is
+/// aligned for its type. Every vertex and index section starts at a multiple of 4 bytes from the start of
+/// the file (docs/lbsp-format.md), so a mapping (page-aligned) and any 4-byte-aligned buffer qualify; a
+/// view that does not qualify points at a decoded copy instead (zero_copy() false). Views are valid until
+/// the object is destroyed or moved from (moving keeps them valid in the destination).
+///
+/// A mapped file must not be truncated while it is open (the system signals SIGBUS on access to pages
+/// past the new end); replacing it by rename (write_lbsp does) is safe. Where the system has no mmap, or
+/// the file cannot be mapped, open() reads it into an owned, aligned buffer (mapped() false).
+class MappedLbsp {
+ public:
+  MappedLbsp();  ///< holds nothing: an empty model, null views
+  /// Maps and validates the file. Throws LbspError naming it.
+  static MappedLbsp open(const std::string& path);
+  /// Validates `size` bytes at `data`, which the caller keeps alive and unchanged for the object's
+  /// lifetime. Throws LbspError naming `name`.
+  static MappedLbsp borrow(const void* data, std::size_t size, const std::string& name);
+  MappedLbsp(MappedLbsp&&) noexcept;
+  MappedLbsp& operator=(MappedLbsp&&) noexcept;
+  ~MappedLbsp();
+
+  const BspModel& model() const;     ///< everything but the vertex attributes (see above)
+  std::size_t vertex_count() const;  ///< vertices of the file
+  const float* positions() const;    ///< 3 per vertex, relative to model().origin
+  const float* normals() const;      ///< 3 per vertex; nullptr when the file has none
+  const uint8_t* colors() const;     ///< 4 per vertex (RGBA8); nullptr when the file has none
+  const float* uvs() const;          ///< 2 per vertex; nullptr when the file has none
+  const uint32_t* indices() const;   ///< 3 per triangle: the stored index section (= model().indices)
+  bool zero_copy() const;            ///< every view points into the file's bytes
+  bool mapped() const;               ///< the bytes are a memory mapping of the file
+
+ private:
+  struct Data;
+  std::unique_ptr<Data> d_;
+};
 /// Checks everything decode_lbsp checks on a model in memory (array sizes, finite values, indices,
 /// object ids, node children and ranges, and that the nodes form one tree from root); encode_lbsp calls
 /// it first, so no invalid file is ever written. Throws LbspError "<name>: <problem>". Attribute arrays
