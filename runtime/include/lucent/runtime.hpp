@@ -12,6 +12,21 @@
 // close). The output is a uint32_t index buffer (three vertex indices per triangle) ready for
 // GL_ELEMENT_ARRAY_BUFFER; callers own it.
 //
+// Using it (examples/embed_order is a whole program; lucent/runtime.h is the same for C):
+//   once:        read_lbsp(path) (or MappedLbsp::open, which leaves the vertex data in a mapping of the
+//                file for upload, or decode_lbsp on bytes in memory), then BackToFrontOrder order(model);
+//                upload the vertex data and the opaque triangles' indices.
+//   every frame: order.indices(view, buffer) into a caller-owned buffer of 3 * order.triangle_count();
+//                draw the opaque triangles, then the buffer with blending on and depth writes off.
+//   threading:   a model and a BackToFrontOrder are read-only after construction: any number of threads
+//                may order the same model at once (each has its own scratch, thread_local).
+//   memory:      the model owns its arrays; BackToFrontOrder and MappedLbsp's model() keep pointers into
+//                the model or the mapping, so they must outlive the orders made from them. Per-frame
+//                calls allocate nothing once a thread's scratch has grown to the tree.
+//   errors:      a bad file throws LbspError (LbspIoError when it cannot be opened or read), with a
+//                message naming the file and the problem; misuse throws std::invalid_argument or
+//                std::logic_error. Nothing is half-loaded: a throw leaves no model behind.
+//
 // File format (.lbsp, little-endian; specified in docs/lbsp-format.md): header (magic "LBSP", version,
 // counts, bounds, origin (double), build options, header checksum), then sections, each with its own
 // checksum: vertex positions (float, relative to the origin), normals, colours (RGBA8), UVs, triangles (three
