@@ -15,6 +15,18 @@
 #include <cstdio>
 #include <cstring>
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 namespace lucent::bench {
 namespace {
 
@@ -88,7 +100,9 @@ ChildRun run_in_child(const std::function<std::string(const SendToParent& send)>
   }
   if (pid == 0) {
     close(fds[0]);
-    if (limits.max_memory_mb > 0) {
+    // AddressSanitizer reserves terabytes of address space for its shadow memory, so an address-space
+    // limit makes every allocation fail in a sanitizer build: there the limit is not set.
+    if (limits.max_memory_mb > 0 && !kAddressSanitizer) {
       const rlim_t bytes = rlim_t(limits.max_memory_mb * 1024.0 * 1024.0);
       rlimit limit{bytes, bytes};
       setrlimit(RLIMIT_AS, &limit);
