@@ -24,6 +24,7 @@ add_library(lucent_runtime
   src/traversal.cpp
   src/robust_orient3d.cpp
   src/baseline_sort.cpp
+  src/scene_order.cpp src/order_update.cpp
 )
 target_include_directories(lucent_runtime
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

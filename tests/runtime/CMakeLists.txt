@@ -82,3 +82,11 @@ endfunction()
 cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL lucent_define_runtime_link_closure)
 # The huge-page allocation helper of runtime/internal.
 lucent_test(huge_pages_test SOURCES huge_pages_test.cpp LIBS lucent_runtime_internal)
+# Moving objects and frame-to-frame updates (lucent/scene_order.hpp) on built meshes, with the exact
+# order checker of lucent_build on the combined triangles (a test of the runtime's API; the runtime
+# itself still links none of these).
+lucent_test(runtime_scene_test
+  SOURCES runtime_order_update_test.cpp runtime_scene_order_test.cpp
+  LIBS lucent_runtime lucent_build lucent_geometry CGAL::CGAL)
+# The checker's exact points are moved exactly with CGAL (an internal header of builder/src).
+target_include_directories(runtime_scene_test PRIVATE ${PROJECT_SOURCE_DIR}/builder/src)

@@ -208,3 +208,5 @@ inline void world_position(const BspModel& model, std::size_t v, double out[3]) 
 }
 
 }  // namespace lucent
+
+#include "lucent/scene_order.hpp"  // moving objects and frame-to-frame updates

@@ -1,0 +1,116 @@
+// OrderUpdate: the frame-to-frame index buffer equals the full order on every frame of an orbit and a
+// walk, and the bytes it reports are exactly the ones that changed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "lucent/runtime.hpp"
+#include "scene_test_models.hpp"
+
+namespace lucent::test {
+namespace {
+
+View eye_at(double x, double y, double z) {
+  View v;
+  v.eye[0] = x;
+  v.eye[1] = y;
+  v.eye[2] = z;
+  return v;
+}
+
+// Runs the views through an OrderUpdate and checks each frame against BackToFrontOrder; returns the
+// bytes reported changed over all frames but the first.
+std::size_t check_path(const BspModel& m, const std::vector<View>& views) {
+  const BackToFrontOrder full(m);
+  OrderUpdate update(m);
+  std::vector<uint32_t> buffer(update.index_count()), expected(update.index_count()), before;
+  update.reset(views[0], buffer.data());
+  full.indices(views[0], expected.data());
+  EXPECT_EQ(buffer, expected);
+  std::size_t changed = 0;
+  for (std::size_t f = 1; f < views.size(); ++f) {
+    before = buffer;
+    const std::vector<ByteRange>& ranges = update.update(views[f], buffer.data());
+    full.indices(views[f], expected.data());
+    EXPECT_EQ(buffer, expected) << "frame " << f;
+    // Outside the ranges nothing changed; the ranges are ascending, disjoint and not adjacent.
+    std::vector<uint32_t> patched = before;
+    std::size_t end = 0, sum = 0;
+    for (std::size_t r = 0; r < ranges.size(); ++r) {
+      EXPECT_TRUE(r == 0 || ranges[r].offset > end) << "frame " << f;
+      EXPECT_GT(ranges[r].size, 0u);
+      EXPECT_LE(ranges[r].offset + ranges[r].size, buffer.size() * sizeof(uint32_t));
+      std::memcpy(reinterpret_cast<uint8_t*>(patched.data()) + ranges[r].offset,
+                  reinterpret_cast<const uint8_t*>(buffer.data()) + ranges[r].offset, ranges[r].size);
+      end = ranges[r].offset + ranges[r].size;
+      sum += ranges[r].size;
+    }
+    EXPECT_EQ(patched, buffer) << "frame " << f;
+    EXPECT_EQ(sum, update.last_changed_bytes());
+    changed += sum;
+    if (::testing::Test::HasFailure()) break;
+  }
+  return changed;
+}
+
+TEST(OrderUpdate, OrbitOneDegreePerFrameMatchesTheFullOrder) {
+  const BspModel& m = built_mesh("pig.off");
+  const double c[3] = {0.5 * (m.bounds_min[0] + m.bounds_max[0]), 0.5 * (m.bounds_min[1] + m.bounds_max[1]),
+                       0.5 * (m.bounds_min[2] + m.bounds_max[2])};
+  const double r = 1.5 * std::hypot(m.bounds_max[0] - m.bounds_min[0], m.bounds_max[1] - m.bounds_min[1],
+                                    m.bounds_max[2] - m.bounds_min[2]);
+  std::vector<View> views;
+  for (int deg = 0; deg <= 360; ++deg) {
+    const double a = deg * 3.14159265358979323846 / 180;
+    views.push_back(eye_at(c[0] + r * std::cos(a), c[1] + 0.3 * r, c[2] + r * std::sin(a)));
+  }
+  const std::size_t changed = check_path(m, views);
+  // A 1-degree step from outside crosses few planes: far less than a full upload per frame.
+  EXPECT_LT(changed, 360 * m.translucent_triangles * 12 / 2);
+  EXPECT_GT(changed, 0u);
+}
+
+TEST(OrderUpdate, WalkThroughTheModelAndOrthographicViews) {
+  const BspModel& m = built_mesh("elephant.off");
+  std::vector<View> views;
+  for (int f = 0; f <= 120; ++f) {  // along the diagonal of the bounds, through the model
+    const double t = -0.2 + 1.4 * f / 120.0;
+    views.push_back(eye_at(m.bounds_min[0] + t * (m.bounds_max[0] - m.bounds_min[0]),
+                           m.bounds_min[1] + t * (m.bounds_max[1] - m.bounds_min[1]),
+                           m.bounds_min[2] + t * (m.bounds_max[2] - m.bounds_min[2])));
+  }
+  for (int f = 0; f < 60; ++f) {  // orthographic, the direction turning
+    View v;
+    v.orthographic = true;
+    const double a = f * 6 * 3.14159265358979323846 / 180;
+    v.direction[0] = std::cos(a);
+    v.direction[1] = -0.25;
+    v.direction[2] = std::sin(a);
+    views.push_back(v);
+  }
+  views.push_back(views.back());  // an unchanged view changes nothing
+  check_path(m, views);
+  OrderUpdate update(m);
+  std::vector<uint32_t> buffer(update.index_count());
+  update.reset(views.back(), buffer.data());
+  EXPECT_TRUE(update.update(views.back(), buffer.data()).empty());
+  EXPECT_EQ(update.last_changed_bytes(), 0u);
+}
+
+TEST(OrderUpdate, UpdateBeforeResetThrows) {
+  OrderUpdate update(built_mesh("pig.off"));
+  std::vector<uint32_t> buffer(update.index_count());
+  EXPECT_THROW(update.update(eye_at(0, 0, 0), buffer.data()), std::logic_error);
+}
+
+TEST(OrderUpdate, RejectsNodesThatAreNotATree) {
+  BspModel m = built_mesh("pig.off");
+  ASSERT_GE(m.nodes.size(), 2u);
+  m.nodes[static_cast<std::size_t>(m.root)].front = m.root;
+  EXPECT_THROW(OrderUpdate{m}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace lucent::test
