@@ -49,3 +49,12 @@ add_test(NAME bench_smoke_robustness
           --report -
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(bench_smoke_robustness PROPERTIES TIMEOUT 60 LABELS bench)
+
+# The frame-to-frame index buffer (OrderUpdate) against a full order and a full upload, on an orbit and
+# a walk (docs/performance.md). Its smoke run: pig only, 31 frames; it fails if the buffers ever differ.
+add_executable(lucent_frame_update_bench frame_update_bench.cpp)
+target_link_libraries(lucent_frame_update_bench PRIVATE lucent_runtime lucent_build lucent_geometry lucent_test_support)
+add_test(NAME bench_smoke_frame_update
+  COMMAND lucent_frame_update_bench --quick --repeat 1 --csv ${LUCENT_SMOKE_DIR}/frame_update.csv
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(bench_smoke_frame_update PROPERTIES TIMEOUT 60 LABELS bench FIXTURES_REQUIRED bench_csv)

@@ -32,7 +32,6 @@
 #endif
 
 #include "lucent/runtime.hpp"
-#include "node_side.hpp"
 #include "order_kernels.hpp"
 #include "robust_orient3d.hpp"
 
@@ -138,7 +137,7 @@ void walk(const BspModel& model, const View& view, Emit& emit) {
 template <class Emit>
 void walk_back_to_front(const BspModel& model, const View& view, Emit&& emit) {
   if (model.root == kNoChild) return;
-  if (detail::model_has_plane_points(model))
+  if (static_cast<std::size_t>(model.root) < model.nodes.size() && has_plane_points(model.nodes[model.root]))
     walk<ExactSide>(model, view, emit);
   else
     walk<RoundedSide>(model, view, emit);
@@ -158,16 +157,6 @@ void check_range(const BspNode& node, std::size_t translucent, std::size_t& left
 }
 
 }  // namespace
-
-// The side test alone, for the order update (order_update.cpp), which must decide exactly as this walk.
-bool detail::viewer_in_front(const BspNode& node, const View& view, bool exact_planes) {
-  return exact_planes ? ExactSide()(node, view) : RoundedSide()(node, view);
-}
-
-bool detail::model_has_plane_points(const BspModel& model) {
-  return model.root != kNoChild && static_cast<std::size_t>(model.root) < model.nodes.size() &&
-         has_plane_points(model.nodes[model.root]);
-}
 
 void back_to_front_triangles(const BspModel& model, const View& view, OrderMethod method,
                              std::vector<uint32_t>& out) {

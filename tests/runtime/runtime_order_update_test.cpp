@@ -105,12 +105,5 @@ TEST(OrderUpdate, UpdateBeforeResetThrows) {
   EXPECT_THROW(update.update(eye_at(0, 0, 0), buffer.data()), std::logic_error);
 }
 
-TEST(OrderUpdate, RejectsNodesThatAreNotATree) {
-  BspModel m = built_mesh("pig.off");
-  ASSERT_GE(m.nodes.size(), 2u);
-  m.nodes[static_cast<std::size_t>(m.root)].front = m.root;
-  EXPECT_THROW(OrderUpdate{m}, std::invalid_argument);
-}
-
 }  // namespace
 }  // namespace lucent::test

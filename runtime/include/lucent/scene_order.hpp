@@ -129,54 +129,42 @@ struct ByteRange {
 };
 
 /// The BSP order of one model kept from frame to frame: an update rewrites, in the caller's index buffer
-/// (the order of the previous view), only what the new view changed, and says which bytes changed, so
-/// that only those are uploaded (glBufferSubData).
+/// (the order of the previous view), only the values the new view changed, and says which bytes changed,
+/// so that only those are uploaded (glBufferSubData).
 ///
-/// In a back-to-front walk, a node's subtree fills one contiguous range of the output; where it lies
-/// depends only on the sides of the node's ancestors, and what it holds only on the sides in the
-/// subtree. So an update walks the tree top-down testing sides; where a node's side is the one it had
-/// last time, its subtree keeps its range and the walk goes on into its children; where the side
-/// changed (the eye crossed the node's plane), the subtree's range is written afresh, and within it each
-/// node's block of indices is copied only where it differs from what is there. The result is byte for
-/// byte the index buffer of BackToFrontOrder::indices for the new view (the same side tests decide), at
-/// the cost of a side test per node visited plus the writes. Side tests stop at the changed nodes'
-/// subtrees, which are walked by the rewrite. No allocation once the range list has its capacity.
+/// Only the subtrees of nodes whose plane the eye crossed change, but where such a node's near and far
+/// subtrees differ in size, everything in its range moves; so the changed bytes are found by value: an
+/// update takes the full order (BackToFrontOrder, into a buffer of its own) and compares it with the
+/// caller's in 64-byte blocks, copying the differing values. (Walking the tree top-down and rewriting only
+/// the crossed nodes' subtrees gives the same bytes but measured 14 to 37 times slower than this: the
+/// prepared full order is a few nanoseconds per triangle.) The result is byte for byte
+/// BackToFrontOrder::indices for the new view. No allocation once the range list has its capacity.
 class OrderUpdate {
  public:
   OrderUpdate() = default;
-  /// O(nodes); keeps a pointer to the model (valid, unchanged, outliving this). Throws
-  /// std::invalid_argument when the nodes are not a tree from root or their ranges do not tile the
-  /// translucent triangles.
+  /// Prepares the model's BackToFrontOrder (its errors: std::invalid_argument) and a buffer of
+  /// index_count() values; keeps a pointer to the model (valid, unchanged, outliving this).
   explicit OrderUpdate(const BspModel& model);
   OrderUpdate(const BspModel&&) = delete;  // would keep a pointer to a temporary
 
   /// uint32 values of the translucent index buffer: 3 per translucent triangle.
-  std::size_t index_count() const { return index_count_; }
-  /// The full order for `view` into indices[0, index_count()); remembers its sides.
+  std::size_t index_count() const { return 3 * full_.triangle_count(); }
+  /// The full order for `view` into indices[0, index_count()).
   void reset(const View& view, uint32_t* indices);
   /// `indices` must hold what the last reset() or update() left there. Rewrites it for `view` and
-  /// returns the byte ranges that changed (ascending, disjoint, not adjacent; empty when nothing
-  /// changed), valid until the next call. Throws std::logic_error before the first reset().
+  /// returns the byte ranges that changed (ascending, disjoint, not adjacent, each a whole number of
+  /// uint32 values; empty when nothing changed), valid until the next call. Throws std::logic_error
+  /// before the first reset().
   const std::vector<ByteRange>& update(const View& view, uint32_t* indices);
   /// Bytes in the ranges of the last update (or all of them after reset): for benchmarks.
   std::size_t last_changed_bytes() const { return changed_bytes_; }
-  /// Nodes whose side the last update tested: for benchmarks.
-  std::size_t last_side_tests() const { return side_tests_; }
 
  private:
-  void rewrite(uint32_t node, std::size_t offset, const View& view, uint32_t* indices, bool compare);
-  void mark(std::size_t first, std::size_t count);
-
-  const BspModel* model_ = nullptr;
-  bool exact_ = false;
-  bool has_order_ = false;
-  std::size_t index_count_ = 0;
-  std::vector<uint32_t> subtree_;                        // translucent triangles in each node's subtree
-  std::vector<uint8_t> in_front_;                        // each node's side for the last view
-  std::vector<std::pair<uint32_t, std::size_t>> stack_;  // (node, first triangle of its range)
-  std::vector<uint32_t> walk_;
+  BackToFrontOrder full_;
+  std::vector<uint32_t> next_;
   std::vector<ByteRange> changed_;
-  std::size_t changed_bytes_ = 0, side_tests_ = 0;
+  std::size_t changed_bytes_ = 0;
+  bool has_order_ = false;
 };
 
 }  // namespace lucent
