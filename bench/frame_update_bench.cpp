@@ -39,11 +39,10 @@ struct Case {
   std::string scene;  // a path under the data folder
 };
 
-View eye_at(double x, double y, double z) {
+// A perspective view from e.
+View from(const double e[3]) {
   View v;
-  v.eye[0] = x;
-  v.eye[1] = y;
-  v.eye[2] = z;
+  std::copy(e, e + 3, v.eye);
   return v;
 }
 
@@ -57,7 +56,8 @@ std::vector<View> orbit(const BspModel& m, int frames) {
   std::vector<View> views;
   for (int f = 0; f < frames; ++f) {
     const double a = f * 3.14159265358979323846 / 180;  // 1 degree per frame
-    views.push_back(eye_at(c[0] + r * std::cos(a), c[1] + 0.25 * r, c[2] + r * std::sin(a)));
+    const double e[3] = {c[0] + r * std::cos(a), c[1] + 0.25 * r, c[2] + r * std::sin(a)};
+    views.push_back(from(e));
   }
   return views;
 }
@@ -68,7 +68,7 @@ std::vector<View> walk(const BspModel& m, int frames) {
     const double t = -0.25 + 1.5 * f / std::max(frames - 1, 1);
     double e[3];
     for (int k = 0; k < 3; ++k) e[k] = m.bounds_min[k] + t * (m.bounds_max[k] - m.bounds_min[k]);
-    views.push_back(eye_at(e[0], e[1], e[2]));
+    views.push_back(from(e));
   }
   return views;
 }
