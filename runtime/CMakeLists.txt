@@ -31,6 +31,8 @@ add_library(lucent_runtime_objects OBJECT
   src/robust_orient3d.cpp
   src/baseline_sort.cpp
   src/c_api.cpp
+  src/scene_order.cpp
+  src/order_update.cpp
 )
 set_target_properties(lucent_runtime_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(lucent_runtime_objects
