@@ -1,9 +1,11 @@
 # lucent_geometry: scene model, loading (OpenMesh, JSON), validation and generators. CGAL is confined to
 # degenerate.cpp (one exact predicate); OpenMesh to mesh_io.cpp (STL)
-# and mesh_topology.cpp (the halfedge mesh that validation checks connectivity with).
+# and mesh_topology.cpp (the halfedge mesh that validation checks connectivity with); tinygltf to
+# gltf_reader.cpp (and the CLI's glTF writer).
 add_library(lucent_geometry
   src/mesh_io.cpp
   src/mesh_topology.cpp
+  src/gltf_reader.cpp
   src/obj_reader.cpp
   src/off_reader.cpp
   src/ply_reader.cpp
@@ -16,4 +18,4 @@ add_library(lucent_geometry
 target_include_directories(lucent_geometry PUBLIC include)
 target_link_libraries(lucent_geometry
   PUBLIC glm::glm
-  PRIVATE OpenMeshCore nlohmann_json::nlohmann_json CGAL::CGAL)
+  PRIVATE OpenMeshCore nlohmann_json::nlohmann_json CGAL::CGAL TinyGLTF::TinyGLTF)

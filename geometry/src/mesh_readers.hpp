@@ -17,6 +17,30 @@ struct LoadedMesh {
   bool colors_have_alpha = false;       ///< the file gave alpha; otherwise colours were RGB, alpha 1
 };
 
+/// One object of a glTF file: the triangles of one mesh instance (node) with one material, in world
+/// space (the node hierarchy applied), named `node/mesh/material`.
+struct GltfPart {
+  std::string name;
+  LoadedMesh mesh;
+  Material material;
+  bool translucent = false;
+};
+
+/// What a glTF file gives a scene (gltf_reader.cpp; tinygltf stays in that file and the writer).
+struct GltfContent {
+  std::vector<GltfPart> parts;
+  std::vector<Camera> cameras;  ///< the default scene's camera nodes
+  std::vector<std::string> warnings;
+};
+
+/// Reads a .gltf (buffers and images resolved beside it) or .glb. A missing or non-PNG image is a
+/// warning (its material keeps its factors), an InputError when `strict`. Throws InputError naming the
+/// file and the element (`meshes[2].primitives[0]`, `accessors[7]`).
+GltfContent read_gltf(const std::string& path, bool strict);
+
+/// True for .gltf and .glb (any case).
+bool is_gltf_path(const std::string& path);
+
 /// load_mesh with the extra information. `path` is used for opening and in every message.
 LoadedMesh load_mesh_detailed(const std::string& path);
 

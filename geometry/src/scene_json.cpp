@@ -30,7 +30,7 @@ struct ObjectSettings {
   std::optional<glm::vec4> color;
   std::optional<ColorBy> color_by;
   std::optional<bool> translucent;
-  BlendMode blend = BlendMode::Over;
+  std::optional<BlendMode> blend;
   std::string texture;             // resolved path, empty = none
   std::string translucent_groups;  // group-name suffix, empty = not split
 };
@@ -278,6 +278,18 @@ class SceneFileReader {
       return;
     }
     if (j.contains("params")) fail(element + ".params", "only applies to generators");
+    if (detail::is_gltf_path(mesh_path)) {
+      if (!settings.translucent_groups.empty())
+        fail(element + ".translucent_groups", "does not apply to glTF files (their materials say)");
+      detail::GltfContent content;
+      try {
+        content = detail::read_gltf(resolve(mesh_path), options_.strict);
+      } catch (const InputError& e) {
+        fail(element + ".mesh", e.what());
+      }
+      add_gltf(std::move(content), settings);
+      return;
+    }
     if (settings.name.empty()) settings.name = fs::path(mesh_path).stem().string();
     detail::LoadedMesh loaded;
     try {
@@ -319,7 +331,7 @@ class SceneFileReader {
         // Each generator numbers its colours from 0; renumber so objects stay distinct scene-wide.
         o.material.base_rgba = detail::palette_color(next_color_++, o.material.base_rgba.a);
       }
-      o.material.blend = settings.blend;
+      o.material.blend = settings.blend.value_or(BlendMode::Over);
       o.material.texture = settings.texture;
       scene_.objects.push_back(std::move(o));
     }
@@ -333,6 +345,43 @@ class SceneFileReader {
   }
 
  public:
+  // The objects of a glTF file, each with its mapped material; what the scene file sets replaces it
+  // (colour, colouring, translucent, blend, texture), and its transform applies after the file's nodes.
+  // With a name, objects are called `name/node/mesh/material`. glTF cameras count as default cameras.
+  void add_gltf(detail::GltfContent content, const ObjectSettings& settings) {
+    for (detail::GltfPart& part : content.parts) {
+      detail::transform_mesh(part.mesh.mesh, settings.transform);
+      Object o;
+      o.name = settings.name.empty() ? part.name : settings.name + "/" + part.name;
+      o.translucent = settings.translucent.value_or(part.translucent);
+      o.material = part.material;
+      if (settings.blend) o.material.blend = *settings.blend;
+      if (!settings.texture.empty()) o.material.texture = settings.texture;
+      const float alpha = o.translucent ? options_.default_alpha : 1.0f;
+      if (settings.color_by) {
+        part.mesh.mesh.colors.clear();
+        if (*settings.color_by == ColorBy::None)
+          o.material.base_rgba = settings.color.value_or(detail::palette_color(next_color_++, alpha));
+        else {
+          next_color_ += detail::color_mesh(part.mesh, *settings.color_by, alpha, next_color_);
+          o.material.base_rgba = settings.color.value_or(glm::vec4(1.0f));
+        }
+      } else if (settings.color) {
+        part.mesh.mesh.colors.clear();
+        o.material.base_rgba = *settings.color;
+      }
+      o.mesh = std::move(part.mesh.mesh);
+      scene_.objects.push_back(std::move(o));
+    }
+    for (Camera cam : content.cameras) {
+      cam.eye = glm::dvec3(settings.transform * glm::dvec4(cam.eye, 1.0));
+      cam.target = glm::dvec3(settings.transform * glm::dvec4(cam.target, 1.0));
+      cam.up = glm::dmat3(settings.transform) * cam.up;
+      generator_cameras_.push_back(cam);
+    }
+    scene_.warnings.insert(scene_.warnings.end(), content.warnings.begin(), content.warnings.end());
+  }
+
   // Also the whole job for a bare mesh file (load_bare_mesh).
   void add_mesh(detail::LoadedMesh loaded, const ObjectSettings& settings, const std::string& element) {
     detail::transform_mesh(loaded.mesh, settings.transform);
@@ -368,6 +417,7 @@ class SceneFileReader {
   }
 
   Scene take_scene() { return std::move(scene_); }
+  std::vector<Camera> take_cameras() { return std::move(generator_cameras_); }
 
  private:
   // Material and colours (the rules are in data/scenes/README.md, "Colours").
@@ -376,7 +426,7 @@ class SceneFileReader {
     Object o;
     o.name = name;
     o.translucent = translucent;
-    o.material.blend = settings.blend;
+    o.material.blend = settings.blend.value_or(BlendMode::Over);
     o.material.texture = settings.texture;
     const float alpha = translucent ? options_.default_alpha : 1.0f;
     if (!loaded.mesh.colors.empty()) {
@@ -404,6 +454,18 @@ class SceneFileReader {
   uint32_t next_color_ = 0;
 };
 
+// A bare glTF file: its objects, materials and cameras (default cameras when it has none).
+Scene load_bare_gltf(const std::string& path, const LoadOptions& options) {
+  SceneFileReader reader(path, options);
+  reader.add_gltf(detail::read_gltf(path, options.strict), ObjectSettings{});
+  Scene scene = reader.take_scene();
+  scene.source = path;
+  validate_scene(scene);
+  if (scene.cameras.empty()) scene.cameras = reader.take_cameras();
+  if (scene.cameras.empty()) scene.cameras = default_cameras(scene.bounds());
+  return scene;
+}
+
 Scene load_bare_mesh(const std::string& path, const LoadOptions& options) {
   SceneFileReader reader(path, options);
   ObjectSettings settings;
@@ -422,6 +484,7 @@ Scene load_scene(const std::string& path, const LoadOptions& options) {
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".json") return SceneFileReader(path, options).read();
+  if (detail::is_gltf_path(path)) return load_bare_gltf(path, options);
   return load_bare_mesh(path, options);
 }
 

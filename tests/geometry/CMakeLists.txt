@@ -2,6 +2,7 @@
 lucent_test(lucent_geometry_tests
   SOURCES
     test_mesh_io.cpp
+    test_gltf.cpp
     test_scene_json.cpp
     test_generators.cpp
     test_validate.cpp

@@ -38,6 +38,10 @@ struct Material {
   glm::vec4 base_rgba{1.0f, 1.0f, 1.0f, 0.5f};  ///< multiplied with the vertex colour (when present)
   std::string texture;                          ///< RGBA PNG, path as resolved at load; empty = none
   BlendMode blend = BlendMode::Over;            ///< used by the renderer when no mode is forced
+  /// Above 0: alpha-tested (glTF MASK), for opaque objects: fragments whose alpha (vertex colour x
+  /// base_rgba x texel) is below it are not drawn. Never affects the BSP.
+  float alpha_cutoff = 0.0f;
+  bool double_sided = true;  ///< false (glTF doubleSided false): back faces of opaque geometry are culled
 };
 
 /// Indexed triangle mesh. Attribute arrays are either empty or exactly positions.size() long.
@@ -111,6 +115,9 @@ struct Scene {
   std::vector<Object> objects;
   std::vector<Camera> cameras;
   LoadStats stats;
+  /// Problems that did not stop loading, each naming the file and the element (a glTF image that is
+  /// missing or not PNG: its material falls back to its factors). LoadOptions::strict makes them errors.
+  std::vector<std::string> warnings;
 
   std::size_t triangle_count() const;
   std::size_t translucent_triangle_count() const;
@@ -127,6 +134,7 @@ enum class ColorBy : uint8_t {
 struct LoadOptions {
   ColorBy color_by = ColorBy::Part;  ///< only for bare meshes without colours
   float default_alpha = 0.5f;        ///< alpha of generated colours
+  bool strict = false;               ///< what would be a warning (Scene::warnings) is an InputError
 };
 
 /// Reads OBJ, PLY, OFF or STL through OpenMesh, with per-vertex or per-face RGBA where the format
@@ -137,8 +145,10 @@ struct LoadOptions {
 /// Polygons are fan-triangulated; OBJ `g`/`o` names fill triangle_group and group_names.
 Mesh load_mesh(const std::string& path);
 
-/// Reads a scene: a .json scene file (see data/scenes/README.md) or a bare mesh file, which becomes one
-/// translucent object. Validates and drops zero-area triangles. Throws InputError.
+/// Reads a scene: a .json scene file (see data/scenes/README.md), a glTF 2.0 file (.gltf with its
+/// buffers and images beside it, or .glb: one object per node, mesh and material, named
+/// `node/mesh/material`, materials mapped as docs/architecture.md says, its cameras), or a bare mesh
+/// file, which becomes one translucent object. Validates and drops zero-area triangles. Throws InputError.
 Scene load_scene(const std::string& path, const LoadOptions& options = {});
 
 /// Builds a procedural scene by name ("pinwheel", "crossing", "nested-shells", "soup", "stack") with
