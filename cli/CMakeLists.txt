@@ -8,8 +8,10 @@ add_executable(lucent
   render_commands.cpp
   input.cpp
   mesh_writer.cpp
+  gltf_writer.cpp
   output_file.cpp
 )
-target_link_libraries(lucent PRIVATE lucent_build lucent_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(lucent PRIVATE lucent_build lucent_render CLI11::CLI11 nlohmann_json::nlohmann_json
+  TinyGLTF::TinyGLTF)
 target_compile_definitions(lucent PRIVATE LUCENT_VERSION="${PROJECT_VERSION}")
 set_target_properties(lucent PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

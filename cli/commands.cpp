@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "gltf_writer.hpp"
 #include "input.hpp"
 #include "lucent/build.hpp"
 #include "lucent/geometry.hpp"
@@ -472,6 +473,14 @@ int run(const CheckCommand& c) {
 int run(const ExportCommand& c) {
   check_output_path(c.output);
   BspModel model = read_model(c.input);
+  if (is_gltf_output(c.output)) {
+    write_gltf(model, c.output);
+    std::printf(
+        "output: %s (%zu objects, %u fragments, %zu opaque triangles; fragments in the .lbsp's node "
+        "order)\n",
+        c.output.c_str(), model.objects.size(), model.translucent_triangles, model.opaque_triangles());
+    return kExitOk;
+  }
   std::vector<uint32_t> all(model.triangle_count());
   for (std::size_t t = 0; t < all.size(); ++t) all[t] = uint32_t(t);
   OutputMesh mesh = model_triangles(model, all);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -37,7 +38,9 @@ Scene load_input_scene(const std::string& input, const LoadOptions& options) {
     return generate_scene(name, params);
   }
   require_file(input);
-  return load_scene(input, options);
+  Scene scene = load_scene(input, options);
+  for (const std::string& w : scene.warnings) std::fprintf(stderr, "lucent: warning: %s\n", w.c_str());
+  return scene;
 }
 
 BspModel read_model(const std::string& path) {

@@ -22,6 +22,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "gltf_writer.hpp"
 #include "input.hpp"
 #include "mesh_writer.hpp"
 
@@ -207,10 +208,18 @@ const char* kInputHelp =
     "scene (.json), mesh (.obj .ply .off .stl; all translucent) or gen:NAME[:JSON] "
     "(pinwheel, crossing, nested-shells, soup, stack)";
 
+/// --strict: what loading would warn about (a missing glTF image) is an error.
+void add_strict_option(CLI::App* sub, InputArgs& in) {
+  sub->add_flag("--strict", in.load.strict,
+                "input warnings are errors (a glTF image that is missing or not PNG; without it, a warning "
+                "and the material's factors)");
+}
+
 /// INPUT, a scene, mesh or generated scene; with `lbsp` also a .lbsp, which `command` otherwise refuses.
 void add_input_options(CLI::App* sub, InputArgs& in, bool lbsp) {
   if (lbsp) {
     sub->add_option("INPUT", in.path, std::string(kInputHelp) + ", or .lbsp")->required();
+    add_strict_option(sub, in);
     return;
   }
   const std::string command = sub->get_name();
@@ -223,6 +232,7 @@ void add_input_options(CLI::App* sub, InputArgs& in, bool lbsp) {
       },
       [&in](const std::string& path) { in.path = path; }, kInputHelp)
       ->required();
+  add_strict_option(sub, in);
 }
 
 /// How a scene or mesh is loaded: --color-by.
@@ -462,8 +472,11 @@ void add_check(CLI::App* sub, CheckCommand& c) {
 void add_export(CLI::App* sub, ExportCommand& c) {
   add_lbsp_input(sub, c.input);
   add_parsed(
-      sub, "-o,--output", "TEXT", parse_mesh_output, [&c](const std::string& path) { c.output = path; },
-      "output .ply/.off (RGBA) or .obj")
+      sub, "-o,--output", "TEXT",
+      [](const std::string& path) { return is_gltf_output(path) ? path : parse_mesh_output(path); },
+      [&c](const std::string& path) { c.output = path; },
+      "output .ply/.off (RGBA), .obj, or .glb/.gltf (glTF 2.0: objects, materials, textures referenced; "
+      "fragments in the .lbsp's node order)")
       ->required();
 }
 

@@ -33,6 +33,7 @@ struct Models {
   bool has_bsp = false;
   bool from_lbsp = false;
   std::vector<Camera> cameras;
+  std::vector<float> alpha_cutoff;  ///< per object: Material::alpha_cutoff (a .lbsp does not carry it)
 };
 
 Models load_models(const InputArgs& input, const BuildOptions& build, bool need_bsp) {
@@ -59,6 +60,7 @@ Models load_models(const InputArgs& input, const BuildOptions& build, bool need_
     }
     m.cameras = scene.cameras;
     bounds = scene.bounds();
+    for (const Object& o : scene.objects) m.alpha_cutoff.push_back(o.material.alpha_cutoff);
   }
   if (m.cameras.empty() && !bounds.empty()) m.cameras = default_cameras(bounds);
   if (m.cameras.empty()) m.cameras.push_back(Camera{});
@@ -107,8 +109,10 @@ int run(const RenderCommand& c) {
   Camera camera = choose_camera(m, c.camera);
 
   Renderer renderer;
+  RenderSettings settings = c.settings;
+  settings.alpha_cutoff = m.alpha_cutoff;
   MethodResult r = render_method(renderer, c.method, m.original, m.has_bsp ? &m.bsp : nullptr, camera,
-                                 c.settings, c.max_layers);
+                                 settings, c.max_layers);
   try {
     write_png(c.output, r.image);
   } catch (const std::exception& e) {
@@ -142,6 +146,7 @@ int run(const CompareCommand& c) {
   for (const std::string& method : options.methods) need_bsp = need_bsp || method_needs_bsp(method);
   Models m = load_models(c.input, c.build, need_bsp);
   options.camera = choose_camera(m, c.camera);
+  options.settings.alpha_cutoff = m.alpha_cutoff;
 
   std::vector<CompareRow> rows;
   try {

@@ -59,10 +59,12 @@ class GltfReader {
     parse();
     if (model_.scenes.empty()) fail("scenes", "the file has no scene");
     const int scene = model_.defaultScene >= 0 ? model_.defaultScene : 0;
-    if (scene >= int(model_.scenes.size())) fail("scene", "default scene " + std::to_string(scene) + " does not exist");
+    if (scene >= int(model_.scenes.size()))
+      fail("scene", "default scene " + std::to_string(scene) + " does not exist");
     const auto& roots = model_.scenes[std::size_t(scene)].nodes;
     for (std::size_t i = 0; i < roots.size(); ++i)
-      visit(roots[i], glm::dmat4(1.0), "scenes[" + std::to_string(scene) + "].nodes[" + std::to_string(i) + "]");
+      visit(roots[i], glm::dmat4(1.0),
+            "scenes[" + std::to_string(scene) + "].nodes[" + std::to_string(i) + "]");
     return std::move(out_);
   }
 
@@ -82,7 +84,8 @@ class GltfReader {
     loader.SetImageLoader(keep_image_bytes, nullptr);
     std::string err, warn;
     std::string ext = fs::path(path_).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
     const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model_, &err, &warn, path_)
                                   : loader.LoadASCIIFromFile(&model_, &err, &warn, path_);
     if (!ok) {
@@ -158,7 +161,8 @@ class GltfReader {
   }
 
   // The bytes of buffer view `index` as [data, data + size), checked against its buffer.
-  const unsigned char* view_bytes(int index, std::size_t& size, std::size_t& stride, const std::string& element) const {
+  const unsigned char* view_bytes(int index, std::size_t& size, std::size_t& stride,
+                                  const std::string& element) const {
     if (index < 0 || std::size_t(index) >= model_.bufferViews.size())
       fail(element, "buffer view " + std::to_string(index) + " does not exist");
     const tinygltf::BufferView& v = model_.bufferViews[std::size_t(index)];
@@ -177,7 +181,8 @@ class GltfReader {
 
   // Every element of accessor `index` as `n` doubles each (n = its component count), sparse
   // substitutions applied. `want` lists the accepted component counts.
-  std::vector<double> read_accessor(int index, std::initializer_list<int> want, int& n, const std::string& use) const {
+  std::vector<double> read_accessor(int index, std::initializer_list<int> want, int& n,
+                                    const std::string& use) const {
     if (index < 0 || std::size_t(index) >= model_.accessors.size())
       fail(use, "accessor " + std::to_string(index) + " does not exist");
     const tinygltf::Accessor& a = model_.accessors[std::size_t(index)];
@@ -199,27 +204,33 @@ class GltfReader {
                     " run past the end of its buffer view (" + std::to_string(size) + " bytes)");
       for (std::size_t i = 0; i < a.count; ++i)
         for (int k = 0; k < n; ++k)
-          values[i * std::size_t(n) + std::size_t(k)] =
-              component(base + a.byteOffset + i * stride + std::size_t(k * cbytes), a.componentType, a.normalized);
+          values[i * std::size_t(n) + std::size_t(k)] = component(
+              base + a.byteOffset + i * stride + std::size_t(k * cbytes), a.componentType, a.normalized);
     }
     if (a.sparse.isSparse) {
       const std::size_t count = std::size_t(std::max(a.sparse.count, 0));
-      if (a.sparse.count <= 0 || count > a.count) fail(e, "sparse count " + std::to_string(a.sparse.count) + " is out of range");
+      if (a.sparse.count <= 0 || count > a.count)
+        fail(e, "sparse count " + std::to_string(a.sparse.count) + " is out of range");
       const int ibytes = component_bytes(a.sparse.indices.componentType);
       if (ibytes == 0 || a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
           a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
           a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_SHORT)
         fail(e, "sparse indices have an unsupported component type");
       std::size_t isize = 0, vsize = 0, unused = 0;
-      const unsigned char* ibase = view_bytes(a.sparse.indices.bufferView, isize, unused, e + ".sparse.indices");
-      const unsigned char* vbase = view_bytes(a.sparse.values.bufferView, vsize, unused, e + ".sparse.values");
+      const unsigned char* ibase =
+          view_bytes(a.sparse.indices.bufferView, isize, unused, e + ".sparse.indices");
+      const unsigned char* vbase =
+          view_bytes(a.sparse.values.bufferView, vsize, unused, e + ".sparse.values");
       const std::size_t ioff = std::size_t(std::max(a.sparse.indices.byteOffset, 0));
       const std::size_t voff = std::size_t(std::max(a.sparse.values.byteOffset, 0));
-      if (ioff > isize || count * std::size_t(ibytes) > isize - ioff) fail(e, "sparse indices run past their buffer view");
+      if (ioff > isize || count * std::size_t(ibytes) > isize - ioff)
+        fail(e, "sparse indices run past their buffer view");
       if (voff > vsize || count * elem > vsize - voff) fail(e, "sparse values run past their buffer view");
       for (std::size_t s = 0; s < count; ++s) {
-        const double target = component(ibase + ioff + s * std::size_t(ibytes), a.sparse.indices.componentType, false);
-        if (!(target < double(a.count))) fail(e, "sparse index " + std::to_string(uint64_t(target)) + " is out of range");
+        const double target =
+            component(ibase + ioff + s * std::size_t(ibytes), a.sparse.indices.componentType, false);
+        if (!(target < double(a.count)))
+          fail(e, "sparse index " + std::to_string(uint64_t(target)) + " is out of range");
         for (int k = 0; k < n; ++k)
           values[std::size_t(target) * std::size_t(n) + std::size_t(k)] =
               component(vbase + voff + s * elem + std::size_t(k * cbytes), a.componentType, a.normalized);
@@ -238,21 +249,26 @@ class GltfReader {
       return m;
     }
     glm::dmat4 t(1.0), r(1.0), s(1.0);
-    if (node.translation.size() == 3) t[3] = glm::dvec4(node.translation[0], node.translation[1], node.translation[2], 1.0);
+    if (node.translation.size() == 3)
+      t[3] = glm::dvec4(node.translation[0], node.translation[1], node.translation[2], 1.0);
     if (node.rotation.size() == 4) {
       const double x = node.rotation[0], y = node.rotation[1], z = node.rotation[2], w = node.rotation[3];
       r = glm::dmat4(glm::dmat3(1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w),  //
                                 2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w),  //
                                 2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)));
     }
-    if (node.scale.size() == 3) s = glm::dmat4(glm::dmat3(node.scale[0], 0, 0, 0, node.scale[1], 0, 0, 0, node.scale[2]));
+    if (node.scale.size() == 3)
+      s = glm::dmat4(glm::dmat3(node.scale[0], 0, 0, 0, node.scale[1], 0, 0, 0, node.scale[2]));
     return t * r * s;
   }
 
   void visit(int index, const glm::dmat4& parent, const std::string& element) {
-    if (index < 0 || std::size_t(index) >= model_.nodes.size()) fail(element, "node " + std::to_string(index) + " does not exist");
-    if (!visiting_.insert(index).second) fail("nodes[" + std::to_string(index) + "]", "is its own ancestor (a cycle)");
-    if (visiting_.size() > 1024) fail("nodes[" + std::to_string(index) + "]", "the hierarchy is deeper than 1024");
+    if (index < 0 || std::size_t(index) >= model_.nodes.size())
+      fail(element, "node " + std::to_string(index) + " does not exist");
+    if (!visiting_.insert(index).second)
+      fail("nodes[" + std::to_string(index) + "]", "is its own ancestor (a cycle)");
+    if (visiting_.size() > 1024)
+      fail("nodes[" + std::to_string(index) + "]", "the hierarchy is deeper than 1024");
     const tinygltf::Node& node = model_.nodes[std::size_t(index)];
     const std::string e = "nodes[" + std::to_string(index) + "]";
     const glm::dmat4 world = parent * local_matrix(node);
@@ -267,14 +283,16 @@ class GltfReader {
   }
 
   void add_camera(int index, const glm::dmat4& world, const std::string& element) {
-    if (std::size_t(index) >= model_.cameras.size()) fail(element, "camera " + std::to_string(index) + " does not exist");
+    if (std::size_t(index) >= model_.cameras.size())
+      fail(element, "camera " + std::to_string(index) + " does not exist");
     const tinygltf::Camera& c = model_.cameras[std::size_t(index)];
     Camera cam;
     cam.name = c.name.empty() ? "camera" + std::to_string(index) : c.name;
     cam.eye = glm::dvec3(world[3]);
     const glm::dvec3 forward = glm::dmat3(world) * glm::dvec3(0.0, 0.0, -1.0);
     const glm::dvec3 up = glm::dmat3(world) * glm::dvec3(0.0, 1.0, 0.0);
-    if (!(glm::length(forward) > 0.0) || !(glm::length(up) > 0.0)) fail(element, "camera transform is singular");
+    if (!(glm::length(forward) > 0.0) || !(glm::length(up) > 0.0))
+      fail(element, "camera transform is singular");
     cam.up = glm::normalize(up);
     double distance = 1.0;
     if (c.type == "orthographic") {
@@ -286,7 +304,8 @@ class GltfReader {
       distance = std::fabs(c.orthographic.ymag) / std::tan(glm::radians(22.5));
     } else {
       const double yfov = glm::degrees(c.perspective.yfov);
-      if (!(yfov > 0.0 && yfov < 180.0)) fail("cameras[" + std::to_string(index) + "]", "yfov must be in (0, pi)");
+      if (!(yfov > 0.0 && yfov < 180.0))
+        fail("cameras[" + std::to_string(index) + "]", "yfov must be in (0, pi)");
       cam.fov_deg = yfov;
     }
     cam.target = cam.eye + distance * glm::normalize(forward);
@@ -295,8 +314,10 @@ class GltfReader {
 
   // ---- meshes and materials ----
 
-  void add_mesh(int index, const glm::dmat4& world, const std::string& node_name, const std::string& element) {
-    if (std::size_t(index) >= model_.meshes.size()) fail(element, "mesh " + std::to_string(index) + " does not exist");
+  void add_mesh(int index, const glm::dmat4& world, const std::string& node_name,
+                const std::string& element) {
+    if (std::size_t(index) >= model_.meshes.size())
+      fail(element, "mesh " + std::to_string(index) + " does not exist");
     const tinygltf::Mesh& mesh = model_.meshes[std::size_t(index)];
     const std::string mesh_name = mesh.name.empty() ? "mesh" + std::to_string(index) : mesh.name;
     const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(world)));
@@ -319,7 +340,8 @@ class GltfReader {
 
   std::string material_name(int index, const std::string& element) const {
     if (index < 0) return "default";
-    if (std::size_t(index) >= model_.materials.size()) fail(element, "material " + std::to_string(index) + " does not exist");
+    if (std::size_t(index) >= model_.materials.size())
+      fail(element, "material " + std::to_string(index) + " does not exist");
     const std::string& n = model_.materials[std::size_t(index)].name;
     return n.empty() ? "material" + std::to_string(index) : n;
   }
@@ -334,15 +356,18 @@ class GltfReader {
     const std::vector<double>& f = mat.pbrMetallicRoughness.baseColorFactor;
     if (f.size() == 4)
       for (int k = 0; k < 4; ++k) {
-        if (!(f[std::size_t(k)] >= 0.0 && f[std::size_t(k)] <= 1.0)) fail(e, "baseColorFactor must be in [0, 1]");
+        if (!(f[std::size_t(k)] >= 0.0 && f[std::size_t(k)] <= 1.0))
+          fail(e, "baseColorFactor must be in [0, 1]");
         m.base_rgba[k] = float(f[std::size_t(k)]);
       }
     m.double_sided = mat.doubleSided;
     const auto transmission = mat.extensions.find("KHR_materials_transmission");
     if (transmission != mat.extensions.end()) {
       double t = 0.0;
-      if (transmission->second.Has("transmissionFactor")) t = transmission->second.Get("transmissionFactor").GetNumberAsDouble();
-      if (!(t >= 0.0 && t <= 1.0)) fail(e + ".extensions.KHR_materials_transmission", "transmissionFactor must be in [0, 1]");
+      if (transmission->second.Has("transmissionFactor"))
+        t = transmission->second.Get("transmissionFactor").GetNumberAsDouble();
+      if (!(t >= 0.0 && t <= 1.0))
+        fail(e + ".extensions.KHR_materials_transmission", "transmissionFactor must be in [0, 1]");
       part.translucent = true;
       m.blend = BlendMode::Transmit;
       m.base_rgba.a = float(t);
@@ -362,7 +387,8 @@ class GltfReader {
 
   // The PNG file of texture `index`, or "" (with a warning) when its image is missing or not PNG.
   std::string texture_path(int index, const std::string& element) {
-    if (std::size_t(index) >= model_.textures.size()) fail(element, "texture " + std::to_string(index) + " does not exist");
+    if (std::size_t(index) >= model_.textures.size())
+      fail(element, "texture " + std::to_string(index) + " does not exist");
     const int source = model_.textures[std::size_t(index)].source;
     if (source < 0 || std::size_t(source) >= model_.images.size())
       fail("textures[" + std::to_string(index) + "]", "image " + std::to_string(source) + " does not exist");
@@ -392,7 +418,8 @@ class GltfReader {
     std::error_code ec;
     if (fs::file_size(file, ec) == bytes.size() && !ec) return file.string();
     fs::create_directories(folder, ec);
-    const fs::path temp = folder / (file.filename().string() + "." + std::to_string(uint64_t(&bytes)) + ".tmp");
+    const fs::path temp =
+        folder / (file.filename().string() + "." + std::to_string(uint64_t(&bytes)) + ".tmp");
     {
       std::ofstream out(temp, std::ios::binary);
       out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
@@ -427,7 +454,8 @@ class GltfReader {
       const auto it = prim.attributes.find(name);
       if (it == prim.attributes.end()) return std::vector<double>();
       std::vector<double> values = read_accessor(it->second, want, comps, e + ".attributes." + name);
-      if (values.size() / std::size_t(comps) != count) fail(e + ".attributes." + name, "count differs from POSITION's");
+      if (values.size() / std::size_t(comps) != count)
+        fail(e + ".attributes." + name, "count differs from POSITION's");
       return values;
     };
     int nc = 0, cc = 0, tc = 0;
@@ -442,13 +470,13 @@ class GltfReader {
     });
     merge_attribute(out.mesh.colors, first, base, count, !colors.empty(), [&](std::size_t i) {
       glm::vec4 c(1.0f);
-      for (int k = 0; k < cc; ++k) c[k] = float(std::clamp(colors[i * std::size_t(cc) + std::size_t(k)], 0.0, 1.0));
+      for (int k = 0; k < cc; ++k)
+        c[k] = float(std::clamp(colors[i * std::size_t(cc) + std::size_t(k)], 0.0, 1.0));
       return c;
     });
     if (!colors.empty() && cc == 4) out.colors_have_alpha = true;
-    merge_attribute(out.mesh.uvs, first, base, count, !uvs.empty(), [&](std::size_t i) {
-      return glm::vec2(float(uvs[2 * i]), float(uvs[2 * i + 1]));
-    });
+    merge_attribute(out.mesh.uvs, first, base, count, !uvs.empty(),
+                    [&](std::size_t i) { return glm::vec2(float(uvs[2 * i]), float(uvs[2 * i + 1])); });
 
     std::vector<uint32_t> indices;
     if (prim.indices >= 0) {
@@ -470,7 +498,8 @@ class GltfReader {
       out.triangle_face.push_back(uint32_t(out.triangle_face.size()));
     };
     if (prim.mode == TINYGLTF_MODE_TRIANGLES) {
-      if (indices.size() % 3 != 0) fail(e, std::to_string(indices.size()) + " indices is not a multiple of 3");
+      if (indices.size() % 3 != 0)
+        fail(e, std::to_string(indices.size()) + " indices is not a multiple of 3");
       for (std::size_t i = 0; i + 2 < indices.size(); i += 3) add(indices[i], indices[i + 1], indices[i + 2]);
     } else if (prim.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
       for (std::size_t i = 0; i + 2 < indices.size(); ++i)
@@ -487,7 +516,8 @@ class GltfReader {
   // attribute only when all its primitives have it: the first primitive decides, a later one without
   // it drops the attribute for the whole part.
   template <typename T, typename F>
-  void merge_attribute(std::vector<T>& values, bool first, uint32_t base, std::size_t count, bool present, F value) {
+  void merge_attribute(std::vector<T>& values, bool first, uint32_t base, std::size_t count, bool present,
+                       F value) {
     if (!present || (!first && values.size() != base)) {
       values.clear();
       return;

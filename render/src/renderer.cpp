@@ -51,6 +51,7 @@ uniform vec3 u_eye;          // relative to the model origin
 uniform vec3 u_forward;
 uniform vec3 u_light;
 uniform float u_ambient;
+uniform float u_alpha_cutoff;  // > 0: alpha test of opaque (MASK) triangles
 uniform sampler2D u_texture;
 uniform sampler2D u_prev_depth;
 uniform sampler2D u_opaque_depth;
@@ -72,6 +73,7 @@ void main() {
   vec3 c = base.rgb;
   if (u_shading == 1) c *= u_ambient + (1.0 - u_ambient) * abs(dot(n, u_light));
   float a = base.a;
+  if (u_pass == 0 && u_alpha_cutoff > 0.0 && a < u_alpha_cutoff) discard;
   if (u_pass == 0) { o_color = vec4(c, 1.0); return; }
   vec4 m;  // what the blend unit receives in this mode
   if (u_mode == 1) m = vec4(c * a, a);
@@ -449,6 +451,7 @@ const Renderer::Impl::GpuModel& Renderer::Impl::upload(const BspModel& model) {
   gpu.translucent = model.translucent_triangles;
   gpu.triangle_mode.resize(triangles);
   gpu.triangle_texture.resize(triangles);
+  gpu.triangle_object = model.triangle_object;
 
   // One vertex per triangle corner: the material is per object, and an order is then a list of
   // triangle ids whose corners are 3t, 3t+1, 3t+2.
@@ -614,11 +617,12 @@ void Renderer::Impl::draw_model_range(const GpuModel& gpu, uint32_t first, uint3
   while (i < end) {
     const int mode = effective_mode(gpu, i, settings);
     const GLuint tex = gpu.triangle_texture[i];
+    const float cutoff = alpha_cutoff(gpu, i, settings);
     uint32_t j = i + 1;
-    while (j < end && gpu.triangle_texture[j] == tex &&
+    while (j < end && gpu.triangle_texture[j] == tex && alpha_cutoff(gpu, j, settings) == cutoff &&
            (!blend_per_run || effective_mode(gpu, j, settings) == mode))
       ++j;
-    use_run(mode, tex, blend_per_run);
+    use_run(mode, tex, blend_per_run, cutoff);
     gl::DrawArrays(GL_TRIANGLES, GLint(3 * i), GLsizei(3 * (j - i)));
     i = j;
   }
@@ -655,8 +659,14 @@ void Renderer::Impl::draw_order(const GpuModel& gpu, const std::vector<uint32_t>
   }
 }
 
-void Renderer::Impl::use_run(int mode, GLuint tex, bool blend_per_run) {
+float Renderer::Impl::alpha_cutoff(const GpuModel& gpu, uint32_t triangle, const RenderSettings& settings) {
+  const uint32_t object = gpu.triangle_object[triangle];
+  return object < settings.alpha_cutoff.size() ? settings.alpha_cutoff[object] : 0.0f;
+}
+
+void Renderer::Impl::use_run(int mode, GLuint tex, bool blend_per_run, float alpha_cutoff) {
   gl::Uniform1i(uniform(false, "u_mode"), mode);
+  gl::Uniform1f(uniform(false, "u_alpha_cutoff"), alpha_cutoff);
   gl::Uniform1i(uniform(false, "u_textured"), tex ? 1 : 0);
   gl::ActiveTexture(GL_TEXTURE0);
   gl::BindTexture(GL_TEXTURE_2D, tex);

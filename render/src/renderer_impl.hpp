@@ -51,8 +51,9 @@ struct Renderer::Impl {
     uint64_t last_use = 0;
     GLuint vao = 0, vbo = 0;
     uint32_t triangles = 0, translucent = 0;
-    std::vector<uint8_t> triangle_mode;    ///< object's blend mode, per triangle
-    std::vector<GLuint> triangle_texture;  ///< object's texture (0: none), per triangle
+    std::vector<uint8_t> triangle_mode;     ///< object's blend mode, per triangle
+    std::vector<GLuint> triangle_texture;   ///< object's texture (0: none), per triangle
+    std::vector<uint32_t> triangle_object;  ///< BspModel::triangle_object (for per-object settings)
   };
 
   std::vector<GpuModel> models;
@@ -103,9 +104,10 @@ struct Renderer::Impl {
   /// Runs over `order` (translucent triangle ids), drawn through the index buffer.
   void draw_order(const GpuModel& gpu, const std::vector<uint32_t>& order, const RenderSettings& settings,
                   bool set_blend);
-  /// State of one run (triangles sharing texture and, with `blend_per_run`, mode): u_mode, u_textured,
-  /// `tex` on unit 0, and the mode's blend function when `blend_per_run`.
-  void use_run(int mode, GLuint tex, bool blend_per_run);
+  /// State of one run (triangles sharing texture, alpha cut-off and, with `blend_per_run`, mode): u_mode,
+  /// u_textured, u_alpha_cutoff, `tex` on unit 0, and the mode's blend function when `blend_per_run`.
+  void use_run(int mode, GLuint tex, bool blend_per_run, float alpha_cutoff = 0.0f);
+  static float alpha_cutoff(const GpuModel& gpu, uint32_t triangle, const RenderSettings& settings);
   void draw_full_screen(int composite, int mode);
 
   /// Starts one peel layer: binds the layer FBO with `depth` as its depth target and depth writes on (the

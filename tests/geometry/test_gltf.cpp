@@ -63,7 +63,8 @@ std::size_t expect_same_triangles(const Scene& scene, const Mesh& obj, double to
     EXPECT_EQ(o.mesh.triangles.size(), g->second.corners.size()) << o.name;
     for (std::size_t t = 0; t < std::min(o.mesh.triangles.size(), g->second.corners.size()); ++t)
       for (int k = 0; k < 3; ++k)
-        worst = std::max(worst, glm::length(o.mesh.positions[o.mesh.triangles[t][k]] - g->second.corners[t][k]) / scale);
+        worst = std::max(
+            worst, glm::length(o.mesh.positions[o.mesh.triangles[t][k]] - g->second.corners[t][k]) / scale);
     compared += o.mesh.triangles.size();
   }
   EXPECT_LE(worst, tolerance);
@@ -146,38 +147,46 @@ std::string write_gltf(const TempDir& dir, const std::string& name, const std::s
                        const std::string& body, bool write_bin = true) {
   if (write_bin) dir.write("b.bin", bin);
   return dir.write(name, R"({"asset": {"version": "2.0"}, "scene": 0,
-    "buffers": [{"uri": "b.bin", "byteLength": )" + std::to_string(bin.size()) + "}], " + body + "}");
+    "buffers": [{"uri": "b.bin", "byteLength": )" +
+                             std::to_string(bin.size()) + "}], " + body + "}");
 }
 
-const std::vector<float> kQuad = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};  // 4 vertices, a strip makes 2 triangles
+const std::vector<float> kQuad = {0, 0, 0, 1, 0, 0,
+                                  1, 1, 0, 0, 1, 0};  // 4 vertices, a strip makes 2 triangles
 
 std::string one_primitive(int mode, const std::string& node = R"({"mesh": 0})",
                           const std::string& accessor_extra = "") {
   return R"("bufferViews": [{"buffer": 0, "byteLength": 48}],
-    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3")" + accessor_extra + R"(}],
-    "meshes": [{"name": "m", "primitives": [{"attributes": {"POSITION": 0}, "mode": )" + std::to_string(mode) + R"(}]}],
-    "nodes": [)" + node + R"(], "scenes": [{"nodes": [0]}])";
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3")" +
+         accessor_extra + R"(}],
+    "meshes": [{"name": "m", "primitives": [{"attributes": {"POSITION": 0}, "mode": )" +
+         std::to_string(mode) + R"(}]}],
+    "nodes": [)" +
+         node + R"(], "scenes": [{"nodes": [0]}])";
 }
 
 TEST(Gltf, StripsFansAndNodeTransformsInDouble) {
   TempDir dir;
   // Strip: triangles (0,1,2) and (2,1,3); a node translated by 10^7 + 0.5 keeps its half exactly.
-  const Scene strip = load_scene(write_gltf(
-      dir, "strip.gltf", bytes_of(kQuad), one_primitive(5, R"({"name": "n", "mesh": 0, "translation": [10000000.5, 0, 0]})")));
+  const Scene strip = load_scene(
+      write_gltf(dir, "strip.gltf", bytes_of(kQuad),
+                 one_primitive(5, R"({"name": "n", "mesh": 0, "translation": [10000000.5, 0, 0]})")));
   ASSERT_EQ(strip.objects.size(), 1u);
   EXPECT_EQ(strip.objects[0].name, "n/m/default");
   EXPECT_EQ(strip.objects[0].mesh.triangles.size(), 2u);
   EXPECT_EQ(strip.objects[0].mesh.positions[1].x, 10000001.5);
   EXPECT_FALSE(strip.objects[0].translucent);  // no material: OPAQUE
   // Fan with a parent rotated a quarter turn about z and a child scaled by 2.
-  const Scene fan = load_scene(write_gltf(dir, "fan.gltf", bytes_of(kQuad), R"("bufferViews": [{"buffer": 0, "byteLength": 48}],
+  const Scene fan = load_scene(
+      write_gltf(dir, "fan.gltf", bytes_of(kQuad), R"("bufferViews": [{"buffer": 0, "byteLength": 48}],
     "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"}],
     "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "mode": 6}]}],
     "nodes": [{"rotation": [0, 0, 0.7071067811865476, 0.7071067811865476], "children": [1]}, {"mesh": 0, "scale": [2, 2, 2]}],
     "scenes": [{"nodes": [0]}])"));
   ASSERT_EQ(fan.objects.size(), 1u);
   EXPECT_EQ(fan.objects[0].mesh.triangles.size(), 2u);
-  const glm::dvec3 p = fan.objects[0].mesh.positions[1];  // (1, 0, 0) scaled to (2, 0, 0), turned to (0, 2, 0)
+  const glm::dvec3 p =
+      fan.objects[0].mesh.positions[1];  // (1, 0, 0) scaled to (2, 0, 0), turned to (0, 2, 0)
   EXPECT_NEAR(p.x, 0.0, 1e-15);
   EXPECT_NEAR(p.y, 2.0, 1e-15);
 }
@@ -236,7 +245,8 @@ TEST(Gltf, MaterialsMapToTheSceneModel) {
   // No camera node: the file's camera is unused and the scene gets default cameras.
   EXPECT_EQ(s.cameras.size(), default_cameras(s.bounds()).size());
   // A scene file overrides the mapping per object, as for other meshes.
-  const std::string scene = dir.write("s.json", R"({"objects": [{"name": "x", "mesh": "m.gltf", "translucent": true,
+  const std::string scene =
+      dir.write("s.json", R"({"objects": [{"name": "x", "mesh": "m.gltf", "translucent": true,
     "blend": "additive", "color": [0, 1, 0, 0.5]}]})");
   const Scene over = load_scene(scene);
   ASSERT_EQ(over.objects.size(), 3u);
@@ -287,7 +297,8 @@ TEST(Gltf, BadInputNamesTheFileAndTheElement) {
   // An accessor past the end of its buffer view.
   expect_input_error(
       [&] {
-        load_scene(write_gltf(dir, "range.gltf", bytes_of(kQuad), one_primitive(5, R"({"mesh": 0})", R"(, "byteOffset": 4)")));
+        load_scene(write_gltf(dir, "range.gltf", bytes_of(kQuad),
+                              one_primitive(5, R"({"mesh": 0})", R"(, "byteOffset": 4)")));
       },
       {"range.gltf", "accessors[0]", "run past the end"});
   // NaN positions.
@@ -301,7 +312,9 @@ TEST(Gltf, BadInputNamesTheFileAndTheElement) {
   bin.append(reinterpret_cast<const char*>(idx), sizeof idx);
   expect_input_error(
       [&] {
-        load_scene(write_gltf(dir, "idx.gltf", bin, R"("bufferViews": [{"buffer": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 6}],
+        load_scene(write_gltf(
+            dir, "idx.gltf", bin,
+            R"("bufferViews": [{"buffer": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 6}],
           "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"},
                         {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}],
           "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
@@ -311,7 +324,8 @@ TEST(Gltf, BadInputNamesTheFileAndTheElement) {
   // A node that is its own ancestor.
   expect_input_error(
       [&] {
-        load_scene(write_gltf(dir, "cycle.gltf", bytes_of(kQuad), one_primitive(5, R"({"mesh": 0, "children": [0]})")));
+        load_scene(write_gltf(dir, "cycle.gltf", bytes_of(kQuad),
+                              one_primitive(5, R"({"mesh": 0, "children": [0]})")));
       },
       {"cycle.gltf", "nodes[0]", "cycle"});
   // A truncated .glb.

@@ -94,6 +94,10 @@ struct RenderSettings {
   float background[4] = {0, 0, 0, 1};  ///< clear colour, RGBA in [0,1]
   float light_direction[3] = {0.3f, 0.5f, 0.8f};  ///< world space, towards the light (Lit); normalised
   float ambient = 0.25f;                          ///< Lit: share of the colour that the light does not scale
+  /// Per object of the drawn model (BspModel::objects; Material::alpha_cutoff of the scene it was built
+  /// from, since .lbsp files do not carry it): above 0, that opaque object's fragments whose alpha is
+  /// below it are not drawn (glTF MASK). Empty or shorter: no alpha test.
+  std::vector<float> alpha_cutoff;
 };
 
 /// Near and far distances along the view axis, fitted to the model's bounds.
