@@ -20,6 +20,7 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include <tiny_gltf.h>
 
@@ -93,6 +94,11 @@ class GltfReader {
       std::replace(err.begin(), err.end(), '\n', ';');
       throw InputError(path_ + ": " + (err.empty() ? std::string("not a valid glTF file") : err));
     }
+    // tinygltf's own warnings, except the missing image, which texture_path() reports with its use.
+    std::istringstream lines(warn);
+    for (std::string line; std::getline(lines, line);)
+      if (!line.empty() && line.rfind("Failed to load external 'uri' for image", 0) != 0)
+        this->warn("(tinygltf)", line);
   }
 
   // ---- accessors ----

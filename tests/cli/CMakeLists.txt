@@ -11,3 +11,7 @@ add_dependencies(cli_determinism_test lucent)
 # ---- docs/cli.md lists every option of every command's --help, and no other ------------------
 lucent_test(cli_docs_test SOURCES cli_docs_test.cpp)
 add_dependencies(cli_docs_test lucent)
+
+# ---- glTF: export read back, --strict, bad glTF input ----------------------------------------
+lucent_test(cli_gltf_test SOURCES gltf_cli_test.cpp LIBS lucent_geometry lucent_runtime)
+add_dependencies(cli_gltf_test lucent)

@@ -2,3 +2,5 @@
 lucent_test(render_test SOURCES render_test.cpp LIBS lucent_render)
 # BSP against peeling on generated scenes and the meshes of data/meshes (needs the builder).
 lucent_test(bsp_compare_test SOURCES bsp_compare_test.cpp LIBS lucent_render lucent_build)
+# glTF materials: MASK cut-offs and FlightHelmet from glTF against its OBJ (needs flat_model).
+lucent_test(gltf_render_test SOURCES gltf_render_test.cpp LIBS lucent_render lucent_build)
