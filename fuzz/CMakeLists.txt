@@ -4,7 +4,7 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "LUCENT_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
 endif()
 
-foreach(target lbsp scene_json mesh build)
+foreach(target lbsp scene_json mesh gltf build)
   add_executable(fuzz_${target} fuzz_entry.cpp)
   target_compile_definitions(fuzz_${target} PRIVATE LUCENT_FUZZ_RUN=run_${target})
   target_link_libraries(fuzz_${target} PRIVATE lucent_build nlohmann_json::nlohmann_json)

@@ -138,6 +138,22 @@ inline void run_mesh(const uint8_t* data, std::size_t size) {
   }
 }
 
+// ---- fuzz_gltf: the first byte picks .glb or .gltf (whose buffers may be data: URIs) ------------------
+inline void run_gltf(const uint8_t* data, std::size_t size) {
+  if (size == 0) return;
+  const std::string path = write_temp(data[0] & 1 ? "fuzz.glb" : "fuzz.gltf", data + 1, size - 1);
+  try {
+    LoadOptions options;
+    options.strict = (data[0] & 2) != 0;
+    Scene scene = load_scene(path, options);
+    for (const Object& o : scene.objects)
+      for (const auto& t : o.mesh.triangles)
+        for (uint32_t v : t)
+          if (v >= o.mesh.positions.size()) throw OracleFailure("loaded triangle refers past the vertices");
+  } catch (const InputError&) {
+  }
+}
+
 // ---- fuzz_build: a few triangles -> build_bsp -> exact order check ----------------------------------
 /// Reads the input as a little program: byte 0 gives the triangle count (1..12), then each coordinate
 /// takes one byte from a 9-value grid (so coplanar, collinear, repeated and touching triangles are

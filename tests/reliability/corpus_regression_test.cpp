@@ -50,6 +50,9 @@ TEST(CorpusRegression, SceneJson) {
 TEST(CorpusRegression, Mesh) {
   run_corpus("mesh", lucent::fuzz::run_mesh, 4);
 }
+TEST(CorpusRegression, Gltf) {
+  run_corpus("gltf", lucent::fuzz::run_gltf, 3);
+}
 TEST(CorpusRegression, Build) {
   run_corpus("build", lucent::fuzz::run_build, 4);
 }
