@@ -473,7 +473,7 @@ int run(const CheckCommand& c) {
 int run(const ExportCommand& c) {
   check_output_path(c.output);
   BspModel model = read_model(c.input);
-  if (is_gltf_output(c.output)) {
+  if (is_gltf_path(c.output)) {
     write_gltf(model, c.output);
     std::printf(
         "output: %s (%zu objects, %u fragments, %zu opaque triangles; fragments in the .lbsp's node "

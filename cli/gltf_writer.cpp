@@ -60,12 +60,6 @@ bool keep_image_uri(const std::string*, const std::string*, const tinygltf::Imag
 
 }  // namespace
 
-bool is_gltf_output(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext == ".glb" || ext == ".gltf";
-}
-
 void write_gltf(const BspModel& model, const std::string& path) {
   tinygltf::Model m;
   m.asset.version = "2.0";

@@ -7,9 +7,6 @@
 
 namespace lucent::cli {
 
-/// True for .glb and .gltf (any case).
-bool is_gltf_output(const std::string& path);
-
 /// Writes `model` as glTF 2.0: binary for .glb, JSON with the buffer embedded for .gltf (see
 /// gltf_writer.cpp for the layout). Written atomically; throws CliError(kExitIo).
 void write_gltf(const BspModel& model, const std::string& path);

@@ -473,7 +473,7 @@ void add_export(CLI::App* sub, ExportCommand& c) {
   add_lbsp_input(sub, c.input);
   add_parsed(
       sub, "-o,--output", "TEXT",
-      [](const std::string& path) { return is_gltf_output(path) ? path : parse_mesh_output(path); },
+      [](const std::string& path) { return is_gltf_path(path) ? path : parse_mesh_output(path); },
       [&c](const std::string& path) { c.output = path; },
       "output .ply/.off (RGBA), .obj, or .glb/.gltf (glTF 2.0: objects, materials, textures referenced; "
       "fragments in the .lbsp's node order)")

@@ -540,14 +540,18 @@ class GltfReader {
 
 }  // namespace
 
-bool is_gltf_path(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext == ".gltf" || ext == ".glb";
-}
-
 GltfContent read_gltf(const std::string& path, bool strict) {
   return GltfReader(path, strict).read();
 }
 
 }  // namespace lucent::detail
+
+namespace lucent {
+
+bool is_gltf_path(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext == ".gltf" || ext == ".glb";
+}
+
+}  // namespace lucent

@@ -38,9 +38,6 @@ struct GltfContent {
 /// file and the element (`meshes[2].primitives[0]`, `accessors[7]`).
 GltfContent read_gltf(const std::string& path, bool strict);
 
-/// True for .gltf and .glb (any case).
-bool is_gltf_path(const std::string& path);
-
 /// load_mesh with the extra information. `path` is used for opening and in every message.
 LoadedMesh load_mesh_detailed(const std::string& path);
 

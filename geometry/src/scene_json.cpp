@@ -278,7 +278,7 @@ class SceneFileReader {
       return;
     }
     if (j.contains("params")) fail(element + ".params", "only applies to generators");
-    if (detail::is_gltf_path(mesh_path)) {
+    if (is_gltf_path(mesh_path)) {
       if (!settings.translucent_groups.empty())
         fail(element + ".translucent_groups", "does not apply to glTF files (their materials say)");
       detail::GltfContent content;
@@ -484,7 +484,7 @@ Scene load_scene(const std::string& path, const LoadOptions& options) {
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".json") return SceneFileReader(path, options).read();
-  if (detail::is_gltf_path(path)) return load_bare_gltf(path, options);
+  if (is_gltf_path(path)) return load_bare_gltf(path, options);
   return load_bare_mesh(path, options);
 }
 

@@ -151,6 +151,9 @@ Mesh load_mesh(const std::string& path);
 /// file, which becomes one translucent object. Validates and drops zero-area triangles. Throws InputError.
 Scene load_scene(const std::string& path, const LoadOptions& options = {});
 
+/// True for a glTF path: .gltf or .glb (any case).
+bool is_gltf_path(const std::string& path);
+
 /// Builds a procedural scene by name ("pinwheel", "crossing", "nested-shells", "soup", "stack") with
 /// parameters given as a JSON object text (e.g. R"({"n": 1000, "seed": 7})"). Throws InputError.
 Scene generate_scene(const std::string& generator, const std::string& params_json = "{}");
