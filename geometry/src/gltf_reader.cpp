@@ -94,11 +94,16 @@ class GltfReader {
       std::replace(err.begin(), err.end(), '\n', ';');
       throw InputError(path_ + ": " + (err.empty() ? std::string("not a valid glTF file") : err));
     }
-    // tinygltf's own warnings, except the missing image, which texture_path() reports with its use.
+    // tinygltf's own warnings, except those about missing images: texture_path() reports the images
+    // a base colour uses, naming that use; the others (normal, occlusion maps) are not read.
+    std::set<std::string> image_messages = {"Failed to load external 'uri' for image"};
+    for (const tinygltf::Image& image : model_.images) image_messages.insert("File not found : " + image.uri);
     std::istringstream lines(warn);
-    for (std::string line; std::getline(lines, line);)
-      if (!line.empty() && line.rfind("Failed to load external 'uri' for image", 0) != 0)
-        this->warn("(tinygltf)", line);
+    for (std::string line; std::getline(lines, line);) {
+      bool about_image = false;
+      for (const std::string& m : image_messages) about_image = about_image || line.rfind(m, 0) == 0;
+      if (!line.empty() && !about_image) this->warn("(tinygltf)", line);
+    }
   }
 
   // ---- accessors ----
