@@ -1,5 +1,7 @@
 // glTF materials in the renderer: MASK cut-offs in the alpha-mode conformance scene, and FlightHelmet
 // read from glTF against its flattened OBJ.
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 #include "lucent/build.hpp"
@@ -72,6 +74,7 @@ TEST(GltfRender, FlightHelmetMatchesTheObjScene) {
   const Image a = r.peel_back_to_front(flat_model(gltf), cam, s).image;
   const Image b = r.peel_back_to_front(flat_model(obj), cam, s).image;
   const ImageMetrics m = compare_images(a, b);
+  std::printf("FlightHelmet from glTF against the OBJ scene: max_abs %d, rmse %g\n", m.max_abs, m.rmse);
   EXPECT_LE(m.max_abs, 2);
   // The comparison can fail: lenses of another colour differ by far more.
   for (Object& o : gltf.objects)
