@@ -180,6 +180,9 @@ int run(const BuildCommand& c) {
             {"side_tests", s.side_tests},
             {"scoring_side_tests", s.scoring_side_tests},
             {"growth", s.growth()},
+            {"max_growth", options.max_growth},
+            {"unresolved_nodes", s.unresolved_nodes},
+            {"unresolved_triangles", s.unresolved_triangles},
             {"depth", s.depth},
             {"nodes", s.nodes},
             {"build_seconds", s.seconds},
@@ -220,6 +223,9 @@ int run(const BuildCommand& c) {
   std::printf("scoring_checked: %zu (mismatches: %zu)\n", s.scoring_checked, s.scoring_mismatches);
   std::printf("side_tests: %zu (scoring splitters: %zu)\n", s.side_tests, s.scoring_side_tests);
   std::printf("growth: %.4f\n", s.growth());
+  if (options.max_growth > 0)
+    std::printf("unresolved: %zu nodes, %zu triangles (--max-growth %g)\n", s.unresolved_nodes,
+                s.unresolved_triangles, options.max_growth);
   std::printf("depth: %zu\n", s.depth);
   std::printf("nodes: %zu\n", s.nodes);
   std::printf("build_seconds: %.4f\n", s.seconds);
@@ -256,6 +262,12 @@ int run(const InfoCommand& c) {
                        {"texture", o.texture},
                        {"triangles", per_object[i]}});
   }
+  std::size_t unresolved_nodes = 0, unresolved_triangles = 0;  // the split budget's (--max-growth)
+  for (const BspNode& n : model.nodes)
+    if (n.unresolved) {
+      ++unresolved_nodes;
+      unresolved_triangles += n.triangle_count;
+    }
   if (c.json) {
     json j = {{"file", c.input},
               {"bytes", ec ? 0 : file_bytes},
@@ -282,6 +294,10 @@ int run(const InfoCommand& c) {
                 {"depth", b.depth},
                 {"build_seconds", b.build_seconds}}},
               {"objects", objects}};
+    if (unresolved_nodes > 0) {
+      j["unresolved_nodes"] = unresolved_nodes;
+      j["unresolved_triangles"] = unresolved_triangles;
+    }
     std::printf("%s\n", j.dump().c_str());
     return kExitOk;
   }
@@ -294,6 +310,9 @@ int run(const InfoCommand& c) {
   std::printf("nodes: %zu\n", model.nodes.size());
   std::printf("root: %d\n", model.root);
   std::printf("depth: %u\n", b.depth);
+  if (unresolved_nodes > 0)
+    std::printf("unresolved: %zu nodes, %zu triangles (ordered by centroid depth)\n", unresolved_nodes,
+                unresolved_triangles);
   std::printf("bounds_min: %s\n", format_vec3(model.bounds_min).c_str());
   std::printf("bounds_max: %s\n", format_vec3(model.bounds_max).c_str());
   std::printf("origin: %s\n", format_vec3(model.origin).c_str());

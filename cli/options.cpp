@@ -378,6 +378,22 @@ void add_picture_options(CLI::App* sub, RenderSettings& s) {
       ->default_str(background);
 }
 
+/// The split budget (exact kernel, one try), into `o`; after add_splitter_options (--tries).
+void add_max_growth(CLI::App* sub, BuildOptions& o, KernelOnly* only) {
+  only_for(ArithmeticKernel::Exact,
+           sub->add_option_function<double>(
+                  "--max-growth",
+                  [&o](double g) {
+                    if (!(g >= 1.0) || !std::isfinite(g))
+                      throw CLI::ValidationError("--max-growth", "must be a number of at least 1");
+                    o.max_growth = g;
+                  },
+                  "split budget: stop splitting before fragments pass G x input triangles; nodes left "
+                  "unresolved are ordered by centroid depth per view (default: no budget, exact order)")
+               ->excludes(sub->get_option("--tries")),
+           only);
+}
+
 // ---- the commands
 
 void add_build(CLI::App* sub, BuildCommand& c) {
@@ -395,6 +411,7 @@ void add_build(CLI::App* sub, BuildCommand& c) {
          "--max-memory-mb", [&c](uint64_t mb) { c.options.max_memory_bytes = std::size_t(mb) << 20; },
          "fail before the build's arrays pass this many MB (0: 3/4 of physical memory)")
       ->default_str(std::to_string(c.options.max_memory_bytes >> 20));
+  add_max_growth(sub, c.options, only.get());
   add_kernel_options(sub, c.options, only);
   sub->add_flag("--json", c.json, "print the statistics as one JSON object");
 }
@@ -455,6 +472,7 @@ void add_check(CLI::App* sub, CheckCommand& c) {
       "bsp, unsorted, object, triangle, or a comma list")
       ->default_str(join_commas(methods));
   add_splitter_options(sub, c.options, only.get());
+  add_max_growth(sub, c.options, only.get());
   add_kernel_options(sub, c.options, only);
   sub->add_flag("--expect-zero", c.expect_zero, "exit 5 when any violation is found");
 }

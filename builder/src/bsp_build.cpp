@@ -579,7 +579,8 @@ void Builder::chains_and_separators(std::vector<Work>& level, std::vector<Item>&
   for (Work& w : level) {
     components_.group(fragments_, w.polys);
     const std::size_t made = fragments_.defs.size();
-    if (components_.eligible() > 0 && shells_.try_chain(w, components_, at)) {
+    // At the split budget, no chain (it may split): the splitter's plane is built if it splits nothing.
+    if (components_.eligible() > 0 && !over_budget(1) && shells_.try_chain(w, components_, at)) {
       todo_.record_made(w.tried, fragments_.defs.size() - made);
       check_limits();
       continue;
@@ -631,6 +632,19 @@ void Builder::build_node(Item& item, std::vector<int>& sides) {
     choice.plane = fragments_.kernel->add_plane(choice.points[0], choice.points[1], choice.points[2]);
     ++stats_.point_planes;
   }
+  if (options_.max_growth > 0) {
+    // The splits this plane would make, counted first (the components that move whole split nothing).
+    const bool wholes = components_.sort_wholes(*fragments_.kernel, choice.plane);
+    std::size_t would_split = 0;
+    for (uint32_t p : w.polys)
+      if (!(wholes && components_.whole_side(fragments_, p) != 0) &&
+          fragments_.spans(p, choice.plane, fragments_.stats))
+        ++would_split;
+    if (over_budget(would_split)) {
+      make_unresolved(w);
+      return;
+    }
+  }
   stats_.inherited_free_cuts_tried += choice.inherited_tried;
   stats_.inherited_free_cuts += choice.inherited ? 1 : 0;
   stats_.free_search_tests += choice.search_tests;
@@ -674,6 +688,16 @@ void Builder::build_node(Item& item, std::vector<int>& sides) {
     child.free_cuts = std::move(choice.free_cuts);
     child.witnesses = std::move(choice.witnesses);
   }
+}
+
+void Builder::make_unresolved(Work& w) {
+  const int32_t id = tree_.add_node(w.parent, w.front_side, w.depth, fragments_.plane_of(w.polys.front()));
+  tree_.nodes[id].unresolved = true;
+  for (uint32_t p : w.polys) tree_.add_to_node(id, p);
+  tree_.placed += w.polys.size();
+  ++stats_.unresolved_nodes;
+  w.polys.clear();
+  w.polys.shrink_to_fit();
 }
 
 // The splitter's tests against the node's classification: a plane the free-plane search proposed
@@ -756,6 +780,8 @@ BuildResult Builder::finish() {
   kernel.add_stats(fragments_.stats);
   stats_.side_tests = kernel.stats().side_tests;
   stats_.exact_fallbacks = kernel.stats().exact_fallbacks;
+  for (const BspNode& node : result.model.nodes)
+    if (node.unresolved) stats_.unresolved_triangles += node.triangle_count;
   result.stats = stats_;
   progress("done", 1.0);
   return result;
@@ -856,6 +882,12 @@ ArithmeticKernel parse_kernel(const std::string& name) {
 }
 
 BuildResult build_bsp(const Scene& scene, const BuildOptions& options) {
+  if (options.max_growth != 0) {
+    if (!(options.max_growth >= 1) || !std::isfinite(options.max_growth))
+      throw BuildError("max_growth must be at least 1 (or 0: no budget)");
+    if (options.kernel != ArithmeticKernel::Exact || options.tries > 1)
+      throw BuildError("a split budget (max_growth) needs the exact kernel and tries 1");
+  }
   if (options.kernel != ArithmeticKernel::Exact) return detail::build_bsp_rounded(scene, options);
   if (options.tries > 1) return bsp::build_tried(scene, options);
   bsp::Builder builder(scene, options);

@@ -211,6 +211,9 @@ struct BuildNode {
   int32_t back = kNoChild;
   uint32_t first = 0,
            count = 0;  // the polygons coplanar with the plane: Tree::node_polys[first, first + count)
+  // A leaf left by the split budget (BuildOptions::max_growth): its polygons are all those that
+  // reached it, not coplanar; the plane is its first polygon's support plane.
+  bool unresolved = false;
 };
 
 // The tree as built so far: nodes in the order made. Polygons join the newest node only, so each
@@ -638,6 +641,13 @@ class Builder {
   void chains_and_separators(std::vector<Work>& level, std::vector<Item>& items);
   void score_splitters(std::vector<Item>& items, Threads& threads);
   void build_node(Item& item, std::vector<int>& sides);
+  // The split budget (BuildOptions::max_growth): whether `more` new fragments pass it, and the leaf
+  // that holds a node's polygons unsplit when they would.
+  bool over_budget(std::size_t more) const {
+    return options_.max_growth > 0 &&
+           double(fragments_.live() + more) > options_.max_growth * double(fragments_.tris.size());
+  }
+  void make_unresolved(Work& w);
   void check_scoring(const SplitterChoice& choice, const BuildNode& node, std::size_t on_before,
                      std::size_t spans, std::size_t front, std::size_t back);
   // The time since the last lap, added to `seconds`.

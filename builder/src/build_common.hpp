@@ -208,6 +208,7 @@ void set_node_plane(const Scene& scene, const std::array<double, 4>& eq, const g
     for (int c = 0; c < 3; ++c) node.plane_points[3 * k + c] = points[k][c];
   node.front = built.front == kNoChild ? kNoChild : order_of[built.front];
   node.back = built.back == kNoChild ? kNoChild : order_of[built.back];
+  node.unresolved = built.unresolved;
 }
 
 /// Lays the tree at `root` out in `model.nodes` in depth-first preorder (see preorder()), reporting the

@@ -68,6 +68,7 @@ struct Node {
   int32_t front = kNoChild;
   int32_t back = kNoChild;
   std::vector<uint32_t> polygons;
+  bool unresolved = false;  // the rounded kernels take no split budget
 };
 
 class RoundedBuilder {

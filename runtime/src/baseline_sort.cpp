@@ -88,22 +88,6 @@ void submission_order(const BspModel& m, std::vector<uint32_t>& out) {
   if (!std::is_sorted(out.begin(), out.end(), before)) std::sort(out.begin(), out.end(), before);
 }
 
-void triangle_order(const BspModel& m, const View& view, std::vector<uint32_t>& out) {
-  thread_local std::vector<DepthKey> keys;
-  const DepthOf depth_of(m, view);
-  keys.resize(m.translucent_triangles);
-  // The centroid only: the area (a cross product and a square root) is for object_order.
-  for (uint32_t t = 0; t < m.translucent_triangles; ++t) {
-    double v[3][3], c[3];
-    corners(m, t, v);
-    centroid(v, c);
-    keys[t] = {depth_of(c), t};
-  }
-  std::sort(keys.begin(), keys.end(), farther_first);
-  out.resize(keys.size());
-  for (std::size_t i = 0; i < keys.size(); ++i) out[i] = keys[i].id;
-}
-
 struct ObjectAccumulator {
   double weighted[3];  // sum of area * centroid
   double area;
@@ -155,6 +139,26 @@ void object_order(const BspModel& m, const View& view, std::vector<uint32_t>& ou
 
 }  // namespace
 
+namespace detail {
+
+// The triangle order on a subset (traversal.cpp, unresolved nodes): ids[0, count) far to near by
+// centroid depth, ties by id. Needs the model's positions.
+void sort_by_centroid_depth(const BspModel& m, const View& view, uint32_t* ids, std::size_t count) {
+  thread_local std::vector<DepthKey> keys;
+  const DepthOf depth_of(m, view);
+  keys.resize(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    double v[3][3], c[3];
+    corners(m, ids[i], v);
+    centroid(v, c);
+    keys[i] = {depth_of(c), ids[i]};
+  }
+  std::sort(keys.begin(), keys.end(), farther_first);
+  for (std::size_t i = 0; i < count; ++i) ids[i] = keys[i].id;
+}
+
+}  // namespace detail
+
 void baseline_back_to_front(const BspModel& model, const View& view, OrderMethod method,
                             std::vector<uint32_t>& out) {
   // A MappedLbsp's model has no vertex arrays; the depth keys below would read past them.
@@ -170,7 +174,10 @@ void baseline_back_to_front(const BspModel& model, const View& view, OrderMethod
       object_order(model, view, out);
       return;
     case OrderMethod::Triangle:
-      triangle_order(model, view, out);
+      // The centroid only: the area (a cross product and a square root) is for object_order.
+      out.resize(model.translucent_triangles);
+      for (uint32_t t = 0; t < model.translucent_triangles; ++t) out[t] = t;
+      detail::sort_by_centroid_depth(model, view, out.data(), out.size());
       return;
     case OrderMethod::Bsp:
       break;

@@ -12,6 +12,7 @@
 //   3. parsing into a BspModel (allocations are now bounded by the file size), then
 //      validate_lbsp_model() checks every value, index, range, and proves the nodes form a tree.
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cmath>
@@ -43,13 +44,18 @@ constexpr std::size_t kHeaderChecked = kHeaderSize - 8;
 constexpr std::size_t kSectionHeaderSize = 20;  // tag, u64 length, u64 checksum
 constexpr std::size_t kNodeRecordSize = 48;     // without plane points
 constexpr std::size_t kNodePointRefsSize = 12;  // three u32 plane point indices, when there are any
+constexpr std::size_t kNodeFlagsSize = 4;       // u32 node flags, when the file has unresolved nodes
 constexpr std::size_t kPlanePointSize = 24;     // f64 x, y, z
 constexpr std::size_t kObjectRecordMin = 28;    // an object with two empty strings
 
 constexpr uint32_t kFlagNormals = 1u << 0;
 constexpr uint32_t kFlagColors = 1u << 1;
 constexpr uint32_t kFlagUvs = 1u << 2;
-constexpr uint32_t kKnownFlags = kFlagNormals | kFlagColors | kFlagUvs;
+// Some node is unresolved (BspNode::unresolved): every node record carries its u32 node flags.
+constexpr uint32_t kFlagUnresolved = 1u << 3;
+constexpr uint32_t kAttributeFlags = kFlagNormals | kFlagColors | kFlagUvs;
+constexpr uint32_t kKnownFlags = kAttributeFlags | kFlagUnresolved;
+constexpr uint32_t kNodeUnresolved = 1u << 0;  // the node flags' only bit
 
 constexpr uint64_t kMaxVertices = std::numeric_limits<uint32_t>::max();   // indices are uint32
 constexpr uint64_t kMaxTriangles = std::numeric_limits<uint32_t>::max();  // triangle ids are uint32
@@ -238,7 +244,8 @@ uint64_t expected_section_bytes(Section s, const Counts& c) {
     case kPlanePoints:
       return c.plane_points * kPlanePointSize;
     case kNodes:
-      return c.nodes * (kNodeRecordSize + (c.plane_points ? kNodePointRefsSize : 0));
+      return c.nodes * (kNodeRecordSize + (c.flags & kFlagUnresolved ? kNodeFlagsSize : 0) +
+                        (c.plane_points ? kNodePointRefsSize : 0));
     case kObjects:
       return c.objects * kObjectRecordMin;
     default:
@@ -251,7 +258,8 @@ void write_string(Writer& w, const std::string& s) {
   w.bytes(s.data(), s.size());
 }
 
-void write_section_payload(Writer& w, Section s, const BspModel& m, const PlanePointList& points) {
+void write_section_payload(Writer& w, Section s, const BspModel& m, const Counts& counts,
+                           const PlanePointList& points) {
   switch (s) {
     case kPositions:
       for (float v : m.positions) w.f32(v);
@@ -285,6 +293,7 @@ void write_section_payload(Writer& w, Section s, const BspModel& m, const PlaneP
         w.i32(n.back);
         w.u32(n.first_triangle);
         w.u32(n.triangle_count);
+        if (counts.flags & kFlagUnresolved) w.u32(n.unresolved ? kNodeUnresolved : 0);
         if (!points.refs.empty())
           for (int k = 0; k < 3; ++k) w.u32(points.refs[3 * i + k]);
       }
@@ -496,6 +505,8 @@ void validate_model(const BspModel& m, const std::string& name, const VertexSect
     if (n.plane[0] == 0 && n.plane[1] == 0 && n.plane[2] == 0)
       fail(name, "node " + str(i) + " has a zero plane normal");
     check_plane_points(m, i, name);
+    if (n.unresolved && (n.front != kNoChild || n.back != kNoChild || n.triangle_count == 0))
+      fail(name, "node " + str(i) + " is unresolved but not a leaf with triangles");
     for (int32_t child : {n.front, n.back})
       if (child != kNoChild && (child < 0 || static_cast<uint64_t>(child) >= nn))
         fail(name,
@@ -560,7 +571,10 @@ std::vector<uint8_t> encode_lbsp(const BspModel& m) {
   c.nodes = m.nodes.size();
   c.objects = m.objects.size();
   c.flags = (m.normals.empty() ? 0 : kFlagNormals) | (m.colors.empty() ? 0 : kFlagColors) |
-            (m.uvs.empty() ? 0 : kFlagUvs);
+            (m.uvs.empty() ? 0 : kFlagUvs) |
+            (std::any_of(m.nodes.begin(), m.nodes.end(), [](const BspNode& n) { return n.unresolved; })
+                 ? kFlagUnresolved
+                 : 0);
   const PlanePointList points = plane_point_list(m);
   c.plane_points = points.points.size() / 3;
 
@@ -602,7 +616,7 @@ std::vector<uint8_t> encode_lbsp(const BspModel& m) {
     w.u64(0);  // length and checksum, patched once the payload is written
     w.u64(0);
     const std::size_t start = w.size();
-    write_section_payload(w, static_cast<Section>(s), m, points);
+    write_section_payload(w, static_cast<Section>(s), m, c, points);
     w.patch_u64(length_at, w.size() - start);
     w.patch_u64(length_at + 8, fnv1a64(bytes.data() + start, w.size() - start));
   }
@@ -666,7 +680,7 @@ BspModel decode_model(const uint8_t* data, std::size_t size, const std::string& 
          "translucent triangle count " + str(c.translucent) + " exceeds triangle count " + str(c.triangles));
   if (c.nodes > kMaxNodes) fail(name, "node count " + str(c.nodes) + " exceeds " + str(kMaxNodes));
   if (c.objects > kMaxObjects) fail(name, "object count " + str(c.objects) + " exceeds " + str(kMaxObjects));
-  if (c.vertices == 0 && c.flags != 0) fail(name, "attribute flags set without vertices");
+  if (c.vertices == 0 && (c.flags & kAttributeFlags) != 0) fail(name, "attribute flags set without vertices");
   if (c.plane_points > 3 * c.nodes)
     fail(name,
          "plane point count " + str(c.plane_points) + " exceeds 3 per node (" + str(c.nodes) + " nodes)");
@@ -727,6 +741,7 @@ BspModel decode_model(const uint8_t* data, std::size_t size, const std::string& 
   std::vector<uint8_t> used(c.plane_points, 0);
   m.nodes.resize(c.nodes);
   Reader nr(frames[kNodes].payload);
+  bool any_unresolved = false;
   for (uint64_t i = 0; i < c.nodes; ++i) {
     BspNode& n = m.nodes[i];
     for (double& p : n.plane) p = nr.f64();
@@ -734,6 +749,13 @@ BspModel decode_model(const uint8_t* data, std::size_t size, const std::string& 
     n.back = nr.i32();
     n.first_triangle = nr.u32();
     n.triangle_count = nr.u32();
+    if (c.flags & kFlagUnresolved) {
+      const uint32_t node_flags = nr.u32();
+      if (node_flags & ~kNodeUnresolved)
+        fail(name, "node " + str(i) + " has unknown flag bits " + str(node_flags));
+      n.unresolved = node_flags != 0;
+      any_unresolved = any_unresolved || n.unresolved;
+    }
     if (c.plane_points == 0) continue;
     for (int k = 0; k < 3; ++k) {
       const uint32_t ref = nr.u32();
@@ -744,6 +766,8 @@ BspModel decode_model(const uint8_t* data, std::size_t size, const std::string& 
       std::memcpy(n.plane_points + 3 * k, &points[3 * static_cast<std::size_t>(ref)], 3 * sizeof(double));
     }
   }
+  if ((c.flags & kFlagUnresolved) && !any_unresolved)
+    fail(name, "the unresolved-nodes flag is set but no node is unresolved");
   for (uint64_t p = 0; p < c.plane_points; ++p)
     if (!used[p]) fail(name, "plane point " + str(p) + " is used by no node");
   if (c.plane_points > 0 && !has_plane_points(m.nodes[0]))

@@ -36,6 +36,10 @@
 #include "robust_orient3d.hpp"
 
 namespace lucent {
+namespace detail {
+// baseline_sort.cpp: ids[0, count) far to near by centroid depth, ties by id (the triangle order).
+void sort_by_centroid_depth(const BspModel& m, const View& view, uint32_t* ids, std::size_t count);
+}  // namespace detail
 namespace {
 
 // Stack entries: a node index to visit, or (with this bit) a node whose triangles are to be emitted
@@ -156,6 +160,15 @@ void check_range(const BspNode& node, std::size_t translucent, std::size_t& left
   left -= node.triangle_count;
 }
 
+// Unresolved nodes (the split budget) are ordered by centroid depth, which reads positions.
+void check_positions(const BspModel& model) {
+  if (model.positions.empty() &&
+      std::any_of(model.nodes.begin(), model.nodes.end(), [](const BspNode& n) { return n.unresolved; }))
+    throw std::invalid_argument(
+        "back_to_front: the model has unresolved nodes, whose order needs the vertex positions, and it has "
+        "none");
+}
+
 }  // namespace
 
 void back_to_front_triangles(const BspModel& model, const View& view, OrderMethod method,
@@ -166,12 +179,15 @@ void back_to_front_triangles(const BspModel& model, const View& view, OrderMetho
   }
   const std::size_t n = model.translucent_triangles;
   if (3 * n > model.indices.size()) bad_ranges();
+  check_positions(model);
   out.resize(n);
   uint32_t* w = out.data();
   std::size_t left = n;
   walk_back_to_front(model, view, [&](const BspNode& node) {
     check_range(node, n, left);
-    for (uint32_t k = 0; k < node.triangle_count; ++k) *w++ = node.first_triangle + k;
+    for (uint32_t k = 0; k < node.triangle_count; ++k) w[k] = node.first_triangle + k;
+    if (node.unresolved) detail::sort_by_centroid_depth(model, view, w, node.triangle_count);
+    w += node.triangle_count;
   });
   if (left != 0) bad_ranges();
 }
@@ -191,10 +207,23 @@ void back_to_front_indices(const BspModel& model, const View& view, OrderMethod 
     }
     return;
   }
-  // Each node's triangles are contiguous, so its indices are copied as one block.
+  // Each node's triangles are contiguous, so its indices are copied as one block (an unresolved
+  // node's sorted first).
+  check_positions(model);
   std::size_t left = n;
   walk_back_to_front(model, view, [&](const BspNode& node) {
     check_range(node, n, left);
+    if (node.unresolved) {
+      thread_local std::vector<uint32_t> ids;
+      ids.resize(node.triangle_count);
+      for (uint32_t k = 0; k < node.triangle_count; ++k) ids[k] = node.first_triangle + k;
+      detail::sort_by_centroid_depth(model, view, ids.data(), ids.size());
+      for (uint32_t t : ids) {
+        std::memcpy(w, &model.indices[3 * static_cast<std::size_t>(t)], 3 * sizeof(uint32_t));
+        w += 3;
+      }
+      return;
+    }
     std::memcpy(w, &model.indices[3 * static_cast<std::size_t>(node.first_triangle)],
                 3 * sizeof(uint32_t) * node.triangle_count);
     w += 3 * static_cast<std::size_t>(node.triangle_count);
@@ -277,6 +306,9 @@ struct FlatTree {
   bool exact = true;              // the model has plane points (ExactSide), else RoundedSide
   uint32_t max_pending = 0;       // back subtrees pending at once in the walk (at most depth - 1)
   std::size_t model_nodes = 0, model_indices = 0;  // to notice a model changed after preparation
+  // The unresolved nodes (the split budget), in preorder: the preorder position of each one's first
+  // triangle, then a sentinel; and each one's triangle count. Empty when there are none.
+  std::vector<uint32_t> unresolved_first, unresolved_count;
 };
 
 }  // namespace detail
@@ -665,6 +697,53 @@ struct EmitIndices {
   }
 };
 
+// An emitter of walk_flat that also records where the unresolved nodes' triangles land: (preorder
+// position of the node's first triangle, output position). Nodes with triangles are emitted in
+// preorder, so a node is recognised by its first preorder position alone.
+struct Landed {
+  uint32_t first, position;
+};
+template <class Emit>
+struct RecordUnresolved {
+  static constexpr uint32_t kUnit = Emit::kUnit;
+  Emit emit;
+  const uint32_t* starts;  // Tables::unresolved_first, from the next one not reached
+  std::vector<Landed>* landed;
+  uint32_t next = 0;  // preorder position of the next node's first triangle
+  void prefetch(uint32_t position, uint32_t count) const { emit.prefetch(position, count); }
+  void operator()(uint32_t count, uint32_t position) {
+    if (count != 0 && next == *starts) {
+      landed->push_back({next, position});
+      ++starts;
+    }
+    next += count;
+    emit(count, position);
+  }
+};
+
+// After the walk: each unresolved node's triangles re-sorted by centroid depth where they landed,
+// written as ids (unit 1) or indices (unit 3).
+template <uint32_t kUnit>
+void sort_unresolved(const BspModel& model, const FlatTree& t, const View& view,
+                     const std::vector<Landed>& landed, uint32_t* out) {
+  thread_local std::vector<uint32_t> ids;
+  std::size_t u = 0;
+  for (const Landed& l : landed) {
+    while (t.unresolved_first[u] != l.first) ++u;
+    const uint32_t count = t.unresolved_count[u];
+    ids.resize(count);
+    for (uint32_t k = 0; k < count; ++k)
+      ids[k] = t.preorder_ids.empty() ? l.first + k : t.preorder_ids[l.first + k];
+    detail::sort_by_centroid_depth(model, view, ids.data(), count);
+    uint32_t* dst = out + l.position;
+    for (uint32_t k = 0; k < count; ++k)
+      if (kUnit == 1)
+        dst[k] = ids[k];
+      else
+        std::memcpy(dst + 3 * k, &model.indices[3 * static_cast<std::size_t>(ids[k])], 3 * sizeof(uint32_t));
+  }
+}
+
 }  // namespace
 
 namespace detail {
@@ -780,6 +859,10 @@ BackToFrontOrder::BackToFrontOrder(const BspModel& model) : model_(&model) {
     const BspNode& bn = model.nodes[p.node];
     check_range(bn, n, left);
     in_preorder = in_preorder && (bn.triangle_count == 0 || bn.first_triangle == next_triangle);
+    if (bn.unresolved && bn.triangle_count > 0) {
+      t->unresolved_first.push_back(static_cast<uint32_t>(next_triangle));
+      t->unresolved_count.push_back(bn.triangle_count);
+    }
     next_triangle += bn.triangle_count;
     Flat f{};
     const PlaneErrors e = flatten_plane(bn, t->exact, t->origin, f.plane);
@@ -798,6 +881,10 @@ BackToFrontOrder::BackToFrontOrder(const BspModel& model) : model_(&model) {
     if (bn.front != kNoChild) pending.push_back({static_cast<uint32_t>(bn.front), i, p.open + both, false});
   }
   if (left != 0) bad_ranges();
+  if (!t->unresolved_first.empty()) {
+    check_positions(model);
+    t->unresolved_first.push_back(std::numeric_limits<uint32_t>::max());  // never a position (n < 2^30)
+  }
 
   // The blocks; subtree sizes from the last node back (children come after parents in preorder).
   t->nodes = flat.size();
@@ -877,7 +964,15 @@ void BackToFrontOrder::triangles(const View& view, uint32_t* out) const {
   if (!tables_) return;
   check_unchanged(*model_, *tables_, triangles_);
   const uint32_t* ids = tables_->preorder_ids.empty() ? nullptr : tables_->preorder_ids.data();
-  walk_flat(*tables_, *model_, view, EmitIds{out, ids, 0});
+  if (tables_->unresolved_count.empty()) {
+    walk_flat(*tables_, *model_, view, EmitIds{out, ids, 0});
+    return;
+  }
+  thread_local std::vector<Landed> landed;
+  landed.clear();
+  walk_flat(*tables_, *model_, view,
+            RecordUnresolved<EmitIds>{EmitIds{out, ids, 0}, tables_->unresolved_first.data(), &landed});
+  sort_unresolved<1>(*model_, *tables_, view, landed, out);
 }
 
 void BackToFrontOrder::indices(const View& view, uint32_t* out) const {
@@ -885,7 +980,15 @@ void BackToFrontOrder::indices(const View& view, uint32_t* out) const {
   check_unchanged(*model_, *tables_, triangles_);
   const uint32_t* from =
       tables_->preorder_indices.empty() ? model_->indices.data() : tables_->preorder_indices.data();
-  walk_flat(*tables_, *model_, view, EmitIndices{out, from});
+  if (tables_->unresolved_count.empty()) {
+    walk_flat(*tables_, *model_, view, EmitIndices{out, from});
+    return;
+  }
+  thread_local std::vector<Landed> landed;
+  landed.clear();
+  walk_flat(*tables_, *model_, view,
+            RecordUnresolved<EmitIndices>{EmitIndices{out, from}, tables_->unresolved_first.data(), &landed});
+  sort_unresolved<3>(*model_, *tables_, view, landed, out);
 }
 
 const char* order_method_name(OrderMethod method) {

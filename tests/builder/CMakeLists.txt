@@ -14,3 +14,4 @@ lucent_test(order_check_test SOURCES order_check_test.cpp LIBS lucent_build)
 # The robustness suite, the pass/fail part: every kernel on one small case of each class
 # (tests/support/robustness_cases.cpp, shared with bench/robustness_bench).
 lucent_test(kernel_robustness_test SOURCES kernel_robustness_test.cpp LIBS lucent_robustness_cases)
+lucent_test(split_budget_test SOURCES split_budget_test.cpp LIBS lucent_build)

@@ -26,10 +26,7 @@ BuildResult build_with(const Scene& scene, ArithmeticKernel kernel, double epsil
 }
 
 std::size_t total_violations(const Scene& scene, const BuildResult& r) {
-  std::size_t v = 0;
-  for (const glm::dvec3& eye : test::test_eyes(scene, r, 8))
-    v += test::violations(r.model, r.exact_vertices, OrderMethod::Bsp, eye);
-  return v;
+  return test::total_violations(scene, r, 8);
 }
 
 TEST(Kernels, NamesRoundTrip) {

@@ -165,4 +165,12 @@ inline bool finite_and_in_range(const BspModel& m) {
   return true;
 }
 
+/// The BSP order's violations, summed over `eyes` points of test_eyes.
+inline std::size_t total_violations(const Scene& scene, const BuildResult& r, std::size_t eyes) {
+  std::size_t v = 0;
+  for (const glm::dvec3& eye : test_eyes(scene, r, eyes))
+    v += violations(r.model, r.exact_vertices, OrderMethod::Bsp, eye);
+  return v;
+}
+
 }  // namespace lucent::test

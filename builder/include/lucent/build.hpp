@@ -76,6 +76,13 @@ struct BuildOptions {
   /// a third to a half of a whole build); 1: one way. The seeds then follow each node's path from the
   /// root, so tries 1 and 2 give different trees for the same seed.
   uint32_t tries = 1;
+  /// Exact kernel, tries 1: the split budget. Splitting stops once the fragments would pass
+  /// max_growth x input triangles: a node whose plane would split past it becomes an unresolved leaf
+  /// (BspNode::unresolved) holding every fragment that reached it, unsplit, which the runtime sorts by
+  /// centroid depth per view; planes that split nothing are still taken. A convex chain (which splits
+  /// only the reflex triangles of a closed component) is laid out only below the budget and can pass it
+  /// by its own splits. 0: no budget (the order exact); otherwise at least 1.
+  double max_growth = 0.0;
   std::size_t max_fragments = 0;     ///< stop with BuildError past this many; 0 = 16 * input + 10^6
   std::size_t max_memory_bytes = 0;  ///< stop with BuildError when the build's arrays would pass this;
                                      ///< 0 = three quarters of the machine's physical memory
@@ -143,6 +150,9 @@ struct BuildStats {
   /// BuildOptions::tries: the trials (the tried subtrees built from a copy of the top, one per way) but
   /// the one kept, if one is kept as the build; the top and the final subtrees are in tree_seconds.
   double tries_seconds = 0.0;
+  /// The split budget (BuildOptions::max_growth): leaves left unresolved, and the output triangles in
+  /// them (their order is by centroid depth, not exact).
+  std::size_t unresolved_nodes = 0, unresolved_triangles = 0;
   double growth() const { return input_triangles ? double(fragments) / double(input_triangles) : 0.0; }
 };
 

@@ -73,6 +73,11 @@ struct BspNode {
   /// All nine zero: no exact plane (hand-made models); the side is taken from `plane` alone. A model
   /// has them on every node or on none.
   double plane_points[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  /// A leaf that a split budget (`lucent build --max-growth`) left unresolved: its triangles are not
+  /// coplanar and are not ordered by the tree. The orders sort them far to near by centroid depth for
+  /// each view (as OrderMethod::Triangle does), which needs the model's positions; the plane is that of
+  /// its first triangle's input triangle and decides nothing. False on every node of an exact build.
+  bool unresolved = false;
 };
 
 /// Per-object data the renderer needs (materials are per object).
@@ -206,7 +211,8 @@ struct View {
 };
 
 /// Translucent triangles (ids in [0, translucent_triangles)) far to near for `view`, written into
-/// `out` (resized to translucent_triangles). No allocation when out already has the capacity. For an
+/// `out` (resized to translucent_triangles). Within an unresolved node, by centroid depth (positions
+/// needed, else std::invalid_argument). No allocation when out already has the capacity. For an
 /// order every frame, prepare a BackToFrontOrder once instead: the same order, several times faster on
 /// large trees.
 void back_to_front_triangles(const BspModel& model, const View& view, OrderMethod method,
@@ -229,6 +235,10 @@ void back_to_front_indices(const BspModel& model, const View& view, OrderMethod 
 /// the tree needs, so concurrent calls from several threads are fine. Each side test is decided by the
 /// float plane when a proven error bound allows it, and otherwise by the model's own node exactly as
 /// back_to_front_triangles decides it: the same sign decisions, so the same order, for every view.
+///
+/// Unresolved nodes (BspNode::unresolved) have their triangles sorted by centroid depth after the walk,
+/// from centroids computed at preparation: such a model needs its positions (MappedLbsp::model() has
+/// none; the constructor throws std::invalid_argument then).
 ///
 /// The model must be valid (decode_lbsp or validate_lbsp_model) and must outlive the order, unchanged:
 /// the order keeps a pointer to it (index buffer, exact plane points). A call throws std::logic_error
