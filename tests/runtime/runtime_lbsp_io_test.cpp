@@ -408,7 +408,7 @@ INSTANTIATE_TEST_SUITE_P(
               "node 2 range [3, 4294967298) exceeds"},
         Patch{"translucent > triangles", [](Bytes& b) { put(b, kTranslucentAt, 6, 8); },
               "translucent triangle count 6 exceeds triangle count 5"},
-        Patch{"unknown flag", [](Bytes& b) { put(b, kFlagsAt, 8 | 7, 4); }, "unknown flag bits 8"},
+        Patch{"unknown flag", [](Bytes& b) { put(b, kFlagsAt, 16 | 7, 4); }, "unknown flag bits 16"},
         Patch{"missing attribute", [](Bytes& b) { put(b, kFlagsAt, 6, 4); },
               "section 'normals' is 180 bytes, expected 0"},
         Patch{"plane point index", [](Bytes& b) { put(b, node_field(b, 1, kPointRefs + 4), 99, 4); },
