@@ -476,6 +476,8 @@ void add_drawing_options(CLI::App* sub, CameraArgs& camera, RenderSettings& sett
   add_load_options(sub, load);
   add_splitter_options(sub, build, nullptr);
   sub->add_option("--max-layers", max_layers, "layer cap of peel")->capture_default_str();
+  sub->add_flag_callback(
+      "--no-mirrors", [&load] { load.mirrors = false; }, "draw no mirrors (the scene's mirrors are ignored)");
 }
 
 void add_render(CLI::App* sub, RenderCommand& c) {

@@ -33,6 +33,7 @@ struct Models {
   bool has_bsp = false;
   bool from_lbsp = false;
   std::vector<Camera> cameras;
+  std::vector<Mirror> mirrors;  ///< the scene's, unless --no-mirrors
 };
 
 Models load_models(const InputArgs& input, const BuildOptions& build, bool need_bsp) {
@@ -58,6 +59,7 @@ Models load_models(const InputArgs& input, const BuildOptions& build, bool need_
       m.has_bsp = true;
     }
     m.cameras = scene.cameras;
+    m.mirrors = scene.mirrors;
     bounds = scene.bounds();
   }
   if (m.cameras.empty() && !bounds.empty()) m.cameras = default_cameras(bounds);
@@ -106,9 +108,11 @@ int run(const RenderCommand& c) {
   Models m = load_models(c.input, c.build, method_needs_bsp(c.method));
   Camera camera = choose_camera(m, c.camera);
 
+  RenderSettings settings = c.settings;
+  settings.mirrors = m.mirrors;
   Renderer renderer;
   MethodResult r = render_method(renderer, c.method, m.original, m.has_bsp ? &m.bsp : nullptr, camera,
-                                 c.settings, c.max_layers);
+                                 settings, c.max_layers);
   try {
     write_png(c.output, r.image);
   } catch (const std::exception& e) {
@@ -121,6 +125,7 @@ int run(const RenderCommand& c) {
   std::printf("draw_ms: %.4f\n", r.stats.draw_ms);
   std::printf("passes: %d\n", r.stats.passes);
   std::printf("triangles: %zu\n", r.stats.triangles);
+  if (!settings.mirrors.empty()) std::printf("mirrors: %zu\n", settings.mirrors.size());
   std::printf("output: %s\n", c.output.c_str());
   return kExitOk;
 }
@@ -142,6 +147,7 @@ int run(const CompareCommand& c) {
   for (const std::string& method : options.methods) need_bsp = need_bsp || method_needs_bsp(method);
   Models m = load_models(c.input, c.build, need_bsp);
   options.camera = choose_camera(m, c.camera);
+  options.settings.mirrors = m.mirrors;
 
   std::vector<CompareRow> rows;
   try {

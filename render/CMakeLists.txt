@@ -11,6 +11,7 @@ add_library(lucent_render
   src/dual_depth_peel.cpp
   src/abuffer.cpp
   src/weighted_blended_oit.cpp
+  src/planar_mirror.cpp
   src/ray_cast.cpp
   src/depth_complexity.cpp
   src/coverage.cpp

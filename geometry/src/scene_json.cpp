@@ -3,6 +3,7 @@
 // Every problem is an InputError "<file>: <element>: <problem>", the element written as a JSON path
 // (`objects[2].color`), so that a user can find it in the file. nlohmann-json stays in this file (and
 // generators.cpp, which parses generator parameters).
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -43,8 +44,9 @@ class SceneFileReader {
     const json root = parse_file();
     if (!root.is_object()) fail("(top level)", "expected a JSON object");
     for (const auto& item : root.items())
-      if (item.key() != "objects" && item.key() != "cameras" && item.key() != "description")
-        fail(item.key(), "unknown key (expected objects, cameras, description)");
+      if (item.key() != "objects" && item.key() != "cameras" && item.key() != "mirrors" &&
+          item.key() != "description")
+        fail(item.key(), "unknown key (expected objects, cameras, mirrors, description)");
     if (!root.contains("objects") || !root["objects"].is_array() || root["objects"].empty())
       fail("objects", "expected a non-empty array of objects");
 
@@ -57,6 +59,13 @@ class SceneFileReader {
       if (!cameras.is_array()) fail("cameras", "expected an array");
       for (std::size_t i = 0; i < cameras.size(); ++i)
         scene_.cameras.push_back(read_camera(cameras[i], "cameras[" + std::to_string(i) + "]", i));
+    }
+    if (root.contains("mirrors")) {
+      const json& mirrors = root["mirrors"];
+      if (!mirrors.is_array()) fail("mirrors", "expected an array");
+      for (std::size_t i = 0; i < mirrors.size(); ++i)
+        scene_.mirrors.push_back(read_mirror(mirrors[i], "mirrors[" + std::to_string(i) + "]", i));
+      if (!options_.mirrors) scene_.mirrors.clear();
     }
     validate_scene(scene_);
     if (scene_.cameras.empty()) {
@@ -225,6 +234,33 @@ class SceneFileReader {
         fail(e, "unknown key (expected name, eye, target, up, fov, orthographic)");
     }
     return cam;
+  }
+
+  Mirror read_mirror(const json& j, const std::string& element, std::size_t index) const {
+    if (!j.is_object()) fail(element, "expected an object");
+    std::string name = "mirror" + std::to_string(index);
+    std::vector<glm::dvec3> polygon;
+    glm::vec4 rgba(0.0f);
+    for (const auto& item : j.items()) {
+      const std::string e = element + "." + item.key();
+      if (item.key() == "name") {
+        name = string(item.value(), e);
+      } else if (item.key() == "polygon") {
+        if (!item.value().is_array()) fail(e, "expected an array of [x, y, z] corners");
+        for (std::size_t k = 0; k < item.value().size(); ++k)
+          polygon.push_back(vec3(item.value()[k], e + "[" + std::to_string(k) + "]"));
+      } else if (item.key() == "color") {
+        rgba = color(item.value(), e);
+        if (item.value().size() == 3) rgba.a = 0.0f;
+      } else {
+        fail(e, "unknown key (expected name, polygon, color)");
+      }
+    }
+    try {
+      return make_mirror(name, polygon, rgba);
+    } catch (const InputError& err) {
+      fail(element, err.what());
+    }
   }
 
   // ---- objects ----
@@ -417,6 +453,51 @@ Scene load_bare_mesh(const std::string& path, const LoadOptions& options) {
 }
 
 }  // namespace
+
+Mirror make_mirror(const std::string& name, const std::vector<glm::dvec3>& polygon, const glm::vec4& color) {
+  auto fail = [&](const std::string& problem) { throw InputError("mirror '" + name + "': " + problem); };
+  const std::size_t n = polygon.size();
+  if (n < 3) fail("a polygon needs at least 3 corners, it has " + std::to_string(n));
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(polygon[i].x) || !std::isfinite(polygon[i].y) || !std::isfinite(polygon[i].z))
+      fail("corner " + std::to_string(i) + " is not finite");
+  for (int k = 0; k < 4; ++k)
+    if (!(color[k] >= 0.0f && color[k] <= 1.0f))
+      fail("colour component " + std::to_string(k) + " is outside [0, 1]");
+  // Newell's normal: exact for a planar polygon, the best-fit direction otherwise.
+  glm::dvec3 normal(0.0), centre(0.0);
+  double size = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::dvec3 &a = polygon[i], &b = polygon[(i + 1) % n];
+    normal += glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+    centre += a / double(n);
+    size = std::max(size, glm::length(b - a));
+  }
+  const double length = glm::length(normal);
+  if (!(length > 1e-12 * size * size) || !(size > 0.0)) fail("the polygon has no area");
+  Mirror m;
+  m.name = name;
+  m.polygon = polygon;
+  m.color = color;
+  m.normal = normal / length;
+  m.offset = -glm::dot(m.normal, centre);
+  for (std::size_t i = 0; i < n; ++i)
+    if (std::abs(m.side(polygon[i])) > 1e-9 * size)
+      fail("corner " + std::to_string(i) + " is off the polygon's plane by " +
+           std::to_string(std::abs(m.side(polygon[i]))) + ": the polygon is not planar");
+  // Convex: every turn is to the left about the normal, and the turns add up to one full turn.
+  double turning = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::dvec3 e0 = polygon[(i + 1) % n] - polygon[i], e1 = polygon[(i + 2) % n] - polygon[(i + 1) % n];
+    const double cross = glm::dot(glm::cross(e0, e1), m.normal);
+    if (cross < -1e-12 * size * size || glm::length(e0) == 0.0)
+      fail("the polygon is not convex at corner " + std::to_string((i + 1) % n));
+    turning += std::atan2(cross, glm::dot(e0, e1));
+  }
+  if (std::abs(turning - 6.283185307179586) > 1e-6)
+    fail("the polygon is not convex (it winds more than once)");
+  return m;
+}
 
 Scene load_scene(const std::string& path, const LoadOptions& options) {
   std::string ext = fs::path(path).extension().string();

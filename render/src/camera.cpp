@@ -34,16 +34,31 @@ View view_of(const Camera& camera) {
 }
 
 ClipPlanes fit_clip_planes(const BspModel& model, const Camera& camera) {
+  return detail::fit_clip_planes(model, camera, {});
+}
+
+namespace detail {
+
+ClipPlanes fit_clip_planes(const BspModel& model, const Camera& camera, const std::vector<Mirror>& mirrors) {
   const glm::dvec3 f = forward_of(camera);
   double lo = 0.0, hi = 0.0;
+  bool first = true;
+  auto add = [&](const glm::dvec3& p) {
+    const double d = glm::dot(p - camera.eye, f);
+    lo = first ? d : std::min(lo, d);
+    hi = first ? d : std::max(hi, d);
+    first = false;
+  };
   for (int corner = 0; corner < 8; ++corner) {
     const glm::dvec3 p((corner & 1) ? model.bounds_max[0] : model.bounds_min[0],
                        (corner & 2) ? model.bounds_max[1] : model.bounds_min[1],
                        (corner & 4) ? model.bounds_max[2] : model.bounds_min[2]);
-    const double d = glm::dot(p - camera.eye, f);
-    lo = corner == 0 ? d : std::min(lo, d);
-    hi = corner == 0 ? d : std::max(hi, d);
+    add(p);
+    // The reflected scene is seen through the mirror: its bounds' images must fit too.
+    for (const Mirror& m : mirrors) add(glm::dvec3(reflection_matrix(m) * glm::dvec4(p, 1.0)));
   }
+  for (const Mirror& m : mirrors)
+    for (const glm::dvec3& p : m.polygon) add(p);
   ClipPlanes clip;
   const double extent = std::max(hi - lo, 1e-9 * std::max(1.0, std::abs(hi)));
   if (camera.orthographic) {
@@ -57,9 +72,8 @@ ClipPlanes fit_clip_planes(const BspModel& model, const Camera& camera) {
   return clip;
 }
 
-namespace detail {
-
-FrameTransform frame_transform(const BspModel& model, const Camera& camera, int width, int height) {
+FrameTransform frame_transform(const BspModel& model, const Camera& camera, int width, int height,
+                               const std::vector<Mirror>& mirrors) {
   if (width <= 0 || height <= 0) throw std::invalid_argument("render: image size must be positive");
   FrameTransform t;
   t.forward = forward_of(camera);
@@ -69,7 +83,7 @@ FrameTransform frame_transform(const BspModel& model, const Camera& camera, int 
   const glm::dvec3 origin(model.origin[0], model.origin[1], model.origin[2]);
   t.eye = camera.eye - origin;
   t.orthographic = camera.orthographic;
-  t.clip = fit_clip_planes(model, camera);
+  t.clip = fit_clip_planes(model, camera, mirrors);
   const glm::dmat4 view = glm::lookAt(t.eye, t.eye + t.forward, up);
   const double aspect = double(width) / double(height);
   const double fov = glm::radians(camera.fov_deg);

@@ -110,9 +110,16 @@ MethodResult render_method(Renderer& renderer, const std::string& method, const 
     const View view = view_of(camera);
     const auto start = std::chrono::steady_clock::now();
     back_to_front_triangles(*model, view, order_method, order);
+    // Each mirror's reflection is drawn with the order for the eye reflected through its plane.
+    std::vector<std::vector<uint32_t>> mirror_orders(settings.mirrors.size());
+    for (std::size_t i = 0; i < settings.mirrors.size(); ++i)
+      back_to_front_triangles(*model, view_of(mirrored_camera(camera, settings.mirrors[i])), order_method,
+                              mirror_orders[i]);
     out.order_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    RenderResult r = renderer.draw_sorted(*model, camera, order, settings);
+    RenderResult r = settings.mirrors.empty()
+                         ? renderer.draw_sorted(*model, camera, order, settings)
+                         : renderer.draw_sorted_mirrored(*model, camera, order, mirror_orders, settings);
     out.image = std::move(r.image);
     out.stats = r.stats;
   } else {

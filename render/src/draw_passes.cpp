@@ -7,11 +7,17 @@ namespace lucent {
 
 RenderResult Renderer::draw_sorted(const BspModel& model, const Camera& camera,
                                    const std::vector<uint32_t>& order, const RenderSettings& settings) {
-  Impl& r = *impl_;
-  const Impl::TimedFrame frame = r.begin_timed_frame(model, camera, settings);
+  return impl_->sorted_frame(model, camera, order, settings, nullptr);
+}
+
+RenderResult Renderer::Impl::sorted_frame(const BspModel& model, const Camera& camera,
+                                          const std::vector<uint32_t>& order, const RenderSettings& settings,
+                                          MirrorPass* mirrors) {
+  Impl& r = *this;
+  const Impl::TimedFrame frame = r.begin_timed_frame(model, camera, settings, mirrors);
   const Impl::GpuModel& gpu = frame.gpu;
   RenderResult result;
-  result.stats.triangles = frame.opaque_triangles + order.size();
+  result.stats.triangles = frame.opaque_triangles + order.size() + (mirrors ? mirrors->triangles : 0);
   gl::DepthMask(GL_FALSE);
   gl::Enable(GL_BLEND);
   gl::BlendEquation(GL_FUNC_ADD);

@@ -2,6 +2,8 @@
 // CPU depth-complexity rasteriser so both see the same projection.
 #pragma once
 
+#include <vector>
+
 #include <glm/glm.hpp>
 
 #include "lucent/render.hpp"
@@ -16,8 +18,27 @@ struct FrameTransform {
   ClipPlanes clip;
 };
 
+/// fit_clip_planes over the model's bounds and, for each mirror, the bounds' reflections and the
+/// mirror's corners (so the reflected scene fits between near and far too).
+ClipPlanes fit_clip_planes(const BspModel& model, const Camera& camera, const std::vector<Mirror>& mirrors);
+
 /// Throws std::invalid_argument for a degenerate camera (eye == target, up parallel to the view) or size.
-FrameTransform frame_transform(const BspModel& model, const Camera& camera, int width, int height);
+/// With mirrors, near and far fit the reflected scene as well.
+FrameTransform frame_transform(const BspModel& model, const Camera& camera, int width, int height,
+                               const std::vector<Mirror>& mirrors = {});
+
+/// What a mirror's reflected pass draws with (planar_mirror.cpp): `frame` with the reflection
+/// premultiplied (view_projection, eye and forward reflected), and the mirror plane relative to the
+/// model origin, positive in front (gl_ClipDistance[0] keeps what is in front).
+struct MirrorFrame {
+  FrameTransform frame;
+  glm::dvec4 clip_plane{0.0, 0.0, 0.0, 1.0};
+};
+MirrorFrame mirror_frame(const FrameTransform& frame, const Mirror& mirror, const glm::dvec3& origin);
+
+/// The mirror polygon as a model with `scene`'s origin and bounds: a fan of opaque triangles of the
+/// mirror's colour, normals the mirror's normal.
+BspModel mirror_model(const Mirror& mirror, const BspModel& scene);
 
 /// A projected vertex: window coordinates (y up, pixel centres at +0.5) and depth in [0, 1].
 struct ScreenVertex {

@@ -77,7 +77,15 @@
   X(PFNGLBINDIMAGETEXTUREPROC, BindImageTexture)               \
   X(PFNGLCLEARTEXIMAGEPROC, ClearTexImage)                     \
   X(PFNGLMEMORYBARRIERPROC, MemoryBarrier)                     \
-  X(PFNGLUNIFORM1UIPROC, Uniform1ui)
+  X(PFNGLUNIFORM1UIPROC, Uniform1ui)                           \
+  X(PFNGLUNIFORM4FVPROC, Uniform4fv)                           \
+  X(PFNGLSTENCILFUNCPROC, StencilFunc)                         \
+  X(PFNGLSTENCILOPPROC, StencilOp)                             \
+  X(PFNGLSTENCILMASKPROC, StencilMask)                         \
+  X(PFNGLCULLFACEPROC, CullFace)                               \
+  X(PFNGLFRONTFACEPROC, FrontFace)                             \
+  X(PFNGLVERTEXATTRIB4FPROC, VertexAttrib4f)                   \
+  X(PFNGLDISABLEVERTEXATTRIBARRAYPROC, DisableVertexAttribArray)
 
 namespace lucent::gl {
 

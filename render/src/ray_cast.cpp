@@ -119,9 +119,16 @@ void clip(std::vector<std::pair<glm::dvec4, glm::dvec3>>& poly, const glm::dvec4
 
 class RayCaster {
  public:
-  RayCaster(const BspModel& model, const Camera& camera, const RenderSettings& settings)
-      : model_(model), settings_(settings) {
-    frame_ = detail::frame_transform(model, camera, settings.width, settings.height);
+  // `frame` projects the model (for a mirror's reflection: with the reflection premultiplied); only what
+  // is on the positive side of `clip_plane` (relative to the model origin) is kept; with culling, the
+  // front faces are clockwise on screen when `clockwise_front` (a reflection), else counter-clockwise.
+  RayCaster(const BspModel& model, const RenderSettings& settings, const detail::FrameTransform& frame,
+            const glm::dvec4& clip_plane = glm::dvec4(0.0, 0.0, 0.0, 1.0), bool clockwise_front = false)
+      : model_(model),
+        settings_(settings),
+        frame_(frame),
+        clip_plane_(clip_plane),
+        clockwise_front_(clockwise_front) {
     glm::dvec3 light(settings.light_direction[0], settings.light_direction[1], settings.light_direction[2]);
     light_ = glm::length(light) > 0.0 ? glm::normalize(light) : glm::dvec3(0.0, 0.0, 1.0);
     for (const BspObject& o : model.objects)
@@ -132,13 +139,20 @@ class RayCaster {
 
   // The composited colour of one sample at window position (sx, sy), in [0, 1].
   glm::dvec4 trace(double sx, double sy, std::vector<Primitive::Id>& ids, std::vector<Hit>& hits) const {
+    double opaque_z = 1.0;
+    glm::dvec4 opaque = background(settings_);
+    gather(sx, sy, ids, hits, opaque_z, opaque);
+    return composite(opaque, hits, opaque_z);
+  }
+
+  // The nearest opaque hit nearer than opaque_z (its depth and colour replace them) and every translucent
+  // hit (into `hits`, unsorted) of the sample.
+  void gather(double sx, double sy, std::vector<Primitive::Id>& ids, std::vector<Hit>& hits, double& opaque_z,
+              glm::dvec4& opaque) const {
     ids.clear();
     hits.clear();
     const K::Segment_3 ray(K::Point_3(sx, sy, -1.0), K::Point_3(sx, sy, 2.0));
     tree_.all_intersected_primitives(ray, std::back_inserter(ids));
-    double opaque_z = 1.0;
-    glm::dvec4 opaque(settings_.background[0], settings_.background[1], settings_.background[2],
-                      settings_.background[3]);
     for (const Primitive::Id& id : ids) {
       const ScreenTriangle& s = screen_[std::size_t(id - triangles_.begin())];
       double l[3];
@@ -160,10 +174,20 @@ class RayCaster {
         opaque = value;
       }
     }
+  }
+
+  const RenderSettings& settings() const { return settings_; }
+
+  static glm::dvec4 background(const RenderSettings& settings) {
+    return glm::dvec4(settings.background[0], settings.background[1], settings.background[2],
+                      settings.background[3]);
+  }
+
+  // `hits` in front of depth `limit` blended over `dst`, far to near (sorts `hits`).
+  static glm::dvec4 composite(glm::dvec4 dst, std::vector<Hit>& hits, double limit) {
     std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.z > b.z; });
-    glm::dvec4 dst = opaque;
     for (const Hit& h : hits) {
-      if (!(h.z < opaque_z)) continue;
+      if (!(h.z < limit)) continue;
       const glm::dvec4& s = h.value;
       glm::dvec3 rgb(dst);
       double alpha = dst.a;
@@ -207,9 +231,10 @@ class RayCaster {
     const double width = settings_.width, height = settings_.height;
     for (std::size_t t = 0; t < triangles; ++t) {
       poly.clear();
-      for (int k = 0; k < 3; ++k)
-        poly.push_back({frame_.view_projection * glm::dvec4(position(t, k), 1.0), corners[k]});
-      clip(poly, glm::dvec4(0, 0, 1, 1), scratch);                      // near: z >= -w
+      for (int k = 0; k < 3; ++k) poly.push_back({glm::dvec4(position(t, k), 1.0), corners[k]});
+      clip(poly, clip_plane_, scratch);  // a mirror's plane (gl_ClipDistance[0]), else keeps everything
+      for (auto& corner : poly) corner.first = frame_.view_projection * corner.first;
+      if (!poly.empty()) clip(poly, glm::dvec4(0, 0, 1, 1), scratch);   // near: z >= -w
       if (!poly.empty()) clip(poly, glm::dvec4(0, 0, -1, 1), scratch);  // far: z <= w
       for (std::size_t i = 1; i + 1 < poly.size(); ++i) {
         ScreenTriangle s;
@@ -225,6 +250,8 @@ class RayCaster {
         }
         s.area = edge_function(s.v[0], s.v[1], s.v[2].x, s.v[2].y);
         if (!ok || s.area == 0 || !std::isfinite(s.area)) continue;
+        const bool opaque = t >= model_.translucent_triangles;
+        if (opaque && settings_.cull_back_faces && (s.area > 0) == clockwise_front_) continue;  // back face
         if (s.area < 0) {  // counter-clockwise, as the top-left rule expects
           std::swap(s.v[1], s.v[2]);
           std::swap(s.w[1], s.w[2]);
@@ -300,12 +327,50 @@ class RayCaster {
   const BspModel& model_;
   const RenderSettings& settings_;
   detail::FrameTransform frame_;
+  glm::dvec4 clip_plane_;
+  bool clockwise_front_;
   glm::dvec3 light_;
   std::map<std::string, Texture> textures_;
   std::vector<ScreenTriangle> screen_;
   Triangles triangles_;
   Tree tree_;
 };
+
+// One sample with mirrors: the nearest mirror outline the sample falls in (if any, and nearer than the
+// scene's opaque hit) shows its reflection, with its colour blended "over" it; the scene's translucent
+// hits in front of the mirror and of the opaque hit are blended over that.
+glm::dvec4 trace_with_mirrors(const RayCaster& scene, const std::vector<const Mirror*>& mirrors,
+                              const std::vector<RayCaster>& outlines,
+                              const std::vector<RayCaster>& reflections, double sx, double sy,
+                              std::vector<Primitive::Id>& ids, std::vector<Hit>& hits) {
+  if (mirrors.empty()) return scene.trace(sx, sy, ids, hits);
+  double mirror_z = 1.0;
+  glm::dvec4 mirror_shade(0.0);
+  std::size_t nearest = mirrors.size();
+  for (std::size_t i = 0; i < mirrors.size(); ++i) {
+    const double before = mirror_z;
+    outlines[i].gather(sx, sy, ids, hits, mirror_z, mirror_shade);
+    if (mirror_z < before) nearest = i;
+  }
+  glm::dvec4 dst(0.0);
+  if (nearest < mirrors.size()) {
+    dst = reflections[nearest].trace(sx, sy, ids, hits);
+    const double a = mirrors[nearest]->color.a;
+    if (a > 0.0) {
+      const glm::dvec3 rgb = a * glm::dvec3(mirror_shade) + (1.0 - a) * glm::dvec3(dst);
+      dst = glm::clamp(glm::dvec4(rgb, a + (1.0 - a) * dst.a), 0.0, 1.0);
+    }
+  }
+  double opaque_z = 1.0;
+  glm::dvec4 opaque = RayCaster::background(scene.settings());
+  scene.gather(sx, sy, ids, hits, opaque_z, opaque);
+  double limit = opaque_z;
+  if (nearest < mirrors.size() && mirror_z < opaque_z)
+    limit = mirror_z;
+  else
+    dst = opaque;
+  return RayCaster::composite(dst, hits, limit);
+}
 
 }  // namespace
 
@@ -314,7 +379,27 @@ RenderResult ray_cast(const BspModel& model, const Camera& camera, const RenderS
   if (samples < 1 || samples > 16) throw std::invalid_argument("raycast: samples must be 1..16");
   if (settings.blend < -1 || settings.blend > 3) throw std::invalid_argument("render: blend must be -1..3");
   const auto start = Clock::now();
-  const RayCaster caster(model, camera, settings);
+  const detail::FrameTransform frame =
+      detail::frame_transform(model, camera, settings.width, settings.height, settings.mirrors);
+  const RayCaster caster(model, settings, frame);
+  // One bounce: each mirror the eye sees the front of is its outline (an opaque model) and the scene
+  // reflected through its plane, clipped to what is in front of it, front faces clockwise.
+  const glm::dvec3 origin(model.origin[0], model.origin[1], model.origin[2]);
+  std::vector<const Mirror*> mirrors;
+  std::vector<BspModel> surfaces;
+  for (const Mirror& m : settings.mirrors)
+    if (sees_front(camera, m)) {
+      mirrors.push_back(&m);
+      surfaces.push_back(detail::mirror_model(m, model));
+    }
+  std::vector<RayCaster> outlines, reflections;
+  outlines.reserve(mirrors.size());
+  reflections.reserve(mirrors.size());
+  for (std::size_t i = 0; i < mirrors.size(); ++i) {
+    outlines.emplace_back(surfaces[i], settings, frame);
+    const detail::MirrorFrame mf = detail::mirror_frame(frame, *mirrors[i], origin);
+    reflections.emplace_back(model, settings, mf.frame, mf.clip_plane, true);
+  }
   const int width = settings.width, height = settings.height;
   RenderResult result;
   result.image = Image(width, height);
@@ -325,7 +410,8 @@ RenderResult ray_cast(const BspModel& model, const Camera& camera, const RenderS
       glm::dvec4 sum(0.0);
       for (int j = 0; j < samples; ++j)
         for (int i = 0; i < samples; ++i)
-          sum += caster.trace(x + (i + 0.5) / samples, y + (j + 0.5) / samples, ids, hits);
+          sum += trace_with_mirrors(caster, mirrors, outlines, reflections, x + (i + 0.5) / samples,
+                                    y + (j + 0.5) / samples, ids, hits);
       sum /= double(samples * samples);
       uint8_t* out = result.image.pixel(x, height - 1 - y);  // window y is up, image row 0 the top
       for (int k = 0; k < 4; ++k) out[k] = uint8_t(std::lround(std::clamp(sum[k], 0.0, 1.0) * 255.0));

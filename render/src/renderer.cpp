@@ -21,6 +21,7 @@ layout(location = 2) in vec4 a_color;     // vertex colour x material base colou
 layout(location = 3) in vec2 a_uv;
 layout(location = 4) in vec3 a_face_normal;
 uniform mat4 u_mvp;
+uniform vec4 u_clip_plane;  // (0, 0, 0, 1) but in a mirror's reflected pass: nothing is clipped
 out vec3 v_position;
 out vec3 v_normal;
 out vec4 v_color;
@@ -33,10 +34,12 @@ void main() {
   v_color = a_color;
   v_uv = a_uv;
   gl_Position = u_mvp * vec4(a_position, 1.0);
+  gl_ClipDistance[0] = dot(u_clip_plane, vec4(a_position, 1.0));
 }
 )";
 
-// Never writes gl_ClipDistance: on this Mesa, glDisable(GL_CLIP_DISTANCE0) is ignored once it is written.
+// The vertex shader always writes gl_ClipDistance[0] (on this Mesa, glDisable(GL_CLIP_DISTANCE0) is
+// ignored once a shader writes it), so u_clip_plane is (0, 0, 0, 1) except in a mirror's pass.
 const char* kFragmentShader = R"(#version 450 core
 in vec3 v_position;
 in vec3 v_normal;
@@ -365,6 +368,8 @@ Renderer::Impl::~Impl() {
   gl::DeleteProgram(composite_program);
   gl::DeleteVertexArrays(1, &empty_vao);
   gl::DeleteBuffers(1, &index_buffer);
+  gl::DeleteVertexArrays(1, &mirror_vao);
+  gl::DeleteBuffers(1, &mirror_vbo);
   gl::DeleteQueries(1, &query);
 }
 
@@ -565,13 +570,14 @@ int Renderer::Impl::effective_mode(const GpuModel& gpu, uint32_t triangle,
 }
 
 Renderer::Impl::TimedFrame Renderer::Impl::begin_timed_frame(const BspModel& model, const Camera& camera,
-                                                             const RenderSettings& settings) {
+                                                             const RenderSettings& settings,
+                                                             MirrorPass* mirrors) {
   gl::ensure_context();
   const GpuModel& gpu = upload(model);
   resize(settings.width, settings.height);
   gl::Finish();
   const auto start = Clock::now();
-  const std::size_t opaque = begin_frame(model, gpu, camera, settings);
+  const std::size_t opaque = begin_frame(model, gpu, camera, settings, mirrors);
   return {gpu, start, opaque};
 }
 
@@ -583,10 +589,13 @@ void Renderer::Impl::end_timed_frame(RenderResult& result, Clock::time_point sta
 }
 
 std::size_t Renderer::Impl::begin_frame(const BspModel& model, const GpuModel& gpu, const Camera& camera,
-                                        const RenderSettings& settings) {
+                                        const RenderSettings& settings, MirrorPass* mirrors) {
   if (settings.blend < -1 || settings.blend > 3) throw std::invalid_argument("render: blend must be -1..3");
+  if (!settings.mirrors.empty() && !mirrors)
+    throw std::invalid_argument(
+        "render: this method does not draw mirrors (the sorted methods and raycast do)");
   const detail::FrameTransform frame =
-      detail::frame_transform(model, camera, settings.width, settings.height);
+      detail::frame_transform(model, camera, settings.width, settings.height, settings.mirrors);
   resize(settings.width, settings.height);
 
   gl::BindFramebuffer(GL_FRAMEBUFFER, main_fbo);
@@ -601,17 +610,10 @@ std::size_t Renderer::Impl::begin_frame(const BspModel& model, const GpuModel& g
   gl::ClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
 
   gl::UseProgram(program);
-  float mvp[16];
-  for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 4; ++r) mvp[4 * c + r] = float(frame.view_projection[c][r]);
-  gl::UniformMatrix4fv(uniform(false, "u_mvp"), 1, GL_FALSE, mvp);
-  const float eye[3] = {float(frame.eye.x), float(frame.eye.y), float(frame.eye.z)};
-  const float forward[3] = {float(frame.forward.x), float(frame.forward.y), float(frame.forward.z)};
+  set_view(frame.view_projection, frame.eye, frame.forward, glm::dvec4(0.0, 0.0, 0.0, 1.0));
   glm::dvec3 light(settings.light_direction[0], settings.light_direction[1], settings.light_direction[2]);
   light = glm::length(light) > 0.0 ? glm::normalize(light) : glm::dvec3(0.0, 0.0, 1.0);
   const float light_f[3] = {float(light.x), float(light.y), float(light.z)};
-  gl::Uniform3fv(uniform(false, "u_eye"), 1, eye);
-  gl::Uniform3fv(uniform(false, "u_forward"), 1, forward);
   gl::Uniform3fv(uniform(false, "u_light"), 1, light_f);
   gl::Uniform1f(uniform(false, "u_ambient"), settings.ambient);
   gl::Uniform1i(uniform(false, "u_orthographic"), frame.orthographic ? 1 : 0);
@@ -621,10 +623,37 @@ std::size_t Renderer::Impl::begin_frame(const BspModel& model, const GpuModel& g
   gl::BindVertexArray(gpu.vao);
   gl::Enable(GL_DEPTH_TEST);
   gl::DepthFunc(GL_LESS);
+  if (mirrors) draw_mirrors(model, gpu, camera, frame, settings, *mirrors);
   gl::Uniform1i(uniform(false, "u_pass"), kPassOpaque);
   const uint32_t opaque = gpu.triangles - gpu.translucent;
-  draw_model_range(gpu, gpu.translucent, opaque, settings, false);
+  draw_opaque(gpu, settings, false);
   return opaque;
+}
+
+void Renderer::Impl::set_view(const glm::dmat4& view_projection, const glm::dvec3& eye,
+                              const glm::dvec3& forward, const glm::dvec4& clip_plane) {
+  float mvp[16];
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) mvp[4 * c + r] = float(view_projection[c][r]);
+  gl::UniformMatrix4fv(uniform(false, "u_mvp"), 1, GL_FALSE, mvp);
+  const float eye_f[3] = {float(eye.x), float(eye.y), float(eye.z)};
+  const float forward_f[3] = {float(forward.x), float(forward.y), float(forward.z)};
+  const float plane_f[4] = {float(clip_plane.x), float(clip_plane.y), float(clip_plane.z),
+                            float(clip_plane.w)};
+  gl::Uniform3fv(uniform(false, "u_eye"), 1, eye_f);
+  gl::Uniform3fv(uniform(false, "u_forward"), 1, forward_f);
+  gl::Uniform4fv(uniform(false, "u_clip_plane"), 1, plane_f);
+}
+
+void Renderer::Impl::draw_opaque(const GpuModel& gpu, const RenderSettings& settings, bool clockwise_front) {
+  if (settings.cull_back_faces) {
+    gl::Enable(GL_CULL_FACE);
+    gl::CullFace(GL_BACK);
+    gl::FrontFace(clockwise_front ? GL_CW : GL_CCW);
+  }
+  draw_model_range(gpu, gpu.translucent, gpu.triangles - gpu.translucent, settings, false);
+  gl::Disable(GL_CULL_FACE);
+  gl::FrontFace(GL_CCW);
 }
 
 void Renderer::Impl::set_blend(int mode) {

@@ -108,15 +108,38 @@ struct Renderer::Impl {
   };
   /// Makes the context current, uploads the model and sizes the targets (outside the clock: allocation
   /// is not drawing), waits for the GPU, starts the clock, then runs begin_frame.
-  TimedFrame begin_timed_frame(const BspModel& model, const Camera& camera, const RenderSettings& settings);
+  /// What draw_sorted_mirrored asks begin_frame to draw before the scene (planar_mirror.cpp).
+  struct MirrorPass {
+    const std::vector<std::vector<uint32_t>>& orders;  ///< per mirror, the reflected translucent order
+    const MirrorSteps& steps;
+    std::size_t triangles = 0;  ///< what the reflections drew (written by draw_mirrors)
+  };
+  TimedFrame begin_timed_frame(const BspModel& model, const Camera& camera, const RenderSettings& settings,
+                               MirrorPass* mirrors = nullptr);
   /// Waits for the GPU, stops the clock into result.stats.draw_ms, checks for GL errors (naming `step`)
   /// and reads the image back into result.image.
   void end_timed_frame(RenderResult& result, Clock::time_point start, const char* step);
 
   /// Binds the main FBO, clears it to the background, sets the camera and shading uniforms, and draws
   /// the opaque triangles. Returns the opaque triangle count.
+  /// With `mirrors`, draws the reflections (draw_mirrors) before the opaque triangles; without, the
+  /// settings must have no mirrors (std::invalid_argument).
   std::size_t begin_frame(const BspModel& model, const GpuModel& gpu, const Camera& camera,
-                          const RenderSettings& settings);
+                          const RenderSettings& settings, MirrorPass* mirrors = nullptr);
+  /// u_mvp, u_eye, u_forward (relative to the model origin) and u_clip_plane.
+  void set_view(const glm::dmat4& view_projection, const glm::dvec3& eye, const glm::dvec3& forward,
+                const glm::dvec4& clip_plane);
+  /// The opaque triangles, back faces culled when settings.cull_back_faces (front: clockwise on screen
+  /// when `clockwise_front`, as in a reflection; else counter-clockwise).
+  void draw_opaque(const GpuModel& gpu, const RenderSettings& settings, bool clockwise_front);
+  /// The mirror passes, in the order of planar_mirror.cpp, for every mirror of settings.mirrors.
+  void draw_mirrors(const BspModel& model, const GpuModel& gpu, const Camera& camera,
+                    const detail::FrameTransform& frame, const RenderSettings& settings, MirrorPass& pass);
+  GLuint mirror_vao = 0, mirror_vbo = 0;
+  /// draw_sorted's frame (draw_passes.cpp): begin_frame (with the mirror passes when `mirrors`), then
+  /// the translucent triangles of `order`, blended.
+  RenderResult sorted_frame(const BspModel& model, const Camera& camera, const std::vector<uint32_t>& order,
+                            const RenderSettings& settings, MirrorPass* mirrors);
   int effective_mode(const GpuModel& gpu, uint32_t triangle, const RenderSettings& settings) const;
   /// Runs over triangles [first, first + count) of the model, drawn with glDrawArrays.
   void draw_model_range(const GpuModel& gpu, uint32_t first, uint32_t count, const RenderSettings& settings,

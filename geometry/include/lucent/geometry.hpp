@@ -90,6 +90,24 @@ struct MeshTopology {
   bool closed = false;
 };
 
+/// A planar mirror (scene file key `mirrors`): a convex polygon, one-sided. Its front is the side its
+/// counter-clockwise normal points to; only an eye on that side sees a reflection. Not part of the BSP.
+struct Mirror {
+  std::string name;
+  std::vector<glm::dvec3> polygon;  ///< 3 or more corners, counter-clockwise seen from the front
+  glm::vec4 color{0.0f};  ///< alpha 0: a perfect mirror; alpha > 0: blended ("over") on the reflection
+  glm::dvec3 normal{0.0, 0.0, 1.0};  ///< unit, towards the front
+  double offset = 0.0;               ///< plane: dot(normal, p) + offset = 0
+
+  /// dot(normal, p) + offset: positive in front of the mirror.
+  double side(const glm::dvec3& p) const { return glm::dot(normal, p) + offset; }
+};
+
+/// A mirror from its corners: computes the plane (Newell's normal) and checks that there are at least 3
+/// finite corners, that they lie in one plane (within 1e-9 of the polygon's size) and that the polygon is
+/// convex (every turn the same way, once around). Throws InputError "mirror '<name>': <problem>".
+Mirror make_mirror(const std::string& name, const std::vector<glm::dvec3>& polygon, const glm::vec4& color);
+
 struct LoadStats {
   std::size_t input_triangles = 0;     ///< triangles read, before dropping degenerate ones
   std::size_t dropped_degenerate = 0;  ///< zero-area triangles removed (exact collinearity test)
@@ -110,6 +128,7 @@ struct Scene {
   std::string source;  ///< file name or generator name, for messages
   std::vector<Object> objects;
   std::vector<Camera> cameras;
+  std::vector<Mirror> mirrors;  ///< drawn by the renderer, never part of the BSP
   LoadStats stats;
 
   std::size_t triangle_count() const;
@@ -127,6 +146,7 @@ enum class ColorBy : uint8_t {
 struct LoadOptions {
   ColorBy color_by = ColorBy::Part;  ///< only for bare meshes without colours
   float default_alpha = 0.5f;        ///< alpha of generated colours
+  bool mirrors = true;               ///< false: a scene file's `mirrors` are checked but not kept
 };
 
 /// Reads OBJ, PLY, OFF or STL through OpenMesh, with per-vertex or per-face RGBA where the format

@@ -94,6 +94,12 @@ struct RenderSettings {
   float background[4] = {0, 0, 0, 1};  ///< clear colour, RGBA in [0,1]
   float light_direction[3] = {0.3f, 0.5f, 0.8f};  ///< world space, towards the light (Lit); normalised
   float ambient = 0.25f;                          ///< Lit: share of the colour that the light does not scale
+  /// Opaque triangles facing away from the eye (clockwise on screen) are not drawn (GL_CULL_FACE).
+  bool cull_back_faces = false;
+  /// Planar mirrors (planar_mirror.cpp), one bounce: drawn by the sorted methods (draw_sorted_mirrored,
+  /// and render_method's bsp, unsorted, object, triangle) and by ray_cast; every other method throws
+  /// std::invalid_argument when this is not empty.
+  std::vector<Mirror> mirrors;
 };
 
 /// Near and far distances along the view axis, fitted to the model's bounds.
@@ -109,6 +115,15 @@ ClipPlanes fit_clip_planes(const BspModel& model, const Camera& camera);
 
 /// The runtime View (eye point, or direction for orthographic cameras) of a camera.
 View view_of(const Camera& camera);
+
+/// The mirror's plane reflection in world space: p -> p - 2 (n.p + offset) n.
+glm::dmat4 reflection_matrix(const Mirror& mirror);
+/// The camera reflected through the mirror's plane (eye, target and up reflected; the image it gives
+/// is mirrored, so it is for orders, not for drawing).
+Camera mirrored_camera(const Camera& camera, const Mirror& mirror);
+/// Whether the viewer is in front of the mirror (perspective: the eye; orthographic: the view direction
+/// points against the normal). A mirror seen from behind reflects nothing and is not drawn.
+bool sees_front(const Camera& camera, const Mirror& mirror);
 
 /// Orthographic cameras show a view of height 2 * |target - eye| * tan(fov/2) (the same framing the
 /// perspective camera has at the target), width scaled by the aspect ratio.
@@ -148,6 +163,32 @@ class Renderer {
   /// missing (it is the caller's order); an id out of range throws std::invalid_argument.
   RenderResult draw_sorted(const BspModel& model, const Camera& camera, const std::vector<uint32_t>& order,
                            const RenderSettings& settings);
+
+  /// The steps of the planar-mirror passes (planar_mirror.cpp); tests turn one off to show what it is for.
+  struct MirrorSteps {
+    bool eye_side_check = true;   ///< (1) skip a mirror the eye is behind
+    bool stencil = true;          ///< (2) the reflection only inside the mirror's outline
+    bool clip_plane = true;       ///< (3) gl_ClipDistance[0] against the mirror plane
+    bool flip_front_face = true;  ///< (3) glFrontFace(GL_CW) while the reflection matrix is on
+    bool mirror_depth = true;     ///< (4) the mirror writes its depth before the rest of the scene
+  };
+
+  /// draw_sorted with the mirrors of settings.mirrors: for each mirror the eye is in front of, its
+  /// outline into the stencil, the reflected scene (opaque, then `mirror_orders[i]`: the translucent
+  /// order for the mirrored eye, normally back_to_front_triangles at view_of(mirrored_camera())), the
+  /// mirror's depth and colour; then the scene as draw_sorted draws it with `order`. One bounce: a
+  /// mirror is not drawn in another's reflection. Throws std::invalid_argument unless mirror_orders
+  /// has one order per mirror.
+  RenderResult draw_sorted_mirrored(const BspModel& model, const Camera& camera,
+                                    const std::vector<uint32_t>& order,
+                                    const std::vector<std::vector<uint32_t>>& mirror_orders,
+                                    const RenderSettings& settings, const MirrorSteps& steps);
+  RenderResult draw_sorted_mirrored(const BspModel& model, const Camera& camera,
+                                    const std::vector<uint32_t>& order,
+                                    const std::vector<std::vector<uint32_t>>& mirror_orders,
+                                    const RenderSettings& settings) {
+    return draw_sorted_mirrored(model, camera, order, mirror_orders, settings, MirrorSteps{});
+  }
 
   /// Every triangle, translucent ones included, as opaque: depth test and writes on, no blending,
   /// each fragment writing its shaded colour (premultiplied where the mode is) with alpha 1.
