@@ -15,6 +15,9 @@
 // the end. Alpha textures are sampled as GL samples them (bilinear, repeat, no mipmaps, v = 0 at the
 // bottom of the picture). N x N samples per pixel (a regular grid) are averaged before rounding.
 // Rows are shared among threads with TBB; the result does not depend on the thread count.
+// Mirrors (one bounce): a mirror's reflection is the scene projected with the reflection premultiplied
+// and clipped in double to the mirror's front half-space, which is exactly what the reflected rays
+// meet; see trace_with_mirrors.
 #include <algorithm>
 #include <cmath>
 #include <iterator>

@@ -256,6 +256,10 @@ int depth_complexity(const BspModel& model, const Camera& camera, const RenderSe
 /// sampled as GL samples them, rounded to 8 bits once. A sample on an edge shared by two triangles
 /// belongs to one of them (the rasteriser's top-left rule). Multi-threaded (TBB); needs no GL context.
 /// stats.draw_ms is its wall time. Throws std::invalid_argument for samples outside 1..16.
+/// settings.mirrors are followed exactly, one bounce (planar_mirror.cpp's rules): a sample in the
+/// nearest mirror the eye sees the front of takes the scene reflected through that mirror's plane
+/// (clipped to its front, front faces clockwise), the mirror's colour over it, then the scene's hits in
+/// front of the mirror.
 RenderResult ray_cast(const BspModel& model, const Camera& camera, const RenderSettings& settings,
                       int samples = 1);
 
