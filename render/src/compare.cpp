@@ -97,6 +97,10 @@ MethodResult render_method(Renderer& renderer, const std::string& method, const 
                            const BspModel* bsp, const Camera& camera, const RenderSettings& settings,
                            int max_layers) {
   check_method_name(method);
+  if (!settings.mirrors.empty() && !is_order_method(method) && raycast_samples(method) < 1)
+    throw std::invalid_argument("method " + method +
+                                " does not draw mirrors (bsp, unsorted, object, triangle and raycast do; "
+                                "--no-mirrors leaves them out)");
   MethodResult out;
   if (is_order_method(method)) {
     const OrderMethod order_method = parse_order_method(method);

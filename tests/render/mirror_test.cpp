@@ -235,6 +235,13 @@ TEST(Mirror, MethodsThatDoNotDrawMirrorsSaySo) {
   Renderer renderer;
   EXPECT_THROW(renderer.peel_back_to_front(c.bsp, c.camera, c.settings), std::invalid_argument);
   EXPECT_THROW(renderer.draw_sorted(c.bsp, c.camera, {}, c.settings), std::invalid_argument);
+  try {
+    render_method(renderer, "peel-dual", flat_model(c.scene), &c.bsp, c.camera, c.settings);
+    ADD_FAILURE() << "peel-dual drew mirrors";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("method peel-dual does not draw mirrors"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Mirror, TheMirrorSceneMatchesTheRayCastFromEveryCamera) {
