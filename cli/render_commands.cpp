@@ -34,6 +34,7 @@ struct Models {
   bool from_lbsp = false;
   std::vector<Camera> cameras;
   std::vector<float> alpha_cutoff;  ///< per object: Material::alpha_cutoff (a .lbsp does not carry it)
+  std::vector<Mirror> mirrors;      ///< the scene's, unless --no-mirrors
 };
 
 Models load_models(const InputArgs& input, const BuildOptions& build, bool need_bsp) {
@@ -59,6 +60,7 @@ Models load_models(const InputArgs& input, const BuildOptions& build, bool need_
       m.has_bsp = true;
     }
     m.cameras = scene.cameras;
+    m.mirrors = scene.mirrors;
     bounds = scene.bounds();
     for (const Object& o : scene.objects) m.alpha_cutoff.push_back(o.material.alpha_cutoff);
   }
@@ -108,6 +110,8 @@ int run(const RenderCommand& c) {
   Models m = load_models(c.input, c.build, method_needs_bsp(c.method));
   Camera camera = choose_camera(m, c.camera);
 
+  RenderSettings settings = c.settings;
+  settings.mirrors = m.mirrors;
   Renderer renderer;
   RenderSettings settings = c.settings;
   settings.alpha_cutoff = m.alpha_cutoff;
@@ -125,6 +129,7 @@ int run(const RenderCommand& c) {
   std::printf("draw_ms: %.4f\n", r.stats.draw_ms);
   std::printf("passes: %d\n", r.stats.passes);
   std::printf("triangles: %zu\n", r.stats.triangles);
+  if (!settings.mirrors.empty()) std::printf("mirrors: %zu\n", settings.mirrors.size());
   std::printf("output: %s\n", c.output.c_str());
   return kExitOk;
 }
@@ -147,6 +152,7 @@ int run(const CompareCommand& c) {
   Models m = load_models(c.input, c.build, need_bsp);
   options.camera = choose_camera(m, c.camera);
   options.settings.alpha_cutoff = m.alpha_cutoff;
+  options.settings.mirrors = m.mirrors;
 
   std::vector<CompareRow> rows;
   try {
