@@ -33,8 +33,9 @@ struct Models {
   bool has_bsp = false;
   bool from_lbsp = false;
   std::vector<Camera> cameras;
-  std::vector<float> alpha_cutoff;  ///< per object: Material::alpha_cutoff (a .lbsp does not carry it)
-  std::vector<Mirror> mirrors;      ///< the scene's, unless --no-mirrors
+  std::vector<float> alpha_cutoff;         ///< per object: Material::alpha_cutoff (a .lbsp does not carry it)
+  std::vector<uint8_t> cull_back_objects;  ///< per object: !Material::double_sided (likewise)
+  std::vector<Mirror> mirrors;             ///< the scene's, unless --no-mirrors
 };
 
 Models load_models(const InputArgs& input, const BuildOptions& build, bool need_bsp) {
@@ -62,7 +63,10 @@ Models load_models(const InputArgs& input, const BuildOptions& build, bool need_
     m.cameras = scene.cameras;
     m.mirrors = scene.mirrors;
     bounds = scene.bounds();
-    for (const Object& o : scene.objects) m.alpha_cutoff.push_back(o.material.alpha_cutoff);
+    for (const Object& o : scene.objects) {
+      m.alpha_cutoff.push_back(o.material.alpha_cutoff);
+      m.cull_back_objects.push_back(o.material.double_sided ? 0 : 1);
+    }
   }
   if (m.cameras.empty() && !bounds.empty()) m.cameras = default_cameras(bounds);
   if (m.cameras.empty()) m.cameras.push_back(Camera{});
@@ -112,9 +116,9 @@ int run(const RenderCommand& c) {
 
   RenderSettings settings = c.settings;
   settings.mirrors = m.mirrors;
-  Renderer renderer;
-  RenderSettings settings = c.settings;
   settings.alpha_cutoff = m.alpha_cutoff;
+  settings.cull_back_objects = m.cull_back_objects;
+  Renderer renderer;
   MethodResult r = render_method(renderer, c.method, m.original, m.has_bsp ? &m.bsp : nullptr, camera,
                                  settings, c.max_layers);
   try {
@@ -152,6 +156,7 @@ int run(const CompareCommand& c) {
   Models m = load_models(c.input, c.build, need_bsp);
   options.camera = choose_camera(m, c.camera);
   options.settings.alpha_cutoff = m.alpha_cutoff;
+  options.settings.cull_back_objects = m.cull_back_objects;
   options.settings.mirrors = m.mirrors;
 
   std::vector<CompareRow> rows;

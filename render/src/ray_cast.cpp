@@ -254,7 +254,10 @@ class RayCaster {
         s.area = edge_function(s.v[0], s.v[1], s.v[2].x, s.v[2].y);
         if (!ok || s.area == 0 || !std::isfinite(s.area)) continue;
         const bool opaque = t >= model_.translucent_triangles;
-        if (opaque && settings_.cull_back_faces && (s.area > 0) == clockwise_front_) continue;  // back face
+        const bool cull =
+            settings_.cull_back_faces || (model_.triangle_object[t] < settings_.cull_back_objects.size() &&
+                                          settings_.cull_back_objects[model_.triangle_object[t]] != 0);
+        if (opaque && cull && (s.area > 0) == clockwise_front_) continue;  // back face
         if (s.area < 0) {  // counter-clockwise, as the top-left rule expects
           std::swap(s.v[1], s.v[2]);
           std::swap(s.w[1], s.w[2]);

@@ -649,11 +649,8 @@ void Renderer::Impl::set_view(const glm::dmat4& view_projection, const glm::dvec
 }
 
 void Renderer::Impl::draw_opaque(const GpuModel& gpu, const RenderSettings& settings, bool clockwise_front) {
-  if (settings.cull_back_faces) {
-    gl::Enable(GL_CULL_FACE);
-    gl::CullFace(GL_BACK);
-    gl::FrontFace(clockwise_front ? GL_CW : GL_CCW);
-  }
+  gl::CullFace(GL_BACK);
+  gl::FrontFace(clockwise_front ? GL_CW : GL_CCW);
   draw_model_range(gpu, gpu.translucent, gpu.triangles - gpu.translucent, settings, false);
   gl::Disable(GL_CULL_FACE);
   gl::FrontFace(GL_CCW);
@@ -684,11 +681,16 @@ void Renderer::Impl::draw_model_range(const GpuModel& gpu, uint32_t first, uint3
     const int mode = effective_mode(gpu, i, settings);
     const GLuint tex = gpu.triangle_texture[i];
     const float cutoff = alpha_cutoff(gpu, i, settings);
+    const bool cull = culled(gpu, i, settings);
     uint32_t j = i + 1;
     while (j < end && gpu.triangle_texture[j] == tex && alpha_cutoff(gpu, j, settings) == cutoff &&
-           (!blend_per_run || effective_mode(gpu, j, settings) == mode))
+           culled(gpu, j, settings) == cull && (!blend_per_run || effective_mode(gpu, j, settings) == mode))
       ++j;
     use_run(mode, tex, blend_per_run, cutoff);
+    if (cull)
+      gl::Enable(GL_CULL_FACE);
+    else
+      gl::Disable(GL_CULL_FACE);
     gl::DrawArrays(GL_TRIANGLES, GLint(3 * i), GLsizei(3 * (j - i)));
     i = j;
   }
@@ -728,6 +730,13 @@ void Renderer::Impl::draw_order(const GpuModel& gpu, const std::vector<uint32_t>
 float Renderer::Impl::alpha_cutoff(const GpuModel& gpu, uint32_t triangle, const RenderSettings& settings) {
   const uint32_t object = gpu.triangle_object[triangle];
   return object < settings.alpha_cutoff.size() ? settings.alpha_cutoff[object] : 0.0f;
+}
+
+bool Renderer::Impl::culled(const GpuModel& gpu, uint32_t triangle, const RenderSettings& settings) {
+  if (triangle < gpu.translucent) return false;  // translucent triangles are drawn from both sides
+  if (settings.cull_back_faces) return true;
+  const uint32_t object = gpu.triangle_object[triangle];
+  return object < settings.cull_back_objects.size() && settings.cull_back_objects[object] != 0;
 }
 
 void Renderer::Impl::use_run(int mode, GLuint tex, bool blend_per_run, float alpha_cutoff) {

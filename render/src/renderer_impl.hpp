@@ -152,6 +152,9 @@ struct Renderer::Impl {
   /// u_textured, u_alpha_cutoff, `tex` on unit 0, and the mode's blend function when `blend_per_run`.
   void use_run(int mode, GLuint tex, bool blend_per_run, float alpha_cutoff = 0.0f);
   static float alpha_cutoff(const GpuModel& gpu, uint32_t triangle, const RenderSettings& settings);
+  /// Whether the triangle's back face is culled: opaque, and cull_back_faces or its object's
+  /// cull_back_objects entry.
+  static bool culled(const GpuModel& gpu, uint32_t triangle, const RenderSettings& settings);
   void draw_full_screen(int composite, int mode);
 
   /// Starts one peel layer: binds the layer FBO with `depth` as its depth target and depth writes on (the

@@ -263,5 +263,31 @@ TEST(Mirror, TheMirrorSceneMatchesTheRayCastFromEveryCamera) {
   }
 }
 
+// Culling per object (glTF doubleSided false): only the objects marked lose their back faces, in the
+// raster path and in the ray cast alike; without the marks both squares are drawn.
+TEST(Culling, OnlyTheObjectsMarkedLoseTheirBackFaces) {
+  ModelBuilder b;
+  b.square(b.object({0.5f, 0.5f, 0.5f, 0.3f}), -3.5, 0.0, -3.0, 0.2);  // one translucent triangle pair
+  square(b, b.object(kRed, BlendMode::Over, false), -0.5, 0.0, 0.0, 0.3, true);  // back to the eye
+  square(b, b.object(kBlue, BlendMode::Over, false), 0.5, 0.0, 0.0, 0.3, true);  // back to the eye
+  const BspModel model = b.build();
+  Camera camera;
+  camera.eye = {0.0, 0.0, 3.0};
+  camera.target = {0.0, 0.0, 0.0};
+  RenderSettings s = test::small_settings(kSize);
+  static Renderer renderer;
+  const std::vector<uint32_t> order = test::iota_order(model.translucent_triangles);
+  const Image both = renderer.draw_sorted(model, camera, order, s).image;
+  EXPECT_GT(count(both, {255, 0, 0}), 100u);
+  EXPECT_GT(count(both, {0, 0, 255}), 100u);
+  s.cull_back_objects = {0, 1, 0};
+  const Image culled = renderer.draw_sorted(model, camera, order, s).image;
+  EXPECT_EQ(count(culled, {255, 0, 0}), 0u);
+  EXPECT_EQ(count(culled, {0, 0, 255}), count(both, {0, 0, 255}));
+  const Image reference = ray_cast(model, camera, s).image;
+  EXPECT_EQ(count(reference, {255, 0, 0}), 0u);
+  EXPECT_LE(compare_images(culled, reference).frac_gt2, 0.001);
+}
+
 }  // namespace
 }  // namespace lucent

@@ -100,6 +100,10 @@ struct RenderSettings {
   std::vector<float> alpha_cutoff;
   /// Opaque triangles facing away from the eye (clockwise on screen) are not drawn (GL_CULL_FACE).
   bool cull_back_faces = false;
+  /// Per object of the drawn model (BspModel::objects): nonzero culls that opaque object's back faces
+  /// (glTF `doubleSided` false: Material::double_sided of the scene it was built from, since .lbsp files
+  /// do not carry it). Translucent triangles are never culled.
+  std::vector<uint8_t> cull_back_objects;
   /// Planar mirrors (planar_mirror.cpp), one bounce: drawn by the sorted methods (draw_sorted_mirrored,
   /// and render_method's bsp, unsorted, object, triangle) and by ray_cast; every other method throws
   /// std::invalid_argument when this is not empty.
