@@ -44,6 +44,7 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 add_subdirectory(geometry)
 add_subdirectory(runtime)
+add_subdirectory(gl)
 add_subdirectory(builder)
 add_subdirectory(render)
 add_subdirectory(cli)
