@@ -192,6 +192,33 @@ TEST(GlModel, MatchesTheRenderersSortedDrawWithBlendingPerObject) {
   }
 }
 
+TEST(GlModel, VerticesSharedByTwoObjectsGetEachObjectsColour) {
+  Scene3 s = pinwheel({BlendMode::Over});
+  // Every second triangle of object 0 goes to a new object of another colour and mode, so that vertices
+  // the builder shared within object 0 are now shared by two objects (GlModel splits them).
+  BspObject other = s.model.objects[0];
+  other.base_rgba[0] = 0.2f;
+  other.base_rgba[1] = 0.9f;
+  other.base_rgba[3] = 0.7f;
+  other.blend = uint8_t(BlendMode::Premultiplied);
+  s.model.objects.push_back(other);
+  bool odd = false;
+  for (uint32_t& o : s.model.triangle_object)
+    if (o == 0 && (odd = !odd)) o = uint32_t(s.model.objects.size() - 1);
+  std::vector<int64_t> owner(s.model.vertex_count(), -1);
+  bool shared = false;
+  for (std::size_t t = 0; t < s.model.triangle_count(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      int64_t& v = owner[s.model.indices[3 * t + k]];
+      shared |= v >= 0 && v != s.model.triangle_object[t];
+      v = s.model.triangle_object[t];
+    }
+  ASSERT_TRUE(shared);
+  const ImageMetrics m = compare_images(draw_gl(s, false), reference(s));
+  std::printf("  shared vertices split: max %d  >2: %.4f%%\n", m.max_abs, 100.0 * m.frac_gt2);
+  EXPECT_LE(m.frac_gt2, 0.002);
+}
+
 TEST(GlModel, TheReversedOrderDiffersVisibly) {
   const Scene3 s = pinwheel({BlendMode::Over});
   const Image expected = reference(s);

@@ -16,6 +16,7 @@
 //                `mvp` maps the model's stored positions (world minus model.origin) to clip space; for
 //                a moving model (SceneOrder) give update() SceneOrder::local_view(i, view) and fold the
 //                model's transform into mvp, and draw the models in SceneOrder::order(view)'s order.
+//   moved from:  only destroy or assign to it.
 //   destroy:     with the same context (or one sharing its objects) current; the GL objects are deleted.
 //
 // What draw() draws. Colour = vertex colour x the object's base RGBA (BspObject::base_rgba, baked into
@@ -25,10 +26,11 @@
 // on (GL_LESS), depth writes on and no blending, with the caller's face culling; the translucent ones
 // after them in the last update()'s order, depth test on (GL_LESS), depth writes off, culling off and
 // blending per object as BspObject::blend says (c the shaded colour, a its alpha):
-//   over (0)           writes (c, a)           colour SRC_ALPHA, ONE_MINUS_SRC_ALPHA; alpha ONE,
-//   ONE_MINUS_SRC_ALPHA premultiplied (1)  writes (a c, a)         colour ONE, ONE_MINUS_SRC_ALPHA; alpha
-//   ONE, ONE_MINUS_SRC_ALPHA transmit (2)       writes (c, a |n.v|)     colour ONE, SRC_ALPHA; alpha ZERO,
-//   ONE additive (3)       writes (c, a)           colour SRC_ALPHA, ONE;                 alpha ZERO, ONE
+//   mode               writes        colour factors (src, dst)        alpha factors (src, dst)
+//   over (0)           (c, a)        SRC_ALPHA, ONE_MINUS_SRC_ALPHA   ONE, ONE_MINUS_SRC_ALPHA
+//   premultiplied (1)  (a c, a)      ONE, ONE_MINUS_SRC_ALPHA         ONE, ONE_MINUS_SRC_ALPHA
+//   transmit (2)       (c, a |n.v|)  ONE, SRC_ALPHA                   ZERO, ONE
+//   additive (3)       (c, a)        SRC_ALPHA, ONE                   ZERO, ONE
 // (n the face normal, v towards the eye: the same operators as lucent_render's sorted draw, whose images
 // lucent_gl reproduces; tests/gl compares them). Consecutive triangles of one mode are one
 // glDrawElements call.
