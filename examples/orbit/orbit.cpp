@@ -152,7 +152,7 @@ int main(int argc, char** argv) {
     }  // the GL objects are deleted while the context is current
     write_png("sheet.png", sheet, sheet_width, (kFrames / kColumns) * kSize / 2, false);
     OSMesaDestroyContext(context);
-    std::printf("%d frames and sheet.png; %zu index bytes uploaded in all (%zu a full upload)\n", kFrames,
+    std::printf("%d frames and sheet.png; %zu index bytes uploaded in all (a full upload: %zu)\n", kFrames,
                 bytes, 3 * sizeof(uint32_t) * model.translucent_triangles);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "orbit: %s\n", e.what());
