@@ -68,8 +68,8 @@ install(TARGETS lucent_runtime lucent_runtime_shared EXPORT lucentTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES include/lucent/runtime.hpp include/lucent/runtime.h include/lucent/atomic_file.hpp
-  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lucent)
+# Every public header (runtime.hpp includes scene_order.hpp, so one left out breaks the package).
+install(DIRECTORY include/lucent DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(LUCENT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/lucent)
 install(EXPORT lucentTargets NAMESPACE lucent:: DESTINATION ${LUCENT_CMAKE_DIR})
 include(CMakePackageConfigHelpers)
