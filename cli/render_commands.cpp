@@ -3,6 +3,7 @@
 // INPUT is a scene or mesh (loaded, then built in memory when a method needs the BSP) or a .lbsp (read;
 // it then serves as the "original" too, so the baselines sort its fragments). Scenes without cameras
 // get default_cameras(bounds).
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -35,7 +36,8 @@ struct Models {
   std::vector<Camera> cameras;
   std::vector<float> alpha_cutoff;         ///< per object: Material::alpha_cutoff (a .lbsp does not carry it)
   std::vector<uint8_t> cull_back_objects;  ///< per object: !Material::double_sided (likewise)
-  std::vector<Mirror> mirrors;             ///< the scene's, unless --no-mirrors
+  std::vector<std::array<TextureWrap, 2>> texture_wrap;  ///< per object: Material::wrap_s, wrap_t
+  std::vector<Mirror> mirrors;                           ///< the scene's, unless --no-mirrors
 };
 
 Models load_models(const InputArgs& input, const BuildOptions& build, bool need_bsp) {
@@ -66,6 +68,7 @@ Models load_models(const InputArgs& input, const BuildOptions& build, bool need_
     for (const Object& o : scene.objects) {
       m.alpha_cutoff.push_back(o.material.alpha_cutoff);
       m.cull_back_objects.push_back(o.material.double_sided ? 0 : 1);
+      m.texture_wrap.push_back({o.material.wrap_s, o.material.wrap_t});
     }
   }
   if (m.cameras.empty() && !bounds.empty()) m.cameras = default_cameras(bounds);
@@ -118,6 +121,7 @@ int run(const RenderCommand& c) {
   settings.mirrors = m.mirrors;
   settings.alpha_cutoff = m.alpha_cutoff;
   settings.cull_back_objects = m.cull_back_objects;
+  settings.texture_wrap = m.texture_wrap;
   Renderer renderer;
   MethodResult r = render_method(renderer, c.method, m.original, m.has_bsp ? &m.bsp : nullptr, camera,
                                  settings, c.max_layers);
@@ -157,6 +161,7 @@ int run(const CompareCommand& c) {
   options.camera = choose_camera(m, c.camera);
   options.settings.alpha_cutoff = m.alpha_cutoff;
   options.settings.cull_back_objects = m.cull_back_objects;
+  options.settings.texture_wrap = m.texture_wrap;
   options.settings.mirrors = m.mirrors;
 
   std::vector<CompareRow> rows;

@@ -393,7 +393,37 @@ class GltfReader {
       fail(e, "unknown alphaMode '" + mat.alphaMode + "' (expected OPAQUE, MASK or BLEND)");
     }
     const int tex = mat.pbrMetallicRoughness.baseColorTexture.index;
-    if (tex >= 0) m.texture = texture_path(tex, e + ".pbrMetallicRoughness.baseColorTexture");
+    if (tex >= 0) {
+      const std::string te = e + ".pbrMetallicRoughness.baseColorTexture";
+      m.texture = texture_path(tex, te);
+      sampler_wraps(tex, m);
+    }
+  }
+
+  // The wrap modes of texture `index`'s sampler (none: repeat, as glTF says).
+  void sampler_wraps(int index, Material& m) {
+    const int sampler = model_.textures[std::size_t(index)].sampler;
+    if (sampler < 0) return;
+    if (std::size_t(sampler) >= model_.samplers.size())
+      fail("textures[" + std::to_string(index) + "]",
+           "sampler " + std::to_string(sampler) + " does not exist");
+    const tinygltf::Sampler& s = model_.samplers[std::size_t(sampler)];
+    const std::string e = "samplers[" + std::to_string(sampler) + "]";
+    m.wrap_s = wrap_mode(s.wrapS, e + ".wrapS");
+    m.wrap_t = wrap_mode(s.wrapT, e + ".wrapT");
+  }
+
+  TextureWrap wrap_mode(int gl_enum, const std::string& element) {
+    switch (gl_enum) {
+      case TINYGLTF_TEXTURE_WRAP_REPEAT:
+        return TextureWrap::Repeat;
+      case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE:
+        return TextureWrap::ClampToEdge;
+      case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT:
+        return TextureWrap::MirroredRepeat;
+      default:
+        fail(element, "unknown wrap mode " + std::to_string(gl_enum) + " (expected 10497, 33071 or 33648)");
+    }
   }
 
   // The PNG file of texture `index`, or "" (with a warning) when its image is missing or not PNG.

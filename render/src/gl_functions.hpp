@@ -35,6 +35,10 @@
   X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                     \
   X(PFNGLTEXIMAGE2DPROC, TexImage2D)                           \
   X(PFNGLTEXPARAMETERIPROC, TexParameteri)                     \
+  X(PFNGLGENSAMPLERSPROC, GenSamplers)                         \
+  X(PFNGLDELETESAMPLERSPROC, DeleteSamplers)                   \
+  X(PFNGLSAMPLERPARAMETERIPROC, SamplerParameteri)             \
+  X(PFNGLBINDSAMPLERPROC, BindSampler)                         \
   X(PFNGLCREATESHADERPROC, CreateShader)                       \
   X(PFNGLSHADERSOURCEPROC, ShaderSource)                       \
   X(PFNGLCOMPILESHADERPROC, CompileShader)                     \

@@ -19,6 +19,7 @@
 // and clipped in double to the mirror's front half-space, which is exactly what the reflected rays
 // meet; see trace_with_mirrors.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iterator>
 #include <map>
@@ -68,14 +69,27 @@ struct Texture {
   int width = 0, height = 0;
   std::vector<uint8_t> rgba;  // row 0 = v 0 (the bottom of the picture), as GL stores it
 
-  // GL_LINEAR with GL_REPEAT at level 0.
-  glm::dvec4 sample(glm::dvec2 uv) const {
+  // GL_LINEAR at level 0 with the wrap modes along u and v (GL 4.5, 8.14.2: the texel index i
+  // wraps as repeat, clamps to [0, n - 1], or mirrors with period 2n).
+  glm::dvec4 sample(glm::dvec2 uv, std::array<TextureWrap, 2> modes) const {
     const double s = uv.x * width - 0.5, t = uv.y * height - 0.5;
     const double fs = std::floor(s), ft = std::floor(t);
     const double a = s - fs, b = t - ft;
-    auto wrap = [](double i, int n) { return int(((long long)(i) % n + n) % n); };
-    const int x0 = wrap(fs, width), x1 = wrap(fs + 1, width), y0 = wrap(ft, height),
-              y1 = wrap(ft + 1, height);
+    auto wrap = [](double i, int n, TextureWrap mode) {
+      const long long k = (long long)(i);
+      switch (mode) {
+        case TextureWrap::ClampToEdge:
+          return int(std::clamp<long long>(k, 0, n - 1));
+        case TextureWrap::MirroredRepeat: {
+          const long long m = ((k % (2LL * n)) + 2LL * n) % (2LL * n);
+          return int(m < n ? m : 2LL * n - 1 - m);
+        }
+        default:
+          return int((k % n + n) % n);
+      }
+    };
+    const int x0 = wrap(fs, width, modes[0]), x1 = wrap(fs + 1, width, modes[0]),
+              y0 = wrap(ft, height, modes[1]), y1 = wrap(ft + 1, height, modes[1]);
     auto texel = [&](int x, int y) {
       const uint8_t* p = &rgba[(std::size_t(y) * std::size_t(width) + std::size_t(x)) * 4];
       return glm::dvec4(p[0], p[1], p[2], p[3]) / 255.0;
@@ -312,7 +326,13 @@ class RayCaster {
       at += bary[k] * p[k];
       if (has_uvs) uv += bary[k] * glm::dvec2(model_.uvs[2 * v], model_.uvs[2 * v + 1]);
     }
-    if (!o.texture.empty()) base *= textures_.at(o.texture).sample(uv);
+    if (!o.texture.empty()) {
+      const uint32_t object = model_.triangle_object[t];
+      const std::array<TextureWrap, 2> modes = object < settings_.texture_wrap.size()
+                                                   ? settings_.texture_wrap[object]
+                                                   : std::array<TextureWrap, 2>{};
+      base *= textures_.at(o.texture).sample(uv, modes);
+    }
     glm::dvec3 c(base);
     if (settings_.shading == Shading::Lit) {
       const double nl = glm::length(normal) > 0.0 ? std::abs(glm::dot(glm::normalize(normal), light_)) : 0.0;

@@ -325,6 +325,9 @@ void Renderer::forget_models() {
   impl_->models.clear();
   for (auto& t : impl_->textures) gl::DeleteTextures(1, &t.second);
   impl_->textures.clear();
+  for (auto& row : impl_->samplers)
+    for (GLuint& s : row)
+      if (s) gl::DeleteSamplers(1, &s), s = 0;
 }
 
 // ---- Impl -------------------------------------------------------------------------------------------
@@ -363,6 +366,9 @@ Renderer::Impl::~Impl() {
     gl::DeleteVertexArrays(1, &m.vao);
   }
   for (auto& t : textures) gl::DeleteTextures(1, &t.second);
+  for (auto& row : samplers)
+    for (GLuint& s : row)
+      if (s) gl::DeleteSamplers(1, &s);
   resize(0, 0);
   release_abuffer();
   release_dual_targets();
@@ -682,11 +688,13 @@ void Renderer::Impl::draw_model_range(const GpuModel& gpu, uint32_t first, uint3
     const GLuint tex = gpu.triangle_texture[i];
     const float cutoff = alpha_cutoff(gpu, i, settings);
     const bool cull = culled(gpu, i, settings);
+    const std::array<TextureWrap, 2> wrap = texture_wrap(gpu, i, settings);
     uint32_t j = i + 1;
     while (j < end && gpu.triangle_texture[j] == tex && alpha_cutoff(gpu, j, settings) == cutoff &&
-           culled(gpu, j, settings) == cull && (!blend_per_run || effective_mode(gpu, j, settings) == mode))
+           culled(gpu, j, settings) == cull && texture_wrap(gpu, j, settings) == wrap &&
+           (!blend_per_run || effective_mode(gpu, j, settings) == mode))
       ++j;
-    use_run(mode, tex, blend_per_run, cutoff);
+    use_run(mode, tex, blend_per_run, cutoff, wrap);
     if (cull)
       gl::Enable(GL_CULL_FACE);
     else
@@ -694,6 +702,7 @@ void Renderer::Impl::draw_model_range(const GpuModel& gpu, uint32_t first, uint3
     gl::DrawArrays(GL_TRIANGLES, GLint(3 * i), GLsizei(3 * (j - i)));
     i = j;
   }
+  gl::BindSampler(0, 0);  // the other passes sample unit 0 with their textures' own state
 }
 
 void Renderer::Impl::draw_order(const GpuModel& gpu, const std::vector<uint32_t>& order,
@@ -716,15 +725,18 @@ void Renderer::Impl::draw_order(const GpuModel& gpu, const std::vector<uint32_t>
   while (i < order.size()) {
     const int mode = effective_mode(gpu, order[i], settings);
     const GLuint tex = gpu.triangle_texture[order[i]];
+    const std::array<TextureWrap, 2> wrap = texture_wrap(gpu, order[i], settings);
     std::size_t j = i + 1;
     while (j < order.size() && gpu.triangle_texture[order[j]] == tex &&
+           texture_wrap(gpu, order[j], settings) == wrap &&
            (!blend_per_run || effective_mode(gpu, order[j], settings) == mode))
       ++j;
-    use_run(mode, tex, blend_per_run);
+    use_run(mode, tex, blend_per_run, 0.0f, wrap);
     gl::DrawElements(GL_TRIANGLES, GLsizei(3 * (j - i)), GL_UNSIGNED_INT,
                      reinterpret_cast<const void*>(3 * i * sizeof(uint32_t)));
     i = j;
   }
+  gl::BindSampler(0, 0);
 }
 
 float Renderer::Impl::alpha_cutoff(const GpuModel& gpu, uint32_t triangle, const RenderSettings& settings) {
@@ -739,12 +751,42 @@ bool Renderer::Impl::culled(const GpuModel& gpu, uint32_t triangle, const Render
   return object < settings.cull_back_objects.size() && settings.cull_back_objects[object] != 0;
 }
 
-void Renderer::Impl::use_run(int mode, GLuint tex, bool blend_per_run, float alpha_cutoff) {
+std::array<TextureWrap, 2> Renderer::Impl::texture_wrap(const GpuModel& gpu, uint32_t triangle,
+                                                        const RenderSettings& settings) {
+  const uint32_t object = gpu.triangle_object[triangle];
+  if (object < settings.texture_wrap.size()) return settings.texture_wrap[object];
+  return {TextureWrap::Repeat, TextureWrap::Repeat};
+}
+
+GLuint Renderer::Impl::sampler(std::array<TextureWrap, 2> wrap) {
+  GLuint& s = samplers[int(wrap[0])][int(wrap[1])];
+  if (s) return s;
+  auto gl_wrap = [](TextureWrap w) -> GLint {
+    switch (w) {
+      case TextureWrap::ClampToEdge:
+        return GL_CLAMP_TO_EDGE;
+      case TextureWrap::MirroredRepeat:
+        return GL_MIRRORED_REPEAT;
+      default:
+        return GL_REPEAT;
+    }
+  };
+  gl::GenSamplers(1, &s);
+  gl::SamplerParameteri(s, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  gl::SamplerParameteri(s, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  gl::SamplerParameteri(s, GL_TEXTURE_WRAP_S, gl_wrap(wrap[0]));
+  gl::SamplerParameteri(s, GL_TEXTURE_WRAP_T, gl_wrap(wrap[1]));
+  return s;
+}
+
+void Renderer::Impl::use_run(int mode, GLuint tex, bool blend_per_run, float alpha_cutoff,
+                             std::array<TextureWrap, 2> wrap) {
   gl::Uniform1i(uniform(false, "u_mode"), mode);
   gl::Uniform1f(uniform(false, "u_alpha_cutoff"), alpha_cutoff);
   gl::Uniform1i(uniform(false, "u_textured"), tex ? 1 : 0);
   gl::ActiveTexture(GL_TEXTURE0);
   gl::BindTexture(GL_TEXTURE_2D, tex);
+  gl::BindSampler(0, tex ? sampler(wrap) : 0);  // unbound again when the runs end
   if (blend_per_run) set_blend(mode);
 }
 

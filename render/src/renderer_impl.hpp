@@ -75,6 +75,9 @@ struct Renderer::Impl {
   std::vector<GpuModel> models;
   uint64_t use_counter = 0;
   std::map<std::string, GLuint> textures;
+  /// Sampler objects by wrap mode along u and v (TextureWrap), made on first use: an object's wrap
+  /// modes come with the settings of a draw, not with the uploaded model.
+  GLuint samplers[3][3] = {};
 
   GLuint program = 0, composite_program = 0, empty_vao = 0, index_buffer = 0, query = 0;
   std::map<std::string, GLint> uniforms;  ///< "p:name" for program, "c:name" for composite
@@ -150,7 +153,11 @@ struct Renderer::Impl {
                   bool set_blend);
   /// State of one run (triangles sharing texture, alpha cut-off and, with `blend_per_run`, mode): u_mode,
   /// u_textured, u_alpha_cutoff, `tex` on unit 0, and the mode's blend function when `blend_per_run`.
-  void use_run(int mode, GLuint tex, bool blend_per_run, float alpha_cutoff = 0.0f);
+  void use_run(int mode, GLuint tex, bool blend_per_run, float alpha_cutoff = 0.0f,
+               std::array<TextureWrap, 2> wrap = {TextureWrap::Repeat, TextureWrap::Repeat});
+  GLuint sampler(std::array<TextureWrap, 2> wrap);
+  static std::array<TextureWrap, 2> texture_wrap(const GpuModel& gpu, uint32_t triangle,
+                                                 const RenderSettings& settings);
   static float alpha_cutoff(const GpuModel& gpu, uint32_t triangle, const RenderSettings& settings);
   /// Whether the triangle's back face is culled: opaque, and cull_back_faces or its object's
   /// cull_back_objects entry.

@@ -339,4 +339,23 @@ TEST(Gltf, BadInputNamesTheFileAndTheElement) {
 }
 
 }  // namespace
+TEST(Gltf, SamplerWrapModesReachTheMaterial) {
+  TempDir dir;
+  auto body = [](const std::string& wrap_s) {
+    return R"("bufferViews": [{"buffer": 0, "byteLength": 48}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"}],
+    "images": [{"uri": "missing.png"}], "samplers": [{"wrapS": )" +
+           wrap_s + R"(, "wrapT": 33648}], "textures": [{"source": 0, "sampler": 0}],
+    "materials": [{"name": "tiles", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+    "meshes": [{"name": "m", "primitives": [{"attributes": {"POSITION": 0}, "mode": 5, "material": 0}]}],
+    "nodes": [{"name": "n", "mesh": 0}], "scenes": [{"nodes": [0]}])";
+  };
+  const Scene s = load_scene(write_gltf(dir, "w.gltf", bytes_of(kQuad), body("33071")));
+  ASSERT_EQ(s.objects.size(), 1u);
+  EXPECT_EQ(s.objects[0].material.wrap_s, TextureWrap::ClampToEdge);
+  EXPECT_EQ(s.objects[0].material.wrap_t, TextureWrap::MirroredRepeat);
+  expect_input_error([&] { load_scene(write_gltf(dir, "bad.gltf", bytes_of(kQuad), body("1234"))); },
+                     {"bad.gltf", "samplers[0].wrapS"});
+}
+
 }  // namespace lucent

@@ -477,4 +477,38 @@ TEST(Renderer, RejectsBadOrdersAndSettings) {
 }
 
 }  // namespace
+TEST(Textures, WrapModesAreTheObjectsSamplers) {
+  // A 2x2 texture (red, green / blue, white) on a quad whose UVs run from -1 to 2: repeat, clamp and
+  // mirrored repeat each give another picture, and the ray cast samples as the rasteriser does.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "lucent_render_wrap_test";
+  std::filesystem::create_directories(dir);
+  const std::string png = (dir / "quadrants.png").string();
+  Image quadrants(2, 2);
+  const uint8_t colours[4][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {255, 255, 255}};
+  for (int k = 0; k < 4; ++k) {
+    uint8_t* p = quadrants.pixel(k % 2, k / 2);
+    p[0] = colours[k][0], p[1] = colours[k][1], p[2] = colours[k][2], p[3] = 255;
+  }
+  write_png(png, quadrants);
+  ModelBuilder b;
+  const uint32_t o = b.object({1.0f, 1.0f, 1.0f, 1.0f}, BlendMode::Over, false, png);
+  const glm::dvec3 p0(-1, -1, 0), p1(1, -1, 0), p2(1, 1, 0), p3(-1, 1, 0);
+  b.triangle(o, {p0, {-1, -1}}, {p1, {2, -1}}, {p2, {2, 2}});
+  b.triangle(o, {p0, {-1, -1}}, {p2, {2, 2}}, {p3, {-1, 2}});
+  const BspModel model = b.build();
+  Renderer r;
+  const Camera cam = test::front_camera(3.0, true);
+  std::vector<Image> images;
+  for (TextureWrap w : {TextureWrap::Repeat, TextureWrap::ClampToEdge, TextureWrap::MirroredRepeat}) {
+    RenderSettings s = test::small_settings(64);
+    s.texture_wrap = {{w, w}};
+    images.push_back(r.draw_sorted(model, cam, {}, s).image);
+    const ImageMetrics against_ray_cast = compare_images(images.back(), ray_cast(model, cam, s).image);
+    EXPECT_LE(against_ray_cast.frac_gt2, 0.02) << "wrap " << int(w) << ", max " << against_ray_cast.max_abs;
+  }
+  EXPECT_GT(compare_images(images[0], images[1]).frac_gt8, 0.2);
+  EXPECT_GT(compare_images(images[0], images[2]).frac_gt8, 0.2);
+  EXPECT_GT(compare_images(images[1], images[2]).frac_gt8, 0.2);
+}
+
 }  // namespace lucent

@@ -34,6 +34,13 @@ enum class BlendMode : uint8_t {
   Additive = 3,       ///< (SRC_ALPHA, ONE): order independent, the control
 };
 
+/// How texture coordinates outside [0, 1] are read (GL's and glTF's sampler wrap modes).
+enum class TextureWrap : uint8_t {
+  Repeat = 0,          ///< GL_REPEAT (the default of OBJ and glTF)
+  ClampToEdge = 1,     ///< GL_CLAMP_TO_EDGE
+  MirroredRepeat = 2,  ///< GL_MIRRORED_REPEAT
+};
+
 struct Material {
   glm::vec4 base_rgba{1.0f, 1.0f, 1.0f, 0.5f};  ///< multiplied with the vertex colour (when present)
   std::string texture;                          ///< RGBA PNG, path as resolved at load; empty = none
@@ -42,6 +49,8 @@ struct Material {
   /// base_rgba x texel) is below it are not drawn. Never affects the BSP.
   float alpha_cutoff = 0.0f;
   bool double_sided = true;  ///< false (glTF doubleSided false): back faces of opaque geometry are culled
+  TextureWrap wrap_s = TextureWrap::Repeat;  ///< the texture's sampler along u (glTF wrapS)
+  TextureWrap wrap_t = TextureWrap::Repeat;  ///< the texture's sampler along v (glTF wrapT)
 };
 
 /// Indexed triangle mesh. Attribute arrays are either empty or exactly positions.size() long.

@@ -40,6 +40,7 @@
 // names, mismatched image sizes) throw std::invalid_argument.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -104,6 +105,9 @@ struct RenderSettings {
   /// (glTF `doubleSided` false: Material::double_sided of the scene it was built from, since .lbsp files
   /// do not carry it). Translucent triangles are never culled.
   std::vector<uint8_t> cull_back_objects;
+  /// Per object of the drawn model: its texture's wrap modes along u and v (Material::wrap_s and
+  /// wrap_t of the scene it was built from; .lbsp files do not carry them). Missing: repeat.
+  std::vector<std::array<TextureWrap, 2>> texture_wrap;
   /// Planar mirrors (planar_mirror.cpp), one bounce: drawn by the sorted methods (draw_sorted_mirrored,
   /// and render_method's bsp, unsorted, object, triangle) and by ray_cast; every other method throws
   /// std::invalid_argument when this is not empty.
