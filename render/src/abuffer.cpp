@@ -50,6 +50,15 @@ layout(binding = 0, offset = 4) uniform atomic_uint u_abuffer_dropped;
 uniform int u_width;
 const int kMaxFragments = 64;
 void abuffer_resolve(ivec2 px) {
+  // Helper invocations write nothing, so they skip the walk. They must: llvmpipe (Mesa 22.3) clips the
+  // full-screen triangle to the viewport and draws it as two, and where helpers of the 2x2 quads along
+  // that diagonal walked their lists too, the covered pixels beside them composited wrong sums (0.6% of
+  // the pixels of spot.obj at 256 x 256, all on the diagonal; peel and the ray cast agree there).
+  if (gl_HelperInvocation) {
+    o_color = vec4(0.0, 0.0, 0.0, 1.0);
+    o_extra = vec4(0.0, 0.0, 0.0, 1.0);
+    return;
+  }
   vec4 value[kMaxFragments];
   vec2 alpha[kMaxFragments];
   float depth[kMaxFragments];

@@ -8,6 +8,7 @@
 
 #include "lucent/build.hpp"
 #include "lucent/render.hpp"
+#include "support/data.hpp"
 #include "test_models.hpp"
 
 namespace lucent {
@@ -131,6 +132,45 @@ TEST(Methods, ABufferReportsOverflowAndTheErrorShows) {
   EXPECT_EQ(small.stats.fragments + small.stats.overflow, sized.stats.fragments);
   EXPECT_GT(compare_images(small.image, c.reference).frac_gt2, 0.05);
   EXPECT_GT(compare_images(small.image, sized.image).frac_gt2, 0.05);
+}
+
+// Every generated scene (at kSize) and every mesh of data/meshes coloured by face (at 256 x 256: the
+// pixels where a rasterised edge and the ray disagree are a share of about 0.1 / size of the image here):
+// the ray cast, abuffer, peel and peel-dual agree to 0.1% of pixels off by more than 2.
+TEST(Methods, ABufferPeelAndDualPeelMatchTheRayCastOnScenesAndMeshes) {
+  Renderer renderer;
+  auto check = [&](const std::string& name, const BspModel& model, const Camera& camera,
+                   const RenderSettings& s, const Image& reference) {
+    const RenderResult abuffer = renderer.abuffer(model, camera, s);
+    EXPECT_EQ(abuffer.stats.overflow, 0u) << name;
+    EXPECT_LE(compare_images(abuffer.image, reference).frac_gt2, 0.001) << name;
+    EXPECT_LE(compare_images(renderer.peel_back_to_front(model, camera, s).image, reference).frac_gt2, 0.001)
+        << name;
+    EXPECT_LE(compare_images(renderer.peel_dual(model, camera, s).image, reference).frac_gt2, 0.001) << name;
+  };
+  for (const char* name : kScenes) {
+    const Case& c = scene_case(name);
+    check(name, c.original, c.camera, test::small_settings(kSize), c.reference);
+  }
+  for (const char* mesh : {"bones.off", "elephant.off", "mask_cone.off", "pig.off", "spot.obj",
+                           "teapot_npm.off", "tetra_intersected_by_triangle.off"}) {
+    LoadOptions options;
+    options.color_by = ColorBy::Face;
+    const Scene scene = load_scene(test::mesh_path(mesh), options);
+    const BspModel model = flat_model(scene);
+    const Camera camera = first_camera(scene);
+    const RenderSettings s = test::small_settings(256);
+    const Image reference = ray_cast(model, camera, s).image;
+    check(mesh, model, camera, s, reference);
+    // The comparison can fail: with a pool of a tenth of a node per pixel (a third of what
+    // the mesh needs), abuffer reports the fragments it
+    // dropped, and they show.
+    if (std::string(mesh) == "spot.obj") {
+      const RenderResult small = renderer.abuffer(model, camera, s, 0.1);
+      EXPECT_GT(small.stats.overflow, 0u);
+      EXPECT_GT(compare_images(small.image, reference).frac_gt2, 0.01);
+    }
+  }
 }
 
 TEST(Methods, WeightedBlendedIsApproximateOnCyclicScenes) {
