@@ -7,13 +7,17 @@
 // planes (as depth_complexity() does), so a pixel's ray becomes the vertical segment x = sx, y = sy,
 // z in [0, 1] of window space: projective maps keep lines straight, and window depth is the depth the
 // GL methods compare. The AABB tree (Epick: exact predicates) lists every projected triangle the
-// segment touches; each is then tested with the rasteriser's top-left rule, so a sample on an edge that
-// two triangles share belongs to exactly one of them (as on the GPU), and its depth and perspective-
-// correct barycentrics are computed in double. The nearest opaque hit ends the ray; translucent hits in
-// front of it are sorted far to near and blended in double with the blend equations of draw_sorted
-// (render.hpp), each result clamped to [0, 1] as the RGBA8 target clamps it, rounded to 8 bits once at
-// the end. Alpha textures are sampled as GL samples them (bilinear, repeat, no mipmaps, v = 0 at the
-// bottom of the picture). N x N samples per pixel (a regular grid) are averaged before rounding.
+// segment touches; each is then tested with exact orientation predicates and the rasteriser's top-left
+// rule, so a sample on or within rounding of an edge that two triangles share belongs to exactly one of
+// them (as on the GPU: each surface crossing is counted once), and its depth and perspective-correct
+// barycentrics are computed in double. An edge is exactly shared when both triangles keep its projected
+// corners; where the near or far plane (or a mirror's plane) cuts it, each side computes the cut point
+// itself, and a sample within rounding of that cut edge may fall in both or neither. The nearest opaque
+// hit ends the ray; translucent hits in front of it are sorted far to near and blended in double with
+// the blend equations of draw_sorted (render.hpp), each result clamped to [0, 1] as the RGBA8 target
+// clamps it, rounded to 8 bits once at the end. Textures are sampled as GL samples them (bilinear, the
+// sampler's wrap modes, no mipmaps, v = 0 at the bottom of the picture). N x N samples per pixel (a
+// regular grid) are averaged before rounding.
 // Rows are shared among threads with TBB; the result does not depend on the thread count.
 // Mirrors (one bounce): a mirror's reflection is the scene projected with the reflection premultiplied
 // and clipped in double to the mirror's front half-space, which is exactly what the reflected rays
@@ -230,14 +234,22 @@ class RayCaster {
   }
 
  private:
+  // Whether the sample lies in the triangle, decided exactly: each edge's side is CGAL's exact
+  // orientation predicate, which is antisymmetric (the two triangles of a shared edge see opposite signs,
+  // where the rounded edge functions can both be positive or both negative within an ulp of the edge),
+  // and a sample exactly on an edge goes to the triangle that owns it. `l` gets the barycentric
+  // coordinates in double.
   static bool covers(const ScreenTriangle& s, double sx, double sy, double l[3]) {
-    const double w0 = edge_function(s.v[1], s.v[2], sx, sy), w1 = edge_function(s.v[2], s.v[0], sx, sy),
-                 w2 = edge_function(s.v[0], s.v[1], sx, sy);
-    if (w0 < 0 || w1 < 0 || w2 < 0) return false;
-    if ((w0 == 0 && !s.own[0]) || (w1 == 0 && !s.own[1]) || (w2 == 0 && !s.own[2])) return false;
-    l[0] = w0 / s.area;
-    l[1] = w1 / s.area;
-    l[2] = w2 / s.area;
+    const K::Point_2 p(sx, sy);
+    for (int k = 0; k < 3; ++k) {
+      const ScreenVertex& a = s.v[(k + 1) % 3];
+      const ScreenVertex& b = s.v[(k + 2) % 3];
+      const CGAL::Orientation side = CGAL::orientation(K::Point_2(a.x, a.y), K::Point_2(b.x, b.y), p);
+      if (side == CGAL::RIGHT_TURN || (side == CGAL::COLLINEAR && !s.own[k])) return false;
+    }
+    l[0] = std::max(0.0, edge_function(s.v[1], s.v[2], sx, sy)) / s.area;
+    l[1] = std::max(0.0, edge_function(s.v[2], s.v[0], sx, sy)) / s.area;
+    l[2] = std::max(0.0, edge_function(s.v[0], s.v[1], sx, sy)) / s.area;
     return true;
   }
 
@@ -265,19 +277,23 @@ class RayCaster {
           s.w[k] = c.w;
           s.bary[k] = poly[fan[k]].second;
         }
+        // The winding is the exact orientation, so that covers() sees a counter-clockwise triangle.
         s.area = edge_function(s.v[0], s.v[1], s.v[2].x, s.v[2].y);
         if (!ok || s.area == 0 || !std::isfinite(s.area)) continue;
+        const CGAL::Orientation winding = CGAL::orientation(
+            K::Point_2(s.v[0].x, s.v[0].y), K::Point_2(s.v[1].x, s.v[1].y), K::Point_2(s.v[2].x, s.v[2].y));
+        if (winding == CGAL::COLLINEAR) continue;
         const bool opaque = t >= model_.translucent_triangles;
         const bool cull =
             settings_.cull_back_faces || (model_.triangle_object[t] < settings_.cull_back_objects.size() &&
                                           settings_.cull_back_objects[model_.triangle_object[t]] != 0);
-        if (opaque && cull && (s.area > 0) == clockwise_front_) continue;  // back face
-        if (s.area < 0) {  // counter-clockwise, as the top-left rule expects
+        if (opaque && cull && (winding == CGAL::LEFT_TURN) == clockwise_front_) continue;  // back face
+        if (winding == CGAL::RIGHT_TURN) {  // counter-clockwise, as the top-left rule expects
           std::swap(s.v[1], s.v[2]);
           std::swap(s.w[1], s.w[2]);
           std::swap(s.bary[1], s.bary[2]);
-          s.area = -s.area;
         }
+        s.area = std::abs(s.area);
         for (int k = 0; k < 3; ++k) s.own[k] = owns_edge(s.v[(k + 1) % 3], s.v[(k + 2) % 3]);
         screen_.push_back(s);
         triangles_.emplace_back(K::Point_3(s.v[0].x, s.v[0].y, s.v[0].z),

@@ -77,6 +77,53 @@ TEST(RayCast, SupersamplingAveragesEdges) {
   EXPECT_THROW(ray_cast(model, test::front_camera(), s, 17), std::invalid_argument);
 }
 
+// A fan of translucent triangles around the centre pixel of a 63 x 63 image, its spokes along lattice
+// directions (p, q) at exactly representable lengths: each spoke, an edge two triangles share, passes
+// through the pixel centres (31.5 + n p, 31.5 + n q) in exact arithmetic, and its projected ends are
+// rounded, so those samples lie within rounding of the edge (where the rounded edge functions of the
+// two triangles can both be positive, or both negative, for about 1% of such samples).
+TEST(RayCast, CountsEachSurfaceOnceOnSharedEdges) {
+  constexpr int kFan = 63;
+  const glm::ivec2 spokes[] = {{1, 0},   {3, 1},   {2, 1},  {1, 1},  {1, 2},  {1, 3},   {0, 1},   {-1, 3},
+                               {-1, 2},  {-1, 1},  {-2, 1}, {-3, 1}, {-1, 0}, {-3, -1}, {-2, -1}, {-1, -1},
+                               {-1, -2}, {-1, -3}, {0, -1}, {1, -3}, {1, -2}, {1, -1},  {2, -1},  {3, -1}};
+  const glm::vec4 colour(0.9f, 0.5f, 0.2f, 0.5f);
+  ModelBuilder b;
+  const uint32_t fan = b.object(colour);
+  const std::size_t n = std::size(spokes);
+  // Each spoke ends on the square |x|, |y| = 3 (past the image's edges), at a multiple of 1/8 of a unit:
+  // exact in float, so the ends are exactly on the lattice lines before the projection.
+  auto end = [&](std::size_t i) {
+    const glm::ivec2 d = spokes[i % n];
+    const double eighths = 24.0 / std::max(std::abs(d.x), std::abs(d.y));
+    return glm::dvec3(0.125 * eighths * d.x, 0.125 * eighths * d.y, 0.0);
+  };
+  for (std::size_t i = 0; i < n; ++i) b.triangle(fan, {glm::dvec3(0.0)}, {end(i)}, {end(i + 1)});
+  const BspModel model = b.build();
+  const Image image = ray_cast(model, test::front_camera(), test::small_settings(kFan)).image;
+  // Every sample on a spoke shows the fan once over the black background.
+  const glm::dvec3 once = double(colour.a) * glm::dvec3(colour);
+  const glm::dvec3 twice = double(colour.a) * glm::dvec3(colour) + (1.0 - colour.a) * once;
+  std::size_t samples = 0, wrong = 0;
+  for (const glm::ivec2& d : spokes)
+    for (int k = 1;; ++k) {
+      const int x = kFan / 2 + k * d.x, y = kFan / 2 + k * d.y;
+      if (x < 0 || y < 0 || x >= kFan || y >= kFan) break;
+      const uint8_t* p = image.pixel(x, kFan - 1 - y);
+      ++samples;
+      for (int c = 0; c < 3; ++c)
+        if (std::abs(p[c] - once[c] * 255.0) > 1.0) {
+          ++wrong;
+          break;
+        }
+    }
+  EXPECT_GT(samples, 300u);
+  EXPECT_EQ(wrong, 0u);
+  // A sample counted twice, or not at all, would be far off.
+  EXPECT_GT(std::abs(twice.r - once.r) * 255.0, 8.0);
+  EXPECT_GT(once.r * 255.0, 8.0);
+}
+
 struct Case {
   Scene scene;
   BspModel original;
