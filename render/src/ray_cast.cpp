@@ -13,10 +13,12 @@
 // barycentrics are computed in double. An edge is exactly shared when both triangles keep its projected
 // corners; where the near or far plane (or a mirror's plane) cuts it, each side computes the cut point
 // itself, and a sample within rounding of that cut edge may fall in both or neither. The nearest opaque
-// hit ends the ray; translucent hits in front of it are sorted far to near and blended in double with
-// the blend equations of draw_sorted (render.hpp), each result clamped to [0, 1] as the RGBA8 target
-// clamps it, rounded to 8 bits once at the end. Textures are sampled as GL samples them (bilinear, the
-// sampler's wrap modes, no mipmaps, v = 0 at the bottom of the picture). N x N samples per pixel (a
+// hit ends the ray, except that an opaque hit whose alpha is below its object's cut-off (glTF MASK,
+// RenderSettings::alpha_cutoff) is skipped, as the GL opaque pass discards it; translucent hits in front
+// of the nearest are sorted far to near and blended in double with the blend equations of draw_sorted
+// (render.hpp), each result clamped to [0, 1] as the RGBA8 target clamps it, rounded to 8 bits once at
+// the end. Textures are sampled as GL samples them (bilinear, the sampler's wrap modes, no mipmaps,
+// v = 0 at the bottom of the picture), for the colour and for the alpha test. N x N samples per pixel (a
 // regular grid) are averaged before rounding.
 // Rows are shared among threads with TBB; the result does not depend on the thread count.
 // Mirrors (one bounce): a mirror's reflection is the scene projected with the reflection premultiplied
@@ -142,14 +144,17 @@ class RayCaster {
  public:
   // `frame` projects the model (for a mirror's reflection: with the reflection premultiplied); only what
   // is on the positive side of `clip_plane` (relative to the model origin) is kept; with culling, the
-  // front faces are clockwise on screen when `clockwise_front` (a reflection), else counter-clockwise.
+  // front faces are clockwise on screen when `clockwise_front` (a reflection), else counter-clockwise;
+  // `alpha_test` applies settings.alpha_cutoff (false for a mirror's outline).
   RayCaster(const BspModel& model, const RenderSettings& settings, const detail::FrameTransform& frame,
-            const glm::dvec4& clip_plane = glm::dvec4(0.0, 0.0, 0.0, 1.0), bool clockwise_front = false)
+            const glm::dvec4& clip_plane = glm::dvec4(0.0, 0.0, 0.0, 1.0), bool clockwise_front = false,
+            bool alpha_test = true)
       : model_(model),
         settings_(settings),
         frame_(frame),
         clip_plane_(clip_plane),
-        clockwise_front_(clockwise_front) {
+        clockwise_front_(clockwise_front),
+        alpha_test_(alpha_test) {
     glm::dvec3 light(settings.light_direction[0], settings.light_direction[1], settings.light_direction[2]);
     light_ = glm::length(light) > 0.0 ? glm::normalize(light) : glm::dvec3(0.0, 0.0, 1.0);
     for (const BspObject& o : model.objects)
@@ -187,7 +192,9 @@ class RayCaster {
       for (int k = 0; k < 3; ++k) sum += (m[k] = l[k] / s.w[k]);
       const glm::dvec3 bary = (m[0] * s.bary[0] + m[1] * s.bary[1] + m[2] * s.bary[2]) / sum;
       int mode = 0;
-      const glm::dvec4 value = shade(s.source, bary, translucent, mode);
+      double alpha = 1.0;
+      const glm::dvec4 value = shade(s.source, bary, translucent, mode, alpha);
+      if (!translucent && alpha < alpha_cutoff(s.source)) continue;  // alpha test (glTF MASK)
       if (translucent) {
         hits.push_back({z, value, mode});
       } else {
@@ -310,8 +317,18 @@ class RayCaster {
     return glm::dvec3(model_.positions[3 * v], model_.positions[3 * v + 1], model_.positions[3 * v + 2]);
   }
 
-  // What the fragment shader of the GL methods computes: the opaque pass's (c, 1), or the mode's value.
-  glm::dvec4 shade(uint32_t t, const glm::dvec3& bary, bool translucent, int& mode) const {
+  // The alpha test of opaque triangle t's object, as the GL opaque pass applies it (a fragment whose
+  // alpha is below a positive cut-off is discarded): RenderSettings::alpha_cutoff, or 0 (none) for a
+  // mirror's outline, whose model has objects of its own.
+  double alpha_cutoff(uint32_t t) const {
+    const uint32_t object = model_.triangle_object[t];
+    if (!alpha_test_ || object >= settings_.alpha_cutoff.size()) return 0.0;
+    return double(settings_.alpha_cutoff[object]);
+  }
+
+  // What the fragment shader of the GL methods computes: the opaque pass's (c, 1), or the mode's value;
+  // `alpha` gets the interpolated, textured alpha the alpha test compares.
+  glm::dvec4 shade(uint32_t t, const glm::dvec3& bary, bool translucent, int& mode, double& alpha) const {
     const BspObject& o = model_.objects[model_.triangle_object[t]];
     const std::size_t vertices = model_.vertex_count();
     const bool has_normals = model_.normals.size() == vertices * 3;
@@ -354,7 +371,7 @@ class RayCaster {
       const double nl = glm::length(normal) > 0.0 ? std::abs(glm::dot(glm::normalize(normal), light_)) : 0.0;
       c *= settings_.ambient + (1.0 - settings_.ambient) * nl;
     }
-    const double a = base.a;
+    const double a = alpha = base.a;
     if (!translucent) return glm::dvec4(c, 1.0);
     mode = settings_.blend >= 0 ? settings_.blend : o.blend;
     if (mode < 0 || mode > 3) mode = 0;
@@ -371,6 +388,7 @@ class RayCaster {
   detail::FrameTransform frame_;
   glm::dvec4 clip_plane_;
   bool clockwise_front_;
+  bool alpha_test_;
   glm::dvec3 light_;
   std::map<std::string, Texture> textures_;
   std::vector<ScreenTriangle> screen_;
@@ -438,7 +456,7 @@ RenderResult ray_cast(const BspModel& model, const Camera& camera, const RenderS
   outlines.reserve(mirrors.size());
   reflections.reserve(mirrors.size());
   for (std::size_t i = 0; i < mirrors.size(); ++i) {
-    outlines.emplace_back(surfaces[i], settings, frame);
+    outlines.emplace_back(surfaces[i], settings, frame, glm::dvec4(0.0, 0.0, 0.0, 1.0), false, false);
     const detail::MirrorFrame mf = detail::mirror_frame(frame, *mirrors[i], origin);
     reflections.emplace_back(model, settings, mf.frame, mf.clip_plane, true);
   }

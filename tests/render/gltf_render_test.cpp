@@ -1,5 +1,5 @@
-// glTF materials in the renderer: MASK cut-offs in the alpha-mode conformance scene, and FlightHelmet
-// read from glTF against its flattened OBJ.
+// glTF materials in the renderer: MASK cut-offs in the alpha-mode conformance scene (drawn, and the ray
+// cast's alpha test against the rasteriser's), and FlightHelmet read from glTF against its flattened OBJ.
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -54,6 +54,23 @@ TEST(GltfRender, MaskCutoffsAreVisible) {
   EXPECT_GT(removed[0], 0u);
   EXPECT_LT(removed[0], removed[1]);
   EXPECT_LT(removed[1], removed[2]);
+}
+
+TEST(GltfRender, TheRayCastCutsMaskedFragmentsAsTheRasteriserDoes) {
+  const Scene scene = load_scene(test::mesh_path("AlphaBlendModeTest/AlphaBlendModeTest.glb"));
+  const BspModel model = flat_model(scene);
+  Renderer r;
+  for (const Camera& cam : {scene.cameras.front(), default_cameras(scene.bounds())[1]}) {
+    const RenderSettings s = settings_for(scene, true);
+    const Image gl = r.peel_back_to_front(model, cam, s).image;
+    const ImageMetrics m = compare_images(ray_cast(model, cam, s).image, gl);
+    std::printf("AlphaBlendModeTest, %s: ray cast against peel: %.4f%% of pixels off by more than 2\n",
+                cam.name.c_str(), 100.0 * m.frac_gt2);
+    EXPECT_LE(m.frac_gt2, 0.001) << cam.name;
+    // The comparison can fail: a ray cast without the alpha test draws the MASK bars whole.
+    EXPECT_GT(compare_images(ray_cast(model, cam, settings_for(scene, false)).image, gl).frac_gt2, 0.01)
+        << cam.name;
+  }
 }
 
 TEST(GltfRender, FlightHelmetMatchesTheObjScene) {
