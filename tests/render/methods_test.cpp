@@ -1,7 +1,8 @@
 // The methods against the exact CPU reference (ray_cast): the ray cast equals a hand-computed composite
-// on a stack in every blend mode; peel and peel-dual match it on the generated scenes (peel-dual in
-// about half the passes); abuffer reports overflow when its pool is too small and the error shows; wboit
-// is approximate (it fails the comparison on pinwheel and nested shells) and depends on the scene's scale.
+// on a stack in every blend mode and counts a surface once on the edges its triangles share; peel and
+// peel-dual match it on the generated scenes (peel-dual in about half the passes), and with abuffer on
+// the data meshes; abuffer reports overflow when its pool is too small and the error shows; wboit is
+// approximate (it fails the comparison on pinwheel and nested shells) and depends on the scene's scale.
 #include <gtest/gtest.h>
 
 #include <cmath>
