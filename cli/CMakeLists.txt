@@ -6,6 +6,7 @@ add_executable(lucent
   options.cpp
   commands.cpp
   render_commands.cpp
+  study_command.cpp
   input.cpp
   mesh_writer.cpp
   gltf_writer.cpp

@@ -25,6 +25,7 @@
 #include "input.hpp"
 #include "lucent/build.hpp"
 #include "lucent/geometry.hpp"
+#include "lucent/render.hpp"
 #include "lucent/runtime.hpp"
 #include "mesh_writer.hpp"
 #include "output_file.hpp"
@@ -263,12 +264,9 @@ int run(const InfoCommand& c) {
                        {"texture", o.texture},
                        {"triangles", per_object[i]}});
   }
-  std::size_t unresolved_nodes = 0, unresolved_triangles = 0;  // the split budget's (--max-growth)
-  for (const BspNode& n : model.nodes)
-    if (n.unresolved) {
-      ++unresolved_nodes;
-      unresolved_triangles += n.triangle_count;
-    }
+  const BudgetStats budget = budget_stats(model);  // the split budget's (--max-growth)
+  const std::size_t unresolved_nodes = budget.unresolved_nodes;
+  const std::size_t unresolved_triangles = budget.unresolved_triangles;
   if (c.json) {
     json j = {{"file", c.input},
               {"bytes", ec ? 0 : file_bytes},

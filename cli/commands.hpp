@@ -110,8 +110,25 @@ struct CompareCommand {
   BuildOptions build;      ///< the splitter of the in-memory build (exact kernel)
 };
 
+/// `lucent study`: every method from every camera of every scene against the ray-cast reference, the
+/// BSP-based methods once per split budget.
+struct StudyCommand {
+  std::vector<std::string> scenes;  ///< scenes, meshes or gen:NAME; not .lbsp (the study builds)
+  LoadOptions load;                 ///< --color-by, --strict (mirrors are never drawn: most methods cannot)
+  std::string out_dir;
+  std::vector<std::string> methods{"bsp",          "unsorted",  "object",  "triangle", "peel",
+                                   "peel-front:4", "peel-dual", "abuffer", "wboit"};
+  std::vector<double> budgets{0.0, 4.0, 2.0, 1.5, 1.25, 1.0};  ///< BuildOptions::max_growth each; 0: none
+  int orbit = 4;              ///< cameras on a circle around the bounds, besides the scene's own
+  int reference_samples = 1;  ///< raycast:N, N x N samples per pixel
+  int runs = 3;               ///< timed draws per method after a warm-up; the fastest is reported
+  RenderSettings settings;    ///< size (128x128 by default, set where the option is declared), shading
+  BuildOptions build;         ///< the splitter of the in-memory builds (exact kernel)
+  int max_layers = CompareOptions{}.max_layers;  ///< cap of "peel"
+};
+
 using Command = std::variant<BuildCommand, InfoCommand, OrderCommand, CheckCommand, ExportCommand,
-                             RenderCommand, CompareCommand>;
+                             RenderCommand, CompareCommand, StudyCommand>;
 
 int run(const BuildCommand& command);
 int run(const InfoCommand& command);
@@ -120,5 +137,6 @@ int run(const CheckCommand& command);
 int run(const ExportCommand& command);
 int run(const RenderCommand& command);
 int run(const CompareCommand& command);
+int run(const StudyCommand& command);
 
 }  // namespace lucent::cli

@@ -43,6 +43,17 @@ Scene load_input_scene(const std::string& input, const LoadOptions& options) {
   return scene;
 }
 
+void set_object_settings(const Scene& scene, RenderSettings& settings) {
+  settings.alpha_cutoff.clear();
+  settings.cull_back_objects.clear();
+  settings.texture_wrap.clear();
+  for (const Object& o : scene.objects) {
+    settings.alpha_cutoff.push_back(o.material.alpha_cutoff);
+    settings.cull_back_objects.push_back(o.material.double_sided ? 0 : 1);
+    settings.texture_wrap.push_back({o.material.wrap_s, o.material.wrap_t});
+  }
+}
+
 BspModel read_model(const std::string& path) {
   require_file(path);
   return read_lbsp(path);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "lucent/geometry.hpp"
+#include "lucent/render.hpp"
 #include "lucent/runtime.hpp"
 
 namespace lucent::cli {
@@ -14,6 +15,10 @@ bool is_lbsp_path(const std::string& path);
 /// A scene file (.json), a bare mesh (.obj .ply .off .stl), or `gen:NAME[:JSON]` for a procedural scene
 /// (`gen:soup:{"n":1000,"seed":7}`). A missing file is reported by name. Throws InputError / CliError.
 Scene load_input_scene(const std::string& input, const LoadOptions& options);
+
+/// What `settings` must carry per object of flat_model(scene) or build_bsp(scene) that a .lbsp does
+/// not: the materials' alpha cut-offs, back-face culling (doubleSided false) and texture wraps.
+void set_object_settings(const Scene& scene, RenderSettings& settings);
 
 /// read_lbsp, with a missing file reported by name. Throws LbspError / CliError.
 BspModel read_model(const std::string& path);

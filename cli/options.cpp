@@ -129,6 +129,24 @@ std::vector<std::string> parse_render_methods(const std::string& text) {
   return methods;
 }
 
+/// "none,2,1.5": split budgets (BuildOptions::max_growth), "none" (0) or a number of at least 1.
+std::vector<double> parse_budgets(const std::string& text) {
+  std::vector<double> budgets;
+  for (const std::string& b : split_commas(text)) {
+    if (b == "none") {
+      budgets.push_back(0.0);
+      continue;
+    }
+    char* stop = nullptr;
+    const double g = std::strtod(b.c_str(), &stop);
+    if (*stop != '\0' || !std::isfinite(g) || !(g >= 1.0))
+      throw std::invalid_argument("budget '" + b + "' is neither none nor a number of at least 1");
+    budgets.push_back(g);
+  }
+  if (budgets.empty()) throw std::invalid_argument("must name at least one budget (none or G >= 1)");
+  return budgets;
+}
+
 std::vector<OrderMethod> parse_order_methods(const std::string& text) {
   std::vector<OrderMethod> methods;
   for (const std::string& m : split_commas(text)) methods.push_back(parse_order_method(m));
@@ -209,8 +227,8 @@ const char* kInputHelp =
     "(pinwheel, crossing, nested-shells, soup, stack)";
 
 /// --strict: what loading would warn about (a missing glTF image) is an error.
-void add_strict_option(CLI::App* sub, InputArgs& in) {
-  sub->add_flag("--strict", in.load.strict,
+void add_strict_option(CLI::App* sub, LoadOptions& load) {
+  sub->add_flag("--strict", load.strict,
                 "input warnings are errors (a glTF image that is missing or not PNG; without it, a warning "
                 "and the material's factors)");
 }
@@ -219,7 +237,7 @@ void add_strict_option(CLI::App* sub, InputArgs& in) {
 void add_input_options(CLI::App* sub, InputArgs& in, bool lbsp) {
   if (lbsp) {
     sub->add_option("INPUT", in.path, std::string(kInputHelp) + ", or .lbsp")->required();
-    add_strict_option(sub, in);
+    add_strict_option(sub, in.load);
     return;
   }
   const std::string command = sub->get_name();
@@ -232,7 +250,7 @@ void add_input_options(CLI::App* sub, InputArgs& in, bool lbsp) {
       },
       [&in](const std::string& path) { in.path = path; }, kInputHelp)
       ->required();
-  add_strict_option(sub, in);
+  add_strict_option(sub, in.load);
 }
 
 /// How a scene or mesh is loaded: --color-by.
@@ -537,6 +555,54 @@ void add_compare(CLI::App* sub, CompareCommand& c) {
       ->capture_default_str();
   sub->add_option("-o,--output", o.out_dir, "output folder (created)")->required();
   add_drawing_options(sub, c.camera, o.settings, c.input.load, c.build, o.max_layers);
+  add_max_growth(sub, c.build, nullptr);
+}
+
+void add_study(CLI::App* sub, StudyCommand& c) {
+  sub->add_option_function<std::vector<std::string>>(
+         "SCENE", [&c](const std::vector<std::string>& scenes) { c.scenes = scenes; },
+         std::string(kInputHelp) + "; one or more")
+      ->check(accepted_by([](const std::string& path) {
+        if (is_lbsp_path(path))
+          throw std::invalid_argument("study takes scenes or meshes, not a .lbsp (" + path +
+                                      "): it builds the BSP once per budget");
+        return path;
+      }))
+      ->type_name("TEXT")
+      ->required();
+  add_strict_option(sub, c.load);
+  sub->add_option("-o,--output", c.out_dir,
+                  "output folder (created): study.csv, study.md, pareto.csv, budget.csv")
+      ->required();
+  std::vector<std::string> budgets;
+  for (double b : c.budgets) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", b);
+    budgets.push_back(b > 0.0 ? text : "none");
+  }
+  add_parsed(
+      sub, "--methods", "TEXT", parse_render_methods,
+      [&c](const std::vector<std::string>& m) { c.methods = m; }, "comma list (as for render --method)")
+      ->default_str(join_commas(c.methods));
+  add_parsed(
+      sub, "--budgets", "LIST", parse_budgets, [&c](const std::vector<double>& b) { c.budgets = b; },
+      "split budgets of the BSP-based methods: none or --max-growth G (>= 1), a comma list; one build each")
+      ->default_str(join_commas(budgets));
+  sub->add_option("--orbit", c.orbit, "cameras on a circle around the bounds, besides the scene's own")
+      ->check(CLI::Range(0, 360))
+      ->capture_default_str();
+  sub->add_option("--reference-samples", c.reference_samples,
+                  "the ray-cast reference's N x N samples per pixel (raycast:N)")
+      ->check(CLI::Range(1, 16))
+      ->capture_default_str();
+  sub->add_option("--runs", c.runs, "timed draws per method after a warm-up; the fastest is reported")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  c.settings.width = c.settings.height = 128;
+  add_picture_options(sub, c.settings);
+  add_load_options(sub, c.load);
+  add_splitter_options(sub, c.build, nullptr);
+  sub->add_option("--max-layers", c.max_layers, "layer cap of peel")->capture_default_str();
 }
 
 /// One command: its subcommand and the argument struct its options are bound to (in place: CLI11
@@ -577,6 +643,10 @@ std::optional<Command> parse_command_line(int argc, char** argv) {
               "render every method, compare each with the reference, write PNGs, diffs, sheet, "
               "metrics.json",
               add_compare);
+  add_command(app, slots, "study",
+              "every method from every camera of every scene against the ray cast, the BSP at several split "
+              "budgets: study.csv, study.md, pareto.csv, budget.csv",
+              add_study);
 
   try {
     app.parse(argc, argv);

@@ -3,7 +3,6 @@
 // INPUT is a scene or mesh (loaded, then built in memory when a method needs the BSP) or a .lbsp (read;
 // it then serves as the "original" too, so the baselines sort its fragments). Scenes without cameras
 // get default_cameras(bounds).
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -34,10 +33,17 @@ struct Models {
   bool has_bsp = false;
   bool from_lbsp = false;
   std::vector<Camera> cameras;
-  std::vector<float> alpha_cutoff;         ///< per object: Material::alpha_cutoff (a .lbsp does not carry it)
-  std::vector<uint8_t> cull_back_objects;  ///< per object: !Material::double_sided (likewise)
-  std::vector<std::array<TextureWrap, 2>> texture_wrap;  ///< per object: Material::wrap_s, wrap_t
-  std::vector<Mirror> mirrors;                           ///< the scene's, unless --no-mirrors
+  RenderSettings per_object;    ///< set_object_settings of the scene (a .lbsp does not carry them)
+  std::vector<Mirror> mirrors;  ///< the scene's, unless --no-mirrors
+
+  /// `settings` with the scene's per-object settings and mirrors.
+  RenderSettings with_scene(RenderSettings settings) const {
+    settings.alpha_cutoff = per_object.alpha_cutoff;
+    settings.cull_back_objects = per_object.cull_back_objects;
+    settings.texture_wrap = per_object.texture_wrap;
+    settings.mirrors = mirrors;
+    return settings;
+  }
 };
 
 Models load_models(const InputArgs& input, const BuildOptions& build, bool need_bsp) {
@@ -65,11 +71,7 @@ Models load_models(const InputArgs& input, const BuildOptions& build, bool need_
     m.cameras = scene.cameras;
     m.mirrors = scene.mirrors;
     bounds = scene.bounds();
-    for (const Object& o : scene.objects) {
-      m.alpha_cutoff.push_back(o.material.alpha_cutoff);
-      m.cull_back_objects.push_back(o.material.double_sided ? 0 : 1);
-      m.texture_wrap.push_back({o.material.wrap_s, o.material.wrap_t});
-    }
+    set_object_settings(scene, m.per_object);
   }
   if (m.cameras.empty() && !bounds.empty()) m.cameras = default_cameras(bounds);
   if (m.cameras.empty()) m.cameras.push_back(Camera{});
@@ -117,11 +119,7 @@ int run(const RenderCommand& c) {
   Models m = load_models(c.input, c.build, method_needs_bsp(c.method));
   Camera camera = choose_camera(m, c.camera);
 
-  RenderSettings settings = c.settings;
-  settings.mirrors = m.mirrors;
-  settings.alpha_cutoff = m.alpha_cutoff;
-  settings.cull_back_objects = m.cull_back_objects;
-  settings.texture_wrap = m.texture_wrap;
+  const RenderSettings settings = m.with_scene(c.settings);
   Renderer renderer;
   MethodResult r = render_method(renderer, c.method, m.original, m.has_bsp ? &m.bsp : nullptr, camera,
                                  settings, c.max_layers);
@@ -159,10 +157,7 @@ int run(const CompareCommand& c) {
   for (const std::string& method : options.methods) need_bsp = need_bsp || method_needs_bsp(method);
   Models m = load_models(c.input, c.build, need_bsp);
   options.camera = choose_camera(m, c.camera);
-  options.settings.alpha_cutoff = m.alpha_cutoff;
-  options.settings.cull_back_objects = m.cull_back_objects;
-  options.settings.texture_wrap = m.texture_wrap;
-  options.settings.mirrors = m.mirrors;
+  options.settings = m.with_scene(options.settings);
 
   std::vector<CompareRow> rows;
   try {
@@ -181,6 +176,10 @@ int run(const CompareCommand& c) {
   std::printf("size: %dx%d, reference: %s\n", options.settings.width, options.settings.height,
               options.reference.c_str());
   std::fputs(format_compare_table(rows).c_str(), stdout);
+  for (const CompareRow& r : rows)
+    if (r.unresolved_nodes > 0)
+      std::printf("%s: growth %.4f, unresolved %zu nodes, %zu triangles (ordered by centroid depth)\n",
+                  r.name.c_str(), r.growth, r.unresolved_nodes, r.unresolved_triangles);
   fs::path out(options.out_dir);
   std::printf("images: %s/<method>.png, diffs: %s/diff-<method>.png\n", out.string().c_str(),
               out.string().c_str());

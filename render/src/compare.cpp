@@ -146,6 +146,47 @@ MethodResult render_method(Renderer& renderer, const std::string& method, const 
   return out;
 }
 
+BudgetStats budget_stats(const BspModel& model) {
+  BudgetStats out;
+  for (const BspNode& n : model.nodes)
+    if (n.unresolved) {
+      ++out.unresolved_nodes;
+      out.unresolved_triangles += n.triangle_count;
+    }
+  if (model.info.input_triangles > 0)
+    out.growth = double(model.translucent_triangles) / double(model.info.input_triangles);
+  return out;
+}
+
+MethodResult measure_method(Renderer& renderer, const std::string& method, const BspModel& original,
+                            const BspModel* bsp, const Camera& camera, const RenderSettings& settings,
+                            int max_layers, bool warm_up, int runs) {
+  if (warm_up) render_method(renderer, method, original, bsp, camera, settings, max_layers);
+  MethodResult r;
+  for (int run = 0; run < std::max(1, runs); ++run) {
+    MethodResult again = render_method(renderer, method, original, bsp, camera, settings, max_layers);
+    if (run > 0) {
+      again.order_ms = std::min(again.order_ms, r.order_ms);
+      again.stats.draw_ms = std::min(again.stats.draw_ms, r.stats.draw_ms);
+    }
+    r = std::move(again);
+  }
+  return r;
+}
+
+CompareRow compare_row(const std::string& name, const MethodResult& r, const Image& reference) {
+  CompareRow row;
+  row.name = name;
+  row.order_ms = r.order_ms;
+  row.draw_ms = r.stats.draw_ms;
+  row.passes = r.stats.passes;
+  row.triangles = r.stats.triangles;
+  row.fragments = r.stats.fragments;
+  row.overflow = r.stats.overflow;
+  row.metrics = compare_images(r.image, reference);
+  return row;
+}
+
 std::vector<CompareRow> compare_methods(const BspModel& original, const BspModel& bsp,
                                         const CompareOptions& options) {
   check_method_name(options.reference);
@@ -161,30 +202,16 @@ std::vector<CompareRow> compare_methods(const BspModel& original, const BspModel
   std::vector<CompareRow> rows;
   std::vector<Image> images, diffs;
   for (const std::string& name : names) {
-    if (options.warm_up)
-      render_method(renderer, name, original, &bsp, options.camera, options.settings, options.max_layers);
-    MethodResult r;
-    for (int run = 0; run < std::max(1, options.timed_runs); ++run) {
-      MethodResult again =
-          render_method(renderer, name, original, &bsp, options.camera, options.settings, options.max_layers);
-      // Every run draws the same pixels; the fastest is the least disturbed by other work on the machine.
-      if (run > 0) {
-        again.order_ms = std::min(again.order_ms, r.order_ms);
-        again.stats.draw_ms = std::min(again.stats.draw_ms, r.stats.draw_ms);
-      }
-      r = std::move(again);
-    }
-    CompareRow row;
-    row.name = name;
-    row.order_ms = r.order_ms;
-    row.draw_ms = r.stats.draw_ms;
-    row.passes = r.stats.passes;
-    row.triangles = r.stats.triangles;
-    row.fragments = r.stats.fragments;
-    row.overflow = r.stats.overflow;
-    row.metrics = compare_images(r.image, images.empty() ? r.image : images.front());
-    rows.push_back(row);
+    MethodResult r = measure_method(renderer, name, original, &bsp, options.camera, options.settings,
+                                    options.max_layers, options.warm_up, options.timed_runs);
+    rows.push_back(compare_row(name, r, images.empty() ? r.image : images.front()));
     images.push_back(std::move(r.image));
+    if (method_needs_bsp(name)) {
+      const BudgetStats budget = budget_stats(bsp);
+      rows.back().unresolved_nodes = budget.unresolved_nodes;
+      rows.back().unresolved_triangles = budget.unresolved_triangles;
+      rows.back().growth = budget.growth;
+    }
   }
 
   if (!options.out_dir.empty()) {
@@ -225,6 +252,10 @@ std::string compare_json(const std::vector<CompareRow>& rows, const CompareOptio
     if (abuffer_layers(r.name) >= 0.0)
       s +=
           ", \"fragments\": " + std::to_string(r.fragments) + ", \"overflow\": " + std::to_string(r.overflow);
+    if (r.unresolved_nodes > 0)
+      s += ", \"growth\": " + json_number(r.growth) +
+           ", \"unresolved_nodes\": " + std::to_string(r.unresolved_nodes) +
+           ", \"unresolved_triangles\": " + std::to_string(r.unresolved_triangles);
     s += "}";
   }
   s += "\n]}\n";

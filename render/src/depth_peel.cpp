@@ -25,6 +25,8 @@ RenderResult Renderer::peel_back_to_front(const BspModel& model, const Camera& c
   const Impl::GpuModel& gpu = frame.gpu;
   RenderResult result;
   result.stats.triangles = frame.opaque_triangles;
+  // Two layer colour targets (RGBA32F) and the two layer depths it alternates between.
+  result.stats.gpu_bytes = std::size_t(settings.width) * std::size_t(settings.height) * (2 * 16 + 2 * 4);
 
   // Modes present decide how many composite passes a layer needs (one per mode, usually one).
   bool mode_used[4] = {false, false, false, false};

@@ -22,6 +22,8 @@ RenderResult Renderer::peel_front_to_back(const BspModel& model, const Camera& c
   const Impl::GpuModel& gpu = frame.gpu;
   RenderResult result;
   result.stats.triangles = frame.opaque_triangles;
+  // Two layer colour targets and two accumulators (RGBA32F), and the two layer depths it alternates between.
+  result.stats.gpu_bytes = std::size_t(settings.width) * std::size_t(settings.height) * (4 * 16 + 2 * 4);
 
   const float identity[4] = {0, 0, 0, 1};  // nothing accumulated, everything transmitted
   gl::BindFramebuffer(GL_FRAMEBUFFER, r.accum_fbo);

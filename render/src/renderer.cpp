@@ -247,6 +247,11 @@ constexpr int kVertexFloats = 15;  // position 3, normal 3, colour 4, uv 2, face
 
 }  // namespace
 
+std::size_t model_gpu_bytes(const BspModel& model) {
+  return model.triangle_count() * 3 * kVertexFloats * sizeof(float) +
+         std::size_t(model.translucent_triangles) * 3 * sizeof(uint32_t);
+}
+
 GLuint Renderer::Impl::make_texture(GLenum internal, int w, int h, GLenum format, GLenum type) {
   GLuint t = 0;
   gl::GenTextures(1, &t);

@@ -15,3 +15,7 @@ add_dependencies(cli_docs_test lucent)
 # ---- glTF: export read back, --strict, bad glTF input ----------------------------------------
 lucent_test(cli_gltf_test SOURCES gltf_cli_test.cpp LIBS lucent_geometry lucent_runtime)
 add_dependencies(cli_gltf_test lucent)
+
+# ---- lucent study: rows, errors against the ray cast, tables, the Pareto front, scripts/study-plot ---
+lucent_test(cli_study_test SOURCES study_test.cpp LIBS nlohmann_json::nlohmann_json)
+add_dependencies(cli_study_test lucent)

@@ -530,6 +530,36 @@ TEST_F(Cli, CompareWritesPicturesAndMetrics) {
   EXPECT_FALSE(fs::exists(dir_ / "x.png"));
 }
 
+TEST_F(Cli, CompareReportsTheSplitBudget) {
+  // The build's own statistics against what compare reads back from the model's unresolved nodes.
+  const nlohmann::json built = [&] {
+    RunResult b = lucent({"build", pinwheel(), "-o", "budget.lbsp", "--max-growth", "1", "--json"});
+    EXPECT_EQ(b.code, 0) << b.err;
+    return nlohmann::json::parse(b.code == 0 ? b.out : "{}");
+  }();
+  ASSERT_GT(built.value("unresolved_triangles", 0), 0);
+  for (const std::vector<std::string>& input :
+       {std::vector<std::string>{pinwheel(), "--max-growth", "1"}, std::vector<std::string>{"budget.lbsp"}}) {
+    std::vector<std::string> args{"compare"};
+    args.insert(args.end(), input.begin(), input.end());
+    for (const char* a : {"--methods", "bsp", "--size", "32x32", "-o", "cmp"}) args.push_back(a);
+    RunResult r = lucent(args);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("bsp: growth"), std::string::npos) << r.out;
+    nlohmann::json m = nlohmann::json::parse(read_bytes(dir_ / "cmp/metrics.json"));
+    const nlohmann::json& bsp = m["methods"][1];
+    ASSERT_EQ(bsp["name"], "bsp");
+    EXPECT_EQ(bsp["unresolved_triangles"], built["unresolved_triangles"]);
+    EXPECT_EQ(bsp["unresolved_nodes"], built["unresolved_nodes"]);
+    EXPECT_NEAR(bsp["growth"].get<double>(), built["growth"].get<double>(), 1e-9);
+  }
+  // Without a budget the row has no such keys.
+  RunResult plain = lucent({"compare", pinwheel(), "--methods", "bsp", "--size", "32x32", "-o", "plain"});
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  nlohmann::json m = nlohmann::json::parse(read_bytes(dir_ / "plain/metrics.json"));
+  EXPECT_FALSE(m["methods"][1].contains("growth"));
+}
+
 TEST_F(Cli, FarFromOriginKeepsPrecision) {
   // The crossing triangles moved to about 1e6: floats alone would be off by about 0.03 there.
   const double offset[3] = {1e6 + 0.1, -2e6 + 0.3, 3e6 + 0.7};

@@ -367,6 +367,18 @@ MethodResult render_method(Renderer& renderer, const std::string& method, const 
                            const BspModel* bsp, const Camera& camera, const RenderSettings& settings,
                            int max_layers = 64);
 
+/// render_method once untimed when `warm_up` (llvmpipe compiles shaders on first use, and the model is
+/// uploaded), then `runs` times (at least once): the last image, with the fastest order_ms and draw_ms
+/// (every run draws the same pixels; the fastest is the least disturbed by other work on the machine).
+MethodResult measure_method(Renderer& renderer, const std::string& method, const BspModel& original,
+                            const BspModel* bsp, const Camera& camera, const RenderSettings& settings,
+                            int max_layers, bool warm_up, int runs);
+
+/// GPU memory of `model` as the renderer uploads it: one vertex of 15 floats per triangle corner, and an
+/// index buffer of the translucent triangles (what a sorted draw refills each frame). Add
+/// DrawStats::gpu_bytes for the method's own targets.
+std::size_t model_gpu_bytes(const BspModel& model);
+
 struct CompareOptions {
   std::vector<std::string> methods{"bsp", "unsorted", "object", "triangle", "peel-front:4"};
   std::string reference = "peel";  ///< any method name; its row comes first in the result
@@ -386,7 +398,22 @@ struct CompareRow {
   std::size_t triangles = 0;
   ImageMetrics metrics;                     ///< against the reference (zero for the reference itself)
   std::size_t fragments = 0, overflow = 0;  ///< DrawStats' (abuffer)
+  /// The bsp row's model under a split budget (budget_stats): unresolved nodes > 0 only then.
+  std::size_t unresolved_nodes = 0, unresolved_triangles = 0;
+  double growth = 0.0;
 };
+
+/// What a split budget (BuildOptions::max_growth) left in a BSP model: its unresolved leaves
+/// (BspNode::unresolved), the triangles in them, and the growth (translucent triangles over the
+/// translucent input triangles of BuildInfo; 0 when the model does not record them).
+struct BudgetStats {
+  std::size_t unresolved_nodes = 0, unresolved_triangles = 0;
+  double growth = 0.0;
+};
+BudgetStats budget_stats(const BspModel& model);
+
+/// The row of method `name`: the counters of `r`, and its image compared with `reference`.
+CompareRow compare_row(const std::string& name, const MethodResult& r, const Image& reference);
 
 /// Renders the reference and every method (the reference once, first, even when it is also listed),
 /// compares each with the reference, and when out_dir is set writes (creating the folder):
@@ -394,7 +421,9 @@ struct CompareRow {
 ///   images left to right in row order, labelled, then their diff maps), metrics.json:
 ///   {"reference": "peel", "size": [W, H], "methods": [{"name", "order_ms", "draw_ms", "passes",
 ///    "triangles", "max_abs", "rmse", "psnr", "frac_gt1", "frac_gt2", "frac_gt8"}]}
-///   (psnr is null when infinite; abuffer rows add "fragments" and "overflow"). File names use the method
+///   (psnr is null when infinite; abuffer rows add "fragments" and "overflow"; the bsp row of a model
+///   with unresolved nodes adds "growth", "unresolved_nodes" and "unresolved_triangles"). File names use
+///   the method
 ///   name as given ("peel-front:4.png").
 std::vector<CompareRow> compare_methods(const BspModel& original, const BspModel& bsp,
                                         const CompareOptions& options);
