@@ -143,6 +143,7 @@ void Renderer::Impl::draw_mirrors(const BspModel& model, const GpuModel& gpu, co
       gl::StencilOp(GL_REPLACE, GL_KEEP, GL_KEEP);
       gl::UseProgram(program);
       gl::Uniform1i(uniform(false, "u_pass"), kPassOpaque);
+      use_run(int(BlendMode::Over), 0, false);  // untextured, no alpha test: the whole outline counts
       gl::DrawArrays(GL_TRIANGLES, 0, corners);
       gl::StencilFunc(GL_EQUAL, stencil_value, 0xff);
       gl::StencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
