@@ -1,13 +1,15 @@
 // lucent_frame_update_bench: the frame-to-frame index buffer (OrderUpdate) against a full order every
 // frame (BackToFrontOrder::indices) and a full upload, on camera paths: an orbit at 1 degree per frame
-// around each model, and a walk along the diagonal of the bounds, through the model. Every frame both
+// around each model, and a walk along the diagonal of the bounds, through the model; one model is also
+// built with a split budget (unresolved leaves, re-sorted every frame). Every frame both
 // buffers are compared (the bench stops with status 1 if they ever differ). One line per case, CSV.
 //
 //   lucent_frame_update_bench [--quick] [--filter TEXT] [--csv PATH] [--repeat N]
 //
 // Times are the best of N runs of the whole path (per frame: the mean over the path); bytes changed is
 // what a caller would upload with glBufferSubData, against the full buffer a glBufferData re-upload
-// sends. Speed claims are ratios within one run.
+// sends; rewritten is the share of the triangles the update wrote anew (subtrees of crossed planes and
+// unresolved leaves). Speed claims are ratios within one run.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -36,7 +38,8 @@ void usage(int status) {
 
 struct Case {
   std::string name;
-  std::string scene;  // a path under the data folder
+  std::string scene;        // a path under the data folder
+  double max_growth = 0.0;  // the split budget (BuildOptions::max_growth); 0: an exact build
 };
 
 // A perspective view from e.
@@ -75,7 +78,7 @@ std::vector<View> walk(const BspModel& m, int frames) {
 
 struct Result {
   double full_seconds = 1e300, update_seconds = 1e300;
-  std::size_t changed_bytes = 0, ranges = 0;
+  std::size_t changed_bytes = 0, ranges = 0, rewritten = 0;
   bool same = true;
 };
 
@@ -89,15 +92,17 @@ Result run_path(const BspModel& m, const std::vector<View>& views, int repeat) {
     for (const View& v : views) full.indices(v, a.data());
     r.full_seconds = std::min(r.full_seconds, std::chrono::duration<double>(Clock::now() - t0).count());
     update.reset(views[0], b.data());
-    std::size_t changed = 0, ranges = 0;
+    std::size_t changed = 0, ranges = 0, rewritten = 0;
     t0 = Clock::now();
     for (std::size_t f = 1; f < views.size(); ++f) {
       ranges += update.update(views[f], b.data()).size();
       changed += update.last_changed_bytes();
+      rewritten += update.last_rewritten_triangles();
     }
     r.update_seconds = std::min(r.update_seconds, std::chrono::duration<double>(Clock::now() - t0).count());
     r.changed_bytes = changed;
     r.ranges = ranges;
+    r.rewritten = rewritten;
   }
   // Correctness, outside the timed loops: every frame the same buffer as the full order.
   update.reset(views[0], b.data());
@@ -133,7 +138,8 @@ int main(int argc, char** argv) {
   std::vector<Case> cases = {{"pig", "meshes/pig.off"},
                              {"elephant", "meshes/elephant.off"},
                              {"showcase", "scenes/showcase.json"},
-                             {"flight-helmet", "scenes/flight-helmet.json"}};
+                             {"flight-helmet", "scenes/flight-helmet.json"},
+                             {"elephant-budget", "meshes/elephant.off", 1.2}};
   if (quick) cases.resize(1);
   const std::filesystem::path parent = std::filesystem::path(csv_path).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent);
@@ -144,7 +150,7 @@ int main(int argc, char** argv) {
   }
   std::fprintf(csv,
                "case,path,frames,triangles,nodes,full_bytes_per_frame,changed_bytes_per_frame,changed_share,"
-               "ranges_per_frame,full_order_us_per_frame,update_us_per_frame,"
+               "ranges_per_frame,rewritten_share,full_order_us_per_frame,update_us_per_frame,"
                "update_over_full,same\n");
   bool all_same = true;
   for (const Case& c : cases) {
@@ -156,6 +162,7 @@ int main(int argc, char** argv) {
       if (built_name != c.name) {
         BuildOptions options;
         options.exact_vertices = false;
+        options.max_growth = c.max_growth;
         model = build_bsp(load_scene(lucent::test::data_path(c.scene)), options).model;
         built_name = c.name;
       }
@@ -166,16 +173,18 @@ int main(int argc, char** argv) {
       const double steps = frames - 1;
       const double full_bytes = 12.0 * model.translucent_triangles;
       const double changed = r.changed_bytes / steps;
+      const double rewritten_share = r.rewritten / steps / std::max<double>(model.translucent_triangles, 1);
       const double full_us = 1e6 * r.full_seconds / frames, update_us = 1e6 * r.update_seconds / steps;
       std::printf(
           "%-22s %4d frames %8u tris: changed %10.0f of %10.0f bytes/frame (%6.2f%%, %6.1f ranges), "
-          "full order %8.1f us, update %8.1f us (%.2fx)%s\n",
+          "rewritten %6.2f%%, full order %8.1f us, update %8.1f us (%.2fx)%s\n",
           name.c_str(), frames, model.translucent_triangles, changed, full_bytes, 100 * changed / full_bytes,
-          r.ranges / steps, full_us, update_us, update_us / full_us, r.same ? "" : "  DIFFERENT OUTPUT");
-      std::fprintf(csv, "%s,%s,%d,%u,%zu,%.0f,%.1f,%.6f,%.2f,%.3f,%.3f,%.4f,%d\n", c.name.c_str(), path,
+          r.ranges / steps, 100 * rewritten_share, full_us, update_us, update_us / full_us,
+          r.same ? "" : "  DIFFERENT OUTPUT");
+      std::fprintf(csv, "%s,%s,%d,%u,%zu,%.0f,%.1f,%.6f,%.2f,%.6f,%.3f,%.3f,%.4f,%d\n", c.name.c_str(), path,
                    frames, model.translucent_triangles, model.nodes.size(), full_bytes, changed,
-                   changed / full_bytes, r.ranges / steps, full_us, update_us, update_us / full_us,
-                   r.same ? 1 : 0);
+                   changed / full_bytes, r.ranges / steps, rewritten_share, full_us, update_us,
+                   update_us / full_us, r.same ? 1 : 0);
       std::fflush(stdout);
     }
   }

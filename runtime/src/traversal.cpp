@@ -31,15 +31,12 @@
 #include <immintrin.h>
 #endif
 
+#include "flat_tree.hpp"
 #include "lucent/runtime.hpp"
 #include "order_kernels.hpp"
 #include "robust_orient3d.hpp"
 
 namespace lucent {
-namespace detail {
-// baseline_sort.cpp: ids[0, count) far to near by centroid depth, ties by id (the triangle order).
-void sort_by_centroid_depth(const BspModel& m, const View& view, uint32_t* ids, std::size_t count);
-}  // namespace detail
 namespace {
 
 // Stack entries: a node index to visit, or (with this bit) a node whose triangles are to be emitted
@@ -270,51 +267,6 @@ void back_to_front_indices(const BspModel& model, const View& view, OrderMethod 
 // exactly, so the decisions are those of walk() for every view. The derivation of B, and where the
 // filter gives up (B = infinity, b = NaN): docs/architecture.md, Error bounds.
 
-namespace detail {
-
-// In NodeBlock::front, above F (< 2^31): the front child comes next (else the back child, or a pop).
-constexpr uint32_t kFrontNext = 0x80000000u;
-// NodeBlock::step: how the walk's stack of pending back subtrees changes at the node.
-constexpr uint32_t kPush = 1;           // both children: the back subtree's base waits on the stack
-constexpr uint32_t kPop = 0xffffffffu;  // a leaf (-1): the next node is the latest pending back subtree
-
-// Eight consecutive flat nodes, component by component (for SIMD): 32 bytes per node. Padding lanes
-// (after the last node) have NaN planes and zero links, and are never walked.
-constexpr std::size_t kLanes = 8;
-struct NodeBlock {
-  float a0[kLanes], a1[kLanes], a2[kLanes], b[kLanes];  // the float planes (see above)
-  uint32_t front[kLanes];                               // F: triangles in the front subtree, | kFrontNext
-  uint32_t back[kLanes];                                // K: triangles in the back subtree
-  uint32_t own[kLanes];                                 // c: the node's own triangles
-  uint32_t step[kLanes];                                // kPush, kPop, or 0 (one child)
-};
-static_assert(sizeof(NodeBlock) == 32 * kLanes, "32 bytes per node");
-
-struct FlatTree {
-  std::vector<NodeBlock> blocks;     // preorder from the root, front child first
-  std::vector<uint8_t> chain;        // per block: 1 if none of its nodes pushes, pops or prefetches
-  std::vector<uint8_t> prefetch;     // per block: bit l if node l is a prefetch root (kPrefetchTriangles)
-  std::size_t nodes = 0;             // flat nodes (the last block may be partly padding)
-  std::vector<uint32_t> model_node;  // the model node of each flat node, for the fallback test
-  // Empty when the model's triangle ranges are in preorder (the builder's output): then the walk reads
-  // the model's own index buffer. Otherwise the translucent triangles' ids and indices in preorder.
-  std::vector<uint32_t> preorder_ids, preorder_indices;
-  double origin[3] = {0, 0, 0};
-  double perspective_error = 0;   // E for eye points
-  double orthographic_error = 0;  // E for view directions
-  double largest_b = 0;           // the largest |b| of a float plane
-  bool exact = true;              // the model has plane points (ExactSide), else RoundedSide
-  uint32_t max_pending = 0;       // back subtrees pending at once in the walk (at most depth - 1)
-  std::size_t model_nodes = 0, model_indices = 0;  // to notice a model changed after preparation
-  // The unresolved nodes (the split budget), in preorder: the preorder position of each one's first
-  // triangle, then a sentinel; and each one's triangle count. Empty when there are none.
-  std::vector<uint32_t> unresolved_first, unresolved_count;
-};
-
-}  // namespace detail
-
-struct BackToFrontOrder::Tables : detail::FlatTree {};
-
 namespace {
 
 using detail::FlatTree;
@@ -413,16 +365,40 @@ inline void lane_steps(const NodeBlock& nb, std::size_t l, uint32_t m, uint32_t 
   out.next_at[i] = (nb.front[l] & kFrontNext) ? unit * (m & (k + c)) : out.back_at[i];
 }
 
+// The float side value of lane l: s = (a0 X0 + a2 X2) + (a1 X1 + b w), the roundings of side_values_avx2.
+inline float side_value(const NodeBlock& nb, std::size_t l, const ViewTerms& v) {
+  return (nb.a0[l] * v.x[0] + nb.a2[l] * v.x[2]) + (nb.a1[l] * v.x[1] + nb.b[l] * v.w);
+}
+
 void steps_scalar(const NodeBlock* blocks, std::size_t count, const ViewTerms& v, Steps& out) {
   for (std::size_t j = 0; j < count; ++j) {
     const NodeBlock& nb = blocks[j];
     unsigned open = 0;
     for (std::size_t l = 0; l < kLanes; ++l) {
-      const float s = (nb.a0[l] * v.x[0] + nb.a2[l] * v.x[2]) + (nb.a1[l] * v.x[1] + nb.b[l] * v.w);
+      const float s = side_value(nb, l, v);
       lane_steps(nb, l, s > v.bound ? ~0u : 0u, v.unit, kLanes * j + l, out);
       open |= (std::fabs(s) > v.bound ? 0u : 1u) << l;
     }
     out.undecided[j] = static_cast<uint8_t>(open);
+  }
+}
+
+// The first pass's decisions alone (flat_sides): per block, bit l of front[j] when the float plane puts
+// the viewer in front, of undecided[j] when it cannot decide.
+using SideKernel = void (*)(const NodeBlock* blocks, std::size_t count, const ViewTerms& v, uint8_t* front,
+                            uint8_t* undecided);
+
+void sides_scalar(const NodeBlock* blocks, std::size_t count, const ViewTerms& v, uint8_t* front,
+                  uint8_t* undecided) {
+  for (std::size_t j = 0; j < count; ++j) {
+    unsigned in_front = 0, open = 0;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const float s = side_value(blocks[j], l, v);
+      in_front |= (s > v.bound ? 1u : 0u) << l;
+      open |= (std::fabs(s) > v.bound ? 0u : 1u) << l;
+    }
+    front[j] = static_cast<uint8_t>(in_front);
+    undecided[j] = static_cast<uint8_t>(open);
   }
 }
 
@@ -449,6 +425,27 @@ __attribute__((target("avx2"))) inline void block_steps_avx2(const NodeBlock& nb
   store8(i, out.next_at, _mm256_blendv_epi8(back_at, front_at, to_front));
 }
 
+// The eight float side values of a block, with the roundings of side_value.
+__attribute__((target("avx2"))) inline __m256 side_values_avx2(const NodeBlock& nb, __m256 x0, __m256 x1,
+                                                               __m256 x2, __m256 w) {
+  const __m256 a0 = _mm256_loadu_ps(nb.a0), a1 = _mm256_loadu_ps(nb.a1), a2 = _mm256_loadu_ps(nb.a2),
+               b = _mm256_loadu_ps(nb.b);
+  return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a0, x0), _mm256_mul_ps(a2, x2)),
+                       _mm256_add_ps(_mm256_mul_ps(a1, x1), _mm256_mul_ps(b, w)));
+}
+
+__attribute__((target("avx2"))) void sides_avx2(const NodeBlock* blocks, std::size_t count,
+                                                const ViewTerms& v, uint8_t* front, uint8_t* undecided) {
+  const __m256 x0 = _mm256_set1_ps(v.x[0]), x1 = _mm256_set1_ps(v.x[1]), x2 = _mm256_set1_ps(v.x[2]),
+               w = _mm256_set1_ps(v.w), bound = _mm256_set1_ps(v.bound), sign = _mm256_set1_ps(-0.0f);
+  for (std::size_t j = 0; j < count; ++j) {
+    const __m256 s = side_values_avx2(blocks[j], x0, x1, x2, w);
+    front[j] = static_cast<uint8_t>(_mm256_movemask_ps(_mm256_cmp_ps(s, bound, _CMP_GT_OQ)));
+    undecided[j] = static_cast<uint8_t>(
+        ~_mm256_movemask_ps(_mm256_cmp_ps(_mm256_andnot_ps(sign, s), bound, _CMP_GT_OQ)));
+  }
+}
+
 __attribute__((target("avx2"))) void steps_avx2(const NodeBlock* blocks, std::size_t count,
                                                 const ViewTerms& v, Steps& out) {
   const __m256 x0 = _mm256_set1_ps(v.x[0]), x1 = _mm256_set1_ps(v.x[1]), x2 = _mm256_set1_ps(v.x[2]),
@@ -456,10 +453,7 @@ __attribute__((target("avx2"))) void steps_avx2(const NodeBlock* blocks, std::si
   const __m256i unit = _mm256_set1_epi32(static_cast<int>(v.unit));
   for (std::size_t j = 0; j < count; ++j) {
     const NodeBlock& nb = blocks[j];
-    const __m256 a0 = _mm256_loadu_ps(nb.a0), a1 = _mm256_loadu_ps(nb.a1), a2 = _mm256_loadu_ps(nb.a2),
-                 b = _mm256_loadu_ps(nb.b);
-    const __m256 s = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a0, x0), _mm256_mul_ps(a2, x2)),
-                                   _mm256_add_ps(_mm256_mul_ps(a1, x1), _mm256_mul_ps(b, w)));
+    const __m256 s = side_values_avx2(nb, x0, x1, x2, w);
     const __m256 front = _mm256_cmp_ps(s, bound, _CMP_GT_OQ);
     const __m256 decided = _mm256_cmp_ps(_mm256_andnot_ps(sign, s), bound, _CMP_GT_OQ);
     block_steps_avx2(nb, _mm256_castps_si256(front), unit, kLanes * j, out);
@@ -476,6 +470,17 @@ StepKernel step_kernel(OrderKernel kernel) {
 #endif
     default:
       return &steps_scalar;
+  }
+}
+
+SideKernel side_kernel(OrderKernel kernel) {
+  switch (kernel) {
+#if defined(LUCENT_ORDER_KERNELS_X86)
+    case OrderKernel::Avx2:
+      return &sides_avx2;
+#endif
+    default:
+      return &sides_scalar;
   }
 }
 
@@ -555,16 +560,17 @@ inline __attribute__((always_inline)) void general_block(const uint32_t* own_at,
 // The second pass over a chunk's `count` blocks of nodes, eight at a time (padding lanes emit nothing
 // and leave base and stack as they are). Its own function, with the emitter and the state in locals, so
 // that the loop keeps them in registers.
+// The blocks are those of s from block j0 on (nb, chain and prefetch point at block j0's).
 template <class Emit>
-__attribute__((noinline)) void walk_steps(const Steps& s, const NodeBlock* nb, const uint8_t* chain,
-                                          const uint8_t* prefetch, std::size_t count, uint32_t* const stack,
-                                          WalkState& state, Emit& emitter) {
+__attribute__((noinline)) void walk_steps(const Steps& s, std::size_t j0, const NodeBlock* nb,
+                                          const uint8_t* chain, const uint8_t* prefetch, std::size_t count,
+                                          uint32_t* const stack, WalkState& state, Emit& emitter) {
   Emit emit = emitter;
   uint32_t base = state.base, tos = state.tos;
   std::size_t top = state.top;
   for (std::size_t j = 0; j < count; ++j, ++nb) {
-    const uint32_t *own_at = s.own_at + kLanes * j, *back_at = s.back_at + kLanes * j,
-                   *next_at = s.next_at + kLanes * j;
+    const std::size_t first = kLanes * (j0 + j);
+    const uint32_t *own_at = s.own_at + first, *back_at = s.back_at + first, *next_at = s.next_at + first;
     if (chain[j]) {  // eight nodes with one child each (or padding): no stack
 #pragma GCC unroll 8
       for (std::size_t l = 0; l < kLanes; ++l) {
@@ -584,12 +590,27 @@ __attribute__((noinline)) void walk_steps(const Steps& s, const NodeBlock* nb, c
   emitter = emit;
 }
 
-// The flat walk: the order of walk(), the node's own test only when the float plane cannot decide.
-// emit(count, position) writes the next `count` triangles in preorder from output value `position` on
-// (Emit::kUnit values per triangle).
+// The second pass over one node alone (chunk position i, lane l of its block nb), where a block is
+// only partly in the walked range: general_block's steps, without prefetching.
 template <class Emit>
-void walk_flat(const FlatTree& t, const BspModel& model, const View& view, Emit emit) {
-  if (t.nodes == 0) return;
+inline void walk_lane(const Steps& s, std::size_t i, const NodeBlock& nb, std::size_t l,
+                      uint32_t* const stack, WalkState& state, Emit& emit) {
+  emit(nb.own[l], state.base + s.own_at[i]);
+  const uint32_t step = nb.step[l];
+  if (step == kPush) {
+    stack[state.top++] = state.tos;
+    state.tos = state.base + s.back_at[i];
+    state.base += s.next_at[i];
+  } else if (step == kPop) {
+    state.base = state.tos;
+    state.tos = stack[--state.top];
+  } else {
+    state.base += s.next_at[i];
+  }
+}
+
+// The first pass's view terms for the tree t (unit: output values per triangle).
+ViewTerms view_terms(const FlatTree& t, const View& view, uint32_t unit) {
   double x[3], w, error;
   bool in_range = true;
   const double* v = view.orthographic ? view.direction : view.eye;
@@ -612,7 +633,34 @@ void walk_flat(const FlatTree& t, const BspModel& model, const View& view, Emit 
   terms.w = static_cast<float>(w);
   terms.bound = static_cast<float>(bound);
   if (static_cast<double>(terms.bound) < bound) terms.bound = std::nextafter(terms.bound, INFINITY);
-  terms.unit = Emit::kUnit;
+  terms.unit = unit;
+  return terms;
+}
+
+// The side of flat node `node` from its model node's own test (where the float plane cannot decide).
+inline bool exact_side(const FlatTree& t, const BspModel& model, const View& view, std::size_t node) {
+  const BspNode& bn = model.nodes[t.model_node[node]];
+  return t.exact ? ExactSide()(bn, view) : RoundedSide()(bn, view);
+}
+
+// The flat walk: the order of walk(), the node's own test only when the float plane cannot decide.
+// emit(count, position) writes the next `count` triangles in preorder from output value `position` on
+// (Emit::kUnit values per triangle). walk_flat_range walks one subtree, the flat nodes [begin, end),
+// whose range of the output starts at value `base` (it never reads or writes outside the subtree, and
+// calls emit for its nodes only); walk_flat the whole tree.
+template <class Emit>
+void walk_flat_range(const FlatTree& t, const BspModel& model, const View& view, const ViewTerms& terms,
+                     Emit& emit, std::size_t begin, std::size_t end, uint32_t base);
+
+template <class Emit>
+void walk_flat(const FlatTree& t, const BspModel& model, const View& view, Emit emit) {
+  if (t.nodes == 0) return;
+  walk_flat_range(t, model, view, view_terms(t, view, Emit::kUnit), emit, 0, t.nodes, 0);
+}
+
+template <class Emit>
+void walk_flat_range(const FlatTree& t, const BspModel& model, const View& view, const ViewTerms& terms,
+                     Emit& emit, std::size_t begin, std::size_t end, uint32_t base) {
   const StepKernel first_pass = step_kernel(kernel_in_use());
 
   // The stack: slot 0, which the last leaf pops, then the pending bases below the register top.
@@ -621,22 +669,32 @@ void walk_flat(const FlatTree& t, const BspModel& model, const View& view, Emit 
   Steps& steps = *scratch.steps;
   stack[0] = 0;
   WalkState state;
+  state.base = base;
+  const bool to_the_last = end == t.nodes;  // the lanes after end are padding, walked as no-ops
 
-  for (std::size_t first = 0; first < t.nodes; first += kChunk) {
-    const std::size_t len = std::min(kChunk, t.nodes - first), blocks = (len + kLanes - 1) / kLanes;
+  for (std::size_t first = begin / kLanes * kLanes; first < end; first += kChunk) {
+    const std::size_t len = std::min(kChunk, end - first), blocks = (len + kLanes - 1) / kLanes;
     const NodeBlock* const chunk = t.blocks.data() + first / kLanes;
     first_pass(chunk, blocks, terms, steps);
     for (std::size_t j = 0; j < blocks; ++j) {
       for (unsigned open = steps.undecided[j]; open != 0; open &= open - 1) {
         const std::size_t l = static_cast<std::size_t>(__builtin_ctz(open)), i = kLanes * j + l;
         if (i >= len) break;  // padding lanes
-        const BspNode& node = model.nodes[t.model_node[first + i]];
-        const bool front = t.exact ? ExactSide()(node, view) : RoundedSide()(node, view);
-        lane_steps(chunk[j], l, front ? ~0u : 0u, terms.unit, i, steps);
+        lane_steps(chunk[j], l, exact_side(t, model, view, first + i) ? ~0u : 0u, terms.unit, i, steps);
       }
     }
-    walk_steps(steps, chunk, t.chain.data() + first / kLanes, t.prefetch.data() + first / kLanes, blocks,
-               stack, state, emit);
+    // Whole blocks in the range go through walk_steps, the nodes of a block partly in it one by one.
+    for (std::size_t i = first < begin ? begin - first : 0; i < len;) {
+      if (i % kLanes == 0 && (i + kLanes <= len || to_the_last)) {
+        const std::size_t j = i / kLanes, stop = to_the_last ? blocks : len / kLanes;
+        walk_steps(steps, j, chunk + j, t.chain.data() + first / kLanes + j,
+                   t.prefetch.data() + first / kLanes + j, stop - j, stack, state, emit);
+        i = kLanes * stop;
+      } else {
+        walk_lane(steps, i, chunk[i / kLanes], i % kLanes, stack, state, emit);
+        ++i;
+      }
+    }
   }
 }
 
@@ -721,6 +779,19 @@ struct RecordUnresolved {
   }
 };
 
+// An emitter of walk_flat that also records, per node walked, the output position of its triangles.
+template <class Emit>
+struct RecordPositions {
+  static constexpr uint32_t kUnit = Emit::kUnit;
+  Emit emit;
+  uint32_t* positions;  // the next node's
+  void prefetch(uint32_t position, uint32_t count) const { emit.prefetch(position, count); }
+  void operator()(uint32_t count, uint32_t position) {
+    *positions++ = position;
+    emit(count, position);
+  }
+};
+
 // After the walk: each unresolved node's triangles re-sorted by centroid depth where they landed,
 // written as ids (unit 1) or indices (unit 3).
 template <uint32_t kUnit>
@@ -747,6 +818,39 @@ void sort_unresolved(const BspModel& model, const FlatTree& t, const View& view,
 }  // namespace
 
 namespace detail {
+
+void flat_subtree_indices(const FlatTree& t, const BspModel& model, const View& view, const Subtree* subtrees,
+                          std::size_t count, const uint32_t* from, uint32_t* out, uint32_t* positions) {
+  if (count == 0) return;
+  const ViewTerms terms = view_terms(t, view, EmitIndices::kUnit);
+  for (std::size_t k = 0; k < count; ++k) {
+    const Subtree& s = subtrees[k];
+    RecordPositions<EmitIndices> emit{EmitIndices{out, from + 3 * std::size_t(s.first_triangle)},
+                                      positions + s.top};
+    walk_flat_range(t, model, view, terms, emit, s.top, s.end, s.base);
+  }
+}
+
+void flat_sides(const FlatTree& t, const BspModel& model, const View& view, uint8_t* sides) {
+  if (t.nodes == 0) return;
+  const ViewTerms terms = view_terms(t, view, 1);
+  const SideKernel first_pass = side_kernel(kernel_in_use());
+  uint8_t undecided[kChunk / kLanes];
+  for (std::size_t first = 0; first < t.nodes; first += kChunk) {
+    const std::size_t len = std::min(kChunk, t.nodes - first), blocks = (len + kLanes - 1) / kLanes;
+    uint8_t* const front = sides + first / kLanes;
+    first_pass(t.blocks.data() + first / kLanes, blocks, terms, front, undecided);
+    for (std::size_t j = 0; j < blocks; ++j)
+      for (unsigned open = undecided[j]; open != 0; open &= open - 1) {
+        const unsigned l = static_cast<unsigned>(__builtin_ctz(open));
+        const std::size_t i = kLanes * j + l;
+        if (i >= len) break;  // padding lanes (their front bits are 0: NaN planes)
+        const uint8_t bit = static_cast<uint8_t>(1u << l);
+        front[j] =
+            static_cast<uint8_t>(exact_side(t, model, view, first + i) ? front[j] | bit : front[j] & ~bit);
+      }
+  }
+}
 
 bool order_kernel_supported(OrderKernel kernel) {
   switch (kernel) {

@@ -112,3 +112,5 @@ lucent_test(runtime_scene_test
   LIBS lucent_runtime lucent_build lucent_geometry CGAL::CGAL)
 # The checker's exact points are moved exactly with CGAL (an internal header of builder/src).
 target_include_directories(runtime_scene_test PRIVATE ${PROJECT_SOURCE_DIR}/builder/src)
+# The order update test runs every side-test kernel (order_kernels.hpp, internal).
+target_link_libraries(runtime_scene_test PRIVATE lucent_runtime_internal)

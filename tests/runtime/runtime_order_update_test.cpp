@@ -1,5 +1,6 @@
 // OrderUpdate: the frame-to-frame index buffer equals the full order on every frame of an orbit and a
-// walk, and the bytes it reports are exactly the ones that changed.
+// walk (exact builds and budgeted ones with unresolved leaves, with every side-test kernel), and the
+// bytes it reports are exactly the ones that changed.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +8,7 @@
 #include <vector>
 
 #include "lucent/runtime.hpp"
+#include "order_kernels.hpp"
 #include "scene_test_models.hpp"
 
 namespace lucent::test {
@@ -18,6 +20,31 @@ View eye_at(double x, double y, double z) {
   v.eye[1] = y;
   v.eye[2] = z;
   return v;
+}
+
+std::vector<View> orbit(const BspModel& m, int frames, double degrees_per_frame) {
+  const double c[3] = {0.5 * (m.bounds_min[0] + m.bounds_max[0]), 0.5 * (m.bounds_min[1] + m.bounds_max[1]),
+                       0.5 * (m.bounds_min[2] + m.bounds_max[2])};
+  const double r = 1.5 * std::hypot(m.bounds_max[0] - m.bounds_min[0], m.bounds_max[1] - m.bounds_min[1],
+                                    m.bounds_max[2] - m.bounds_min[2]);
+  std::vector<View> views;
+  for (int f = 0; f < frames; ++f) {
+    const double a = f * degrees_per_frame * 3.14159265358979323846 / 180;
+    views.push_back(eye_at(c[0] + r * std::cos(a), c[1] + 0.3 * r, c[2] + r * std::sin(a)));
+  }
+  return views;
+}
+
+// Along the diagonal of the bounds, from outside through the model to outside.
+std::vector<View> walk(const BspModel& m, int frames) {
+  std::vector<View> views;
+  for (int f = 0; f < frames; ++f) {
+    const double t = -0.2 + 1.4 * f / (frames - 1);
+    views.push_back(eye_at(m.bounds_min[0] + t * (m.bounds_max[0] - m.bounds_min[0]),
+                           m.bounds_min[1] + t * (m.bounds_max[1] - m.bounds_min[1]),
+                           m.bounds_min[2] + t * (m.bounds_max[2] - m.bounds_min[2])));
+  }
+  return views;
 }
 
 // Runs the views through an OrderUpdate and checks each frame against BackToFrontOrder; returns the
@@ -57,30 +84,42 @@ std::size_t check_path(const BspModel& m, const std::vector<View>& views) {
 
 TEST(OrderUpdate, OrbitOneDegreePerFrameMatchesTheFullOrder) {
   const BspModel& m = built_mesh("pig.off");
-  const double c[3] = {0.5 * (m.bounds_min[0] + m.bounds_max[0]), 0.5 * (m.bounds_min[1] + m.bounds_max[1]),
-                       0.5 * (m.bounds_min[2] + m.bounds_max[2])};
-  const double r = 1.5 * std::hypot(m.bounds_max[0] - m.bounds_min[0], m.bounds_max[1] - m.bounds_min[1],
-                                    m.bounds_max[2] - m.bounds_min[2]);
-  std::vector<View> views;
-  for (int deg = 0; deg <= 360; ++deg) {
-    const double a = deg * 3.14159265358979323846 / 180;
-    views.push_back(eye_at(c[0] + r * std::cos(a), c[1] + 0.3 * r, c[2] + r * std::sin(a)));
-  }
-  const std::size_t changed = check_path(m, views);
+  const std::size_t changed = check_path(m, orbit(m, 361, 1));
   // A 1-degree step from outside crosses few planes: far less than a full upload per frame.
   EXPECT_LT(changed, 360 * m.translucent_triangles * 12 / 2);
   EXPECT_GT(changed, 0u);
 }
 
+// Every side-test kernel this processor runs gives the same buffers (the update classifies the nodes
+// with the kernel in use, as the full order does).
+TEST(OrderUpdate, EveryKernelMatchesTheFullOrder) {
+  const BspModel& m = built_mesh("elephant.off");
+  const detail::OrderKernel in_use = detail::order_kernel();
+  for (detail::OrderKernel k : {detail::OrderKernel::Scalar, detail::OrderKernel::Avx2}) {
+    if (!detail::order_kernel_supported(k)) continue;
+    SCOPED_TRACE(detail::order_kernel_name(k));
+    detail::use_order_kernel(k);
+    check_path(m, orbit(m, 91, 4));
+    check_path(m, walk(m, 61));
+  }
+  detail::use_order_kernel(in_use);
+}
+
+// A budgeted build: unresolved leaves are sorted by centroid depth for every view, so they change
+// whenever the eye moves, planes crossed or not.
+TEST(OrderUpdate, BudgetedBuildOrbitAndWalkMatchTheFullOrder) {
+  for (const char* name : {"pig.off", "elephant.off"}) {
+    SCOPED_TRACE(name);
+    const BspModel& m = budgeted_mesh(name, 1.2);
+    ASSERT_GT(unresolved_nodes(m), 0u);
+    check_path(m, orbit(m, 181, 2));
+    check_path(m, walk(m, 121));
+  }
+}
+
 TEST(OrderUpdate, WalkThroughTheModelAndOrthographicViews) {
   const BspModel& m = built_mesh("elephant.off");
-  std::vector<View> views;
-  for (int f = 0; f <= 120; ++f) {  // along the diagonal of the bounds, through the model
-    const double t = -0.2 + 1.4 * f / 120.0;
-    views.push_back(eye_at(m.bounds_min[0] + t * (m.bounds_max[0] - m.bounds_min[0]),
-                           m.bounds_min[1] + t * (m.bounds_max[1] - m.bounds_min[1]),
-                           m.bounds_min[2] + t * (m.bounds_max[2] - m.bounds_min[2])));
-  }
+  std::vector<View> views = walk(m, 121);
   for (int f = 0; f < 60; ++f) {  // orthographic, the direction turning
     View v;
     v.orthographic = true;

@@ -32,6 +32,25 @@ inline const BspModel& built_mesh(const std::string& name) {
   return built_result(name).model;
 }
 
+/// A mesh of data/meshes built with the split budget (`lucent build --max-growth G`), once.
+inline const BspModel& budgeted_mesh(const std::string& name, double max_growth) {
+  static std::map<std::string, std::unique_ptr<BspModel>> cache;
+  auto& slot = cache[name + " " + std::to_string(max_growth)];
+  if (!slot) {
+    BuildOptions options;
+    options.max_growth = max_growth;
+    options.exact_vertices = false;
+    slot = std::make_unique<BspModel>(build_bsp(load_scene(mesh_path(name)), options).model);
+  }
+  return *slot;
+}
+
+inline std::size_t unresolved_nodes(const BspModel& m) {
+  std::size_t count = 0;
+  for (const BspNode& n : m.nodes) count += n.unresolved ? 1 : 0;
+  return count;
+}
+
 /// The BSP of a generated scene (geometry's generate_scene), built once.
 inline const BuildResult& built_generated(const std::string& generator, const std::string& params) {
   static std::map<std::string, std::unique_ptr<BuildResult>> cache;

@@ -267,6 +267,7 @@ class BackToFrontOrder {
   std::size_t node_bytes() const;
 
  private:
+  friend class OrderUpdate;  // keeps an order from frame to frame on the same prepared tables
   struct Tables;
   const BspModel* model_ = nullptr;
   std::unique_ptr<const Tables> tables_;

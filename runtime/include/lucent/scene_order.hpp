@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -129,27 +130,39 @@ struct ByteRange {
 };
 
 /// The BSP order of one model kept from frame to frame: an update rewrites, in the caller's index buffer
-/// (the order of the previous view), only the values the new view changed, and says which bytes changed,
+/// (the order of the previous view), only the parts the new view changed, and says which bytes changed,
 /// so that only those are uploaded (glBufferSubData).
 ///
-/// Only the subtrees of nodes whose plane the eye crossed change, but where such a node's near and far
-/// subtrees differ in size, everything in its range moves; so the changed bytes are found by value: an
-/// update takes the full order (BackToFrontOrder, into a buffer of its own) and compares it with the
-/// caller's in 64-byte blocks, copying the differing values. (Walking the tree top-down and rewriting only
-/// the crossed nodes' subtrees gives the same bytes but measured 14 to 37 times slower than this: the
-/// prepared full order is a few nanoseconds per triangle.) The result is byte for byte
-/// BackToFrontOrder::indices for the new view. No allocation once the range list has its capacity.
+/// In a back-to-front BSP order every subtree occupies one contiguous range of the buffer, whose place
+/// depends only on the sides of its ancestors' planes; the eye crossing node N's plane swaps N's two
+/// subtrees (and moves N's own triangles) inside N's range and changes nothing outside it. So the
+/// update keeps, per node, the side the previous view was on and where its subtree's range starts.
+/// Each frame it decides the new view's side of every node plane exactly as BackToFrontOrder does (the
+/// same float filter over flat plane arrays, AVX2 where the processor has it, the exact test where the
+/// filter cannot decide), finds the topmost nodes whose side changed and writes only their subtrees
+/// anew, each into its own range. Unresolved leaves (a split budget) are sorted by centroid depth for
+/// every view, so they are re-sorted every frame. Within the rewritten ranges the new values are compared
+/// with the buffer's: the reported ranges hold exactly the values that differ. The result is byte for
+/// byte BackToFrontOrder::indices for the new view.
+///
+/// Cost per update: the side tests of all nodes (about a tenth of a full order's time: 16 bytes per node
+/// read, nothing written), plus the rewritten subtrees and the unresolved leaves' sorts. A step that
+/// crosses a plane near the root rewrites most of the buffer and costs about a full order. Memory: 12
+/// bytes and 2 bits per node, and a scratch buffer of index_count() values. No allocation per update.
 class OrderUpdate {
  public:
-  OrderUpdate() = default;
-  /// Prepares the model's BackToFrontOrder (its errors: std::invalid_argument) and a buffer of
-  /// index_count() values; keeps a pointer to the model (valid, unchanged, outliving this).
+  OrderUpdate();
+  /// Prepares the model's BackToFrontOrder (its errors: std::invalid_argument) and the per-node state;
+  /// keeps a pointer to the model (valid, unchanged, outliving this).
   explicit OrderUpdate(const BspModel& model);
   OrderUpdate(const BspModel&&) = delete;  // would keep a pointer to a temporary
+  OrderUpdate(OrderUpdate&&) noexcept;
+  OrderUpdate& operator=(OrderUpdate&&) noexcept;
+  ~OrderUpdate();
 
   /// uint32 values of the translucent index buffer: 3 per translucent triangle.
   std::size_t index_count() const { return 3 * full_.triangle_count(); }
-  /// The full order for `view` into indices[0, index_count()).
+  /// The full order for `view` into indices[0, index_count()) (what BackToFrontOrder::indices writes).
   void reset(const View& view, uint32_t* indices);
   /// `indices` must hold what the last reset() or update() left there. Rewrites it for `view` and
   /// returns the byte ranges that changed (ascending, disjoint, not adjacent, each a whole number of
@@ -158,12 +171,15 @@ class OrderUpdate {
   const std::vector<ByteRange>& update(const View& view, uint32_t* indices);
   /// Bytes in the ranges of the last update (or all of them after reset): for benchmarks.
   std::size_t last_changed_bytes() const { return changed_bytes_; }
+  /// Triangles the last update wrote anew (rewritten subtrees and unresolved leaves): for benchmarks.
+  std::size_t last_rewritten_triangles() const { return rewritten_; }
 
  private:
+  struct State;
   BackToFrontOrder full_;
-  std::vector<uint32_t> next_;
+  std::unique_ptr<State> state_;
   std::vector<ByteRange> changed_;
-  std::size_t changed_bytes_ = 0;
+  std::size_t changed_bytes_ = 0, rewritten_ = 0;
   bool has_order_ = false;
 };
 
