@@ -897,6 +897,11 @@ MappedLbsp MappedLbsp::borrow(const void* data, std::size_t size, const std::str
   // stored section itself. (The two hold the same values.)
   d->indices = in_place_or_copy(v.indices, d->indices_copy, copied);
   d->zero_copy = !copied;
+  // Unresolved leaves (a split budget) are ordered by centroid depth per view, which reads the model's
+  // positions: a budgeted file's model() holds a copy of them (the views still point into the file).
+  if (std::any_of(d->model.nodes.begin(), d->model.nodes.end(),
+                  [](const BspNode& n) { return n.unresolved; }))
+    d->model.positions.assign(d->positions, d->positions + 3 * d->vertices);
   MappedLbsp mapped;
   mapped.d_ = std::move(d);
   return mapped;

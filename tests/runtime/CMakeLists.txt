@@ -103,12 +103,19 @@ set_tests_properties(c_api_model PROPERTIES FIXTURES_SETUP c_api_model)
 file(GLOB_RECURSE hostile_lbsp ${PROJECT_SOURCE_DIR}/tests/corpus/lbsp/*)
 add_test(NAME c_api_test COMMAND c_api_test ${c_api_model} ${hostile_lbsp})
 set_tests_properties(c_api_test PROPERTIES FIXTURES_REQUIRED c_api_model)
+# The same checks on a file built with a split budget (an unresolved leaf, header flag bit 3).
+set(c_api_budget_model ${CMAKE_CURRENT_BINARY_DIR}/c_api_budget_model.lbsp)
+add_test(NAME c_api_budget_model COMMAND lucent build data/meshes/tetra_intersected_by_triangle.off
+  -o ${c_api_budget_model} --max-growth 1 WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(c_api_budget_model PROPERTIES FIXTURES_SETUP c_api_budget_model)
+add_test(NAME c_api_budget_test COMMAND c_api_test ${c_api_budget_model})
+set_tests_properties(c_api_budget_test PROPERTIES FIXTURES_REQUIRED c_api_budget_model)
 
 # Moving objects and frame-to-frame updates (lucent/scene_order.hpp) on built meshes, with the exact
 # order checker of lucent_build on the combined triangles (a test of the runtime's API; the runtime
 # itself still links none of these).
 lucent_test(runtime_scene_test
-  SOURCES runtime_order_update_test.cpp runtime_scene_order_test.cpp
+  SOURCES runtime_order_update_test.cpp runtime_scene_order_test.cpp runtime_budgeted_test.cpp
   LIBS lucent_runtime lucent_build lucent_geometry CGAL::CGAL)
 # The checker's exact points are moved exactly with CGAL (an internal header of builder/src).
 target_include_directories(runtime_scene_test PRIVATE ${PROJECT_SOURCE_DIR}/builder/src)

@@ -1,7 +1,8 @@
 /* The C API of lucent_runtime, used from C (this file is compiled as C11, not C++).
  *
  * usage: c_api_test MODEL.lbsp [HOSTILE.lbsp ...]
- * MODEL.lbsp is a valid file (CTest builds one with `lucent build`); every HOSTILE file must be refused
+ * MODEL.lbsp is a valid file (CTest builds one with `lucent build`, and one with `--max-growth`, whose
+ * unresolved leaf the order sorts by centroid depth per view); every HOSTILE file must be refused
  * with a status and a message. Besides those files, the test makes its own hostile inputs from the
  * model: every truncation and every single flipped byte (each is caught by a length or checksum check).
  * Prints "N passed, M failed" and exits non-zero when any check failed. */

@@ -21,6 +21,9 @@
  * value, and that the nodes form a tree. A file that fails gives LUCENT_FORMAT_ERROR, never a crash.
  * The vertex sections are used in place (zero-copy, see lucent_vertex_data); the tree and the per-triangle
  * data are decoded into the handle, which also prepares the per-frame order (BackToFrontOrder) once.
+ * Files built with a split budget (`lucent build --max-growth`) are ordered too, exactly as the C++
+ * runtime orders them: their unresolved leaves by centroid depth for each view, from a copy of the
+ * positions that the handle keeps for them (12 bytes per vertex).
  *
  * Errors. Every function that can fail returns a lucent_status; on failure it writes nothing to its
  * outputs except where documented (LUCENT_BUFFER_TOO_SMALL writes the size needed), and

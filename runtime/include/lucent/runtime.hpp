@@ -141,14 +141,18 @@ BspModel read_lbsp(const std::string& path);
 
 /// A validated .lbsp whose vertex sections stay where the file's bytes are: a read-only memory mapping
 /// of the file (open), or the caller's memory (borrow). For an engine that uploads the vertex data once
-/// and keeps only the tree: nothing of the positions, normals, colours and UVs is copied into the heap.
+/// and keeps only the tree: nothing of the positions, normals, colours and UVs is copied into the heap
+/// (but the positions of a budgeted file, see below).
 ///
 /// Validation is exactly read_lbsp's (every count, checksum, index, range, finite value, the tree), with
 /// the vertex sections checked in place. model() holds every other section decoded (the nodes, the
 /// objects, the per-triangle ids and a copy of the index buffer, which the orders read), and its
-/// positions, normals, colors and uvs are EMPTY: use the views below, and give model() to
-/// BackToFrontOrder or back_to_front_indices/_triangles with OrderMethod::Bsp (which never read vertex
-/// data); the engine-style orders need positions and throw std::invalid_argument on it.
+/// normals, colors and uvs are EMPTY: use the views below. Its positions are empty too, except in a file
+/// built with a split budget (`lucent build --max-growth`, unresolved nodes): the BSP order sorts those
+/// leaves by centroid depth for each view, so model() then holds a copy of the positions (12 bytes per
+/// vertex of heap). Give model() to BackToFrontOrder, OrderUpdate or back_to_front_indices/_triangles
+/// with OrderMethod::Bsp: the same orders as on read_lbsp's model of the file. The engine-style orders
+/// need positions and throw std::invalid_argument on a model() without them.
 ///
 /// Zero-copy: a view points into the file's bytes when the host is little-endian and the section is
 /// aligned for its type. Every vertex and index section starts at a multiple of 4 bytes from the start of
@@ -237,8 +241,8 @@ void back_to_front_indices(const BspModel& model, const View& view, OrderMethod 
 /// back_to_front_triangles decides it: the same sign decisions, so the same order, for every view.
 ///
 /// Unresolved nodes (BspNode::unresolved) have their triangles sorted by centroid depth after the walk,
-/// from centroids computed at preparation: such a model needs its positions (MappedLbsp::model() has
-/// none; the constructor throws std::invalid_argument then).
+/// from the model's positions: such a model needs them (MappedLbsp::model() of a budgeted file has a
+/// copy; a model without positions makes the constructor throw std::invalid_argument).
 ///
 /// The model must be valid (decode_lbsp or validate_lbsp_model) and must outlive the order, unchanged:
 /// the order keeps a pointer to it (index buffer, exact plane points). A call throws std::logic_error
