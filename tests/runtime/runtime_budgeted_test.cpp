@@ -51,8 +51,9 @@ TEST_F(BudgetedFileTest, EveryLoaderGivesTheReadModelsOrder) {
   const BspModel read = read_lbsp(path);
   ASSERT_GT(unresolved_nodes(read), 0u);
   const std::vector<uint8_t> bytes = encode_lbsp(read);
-  const MappedLbsp mapped = MappedLbsp::open(path), borrowed = MappedLbsp::borrow(bytes.data(), bytes.size(), "b");
-  EXPECT_TRUE(mapped.zero_copy());  // the views still point into the file
+  const MappedLbsp mapped = MappedLbsp::open(path),
+                   borrowed = MappedLbsp::borrow(bytes.data(), bytes.size(), "b");
+  EXPECT_TRUE(mapped.zero_copy());                      // the views still point into the file
   EXPECT_EQ(mapped.model().positions, read.positions);  // the copy the centroid sort reads
   lucent_model* c_model = nullptr;
   ASSERT_EQ(lucent_model_open(path.c_str(), &c_model), LUCENT_OK) << lucent_last_error();
@@ -73,10 +74,12 @@ TEST_F(BudgetedFileTest, EveryLoaderGivesTheReadModelsOrder) {
     EXPECT_EQ(got, want);
     update.update(v, kept.data());
     EXPECT_EQ(kept, want);
-    const lucent_view cv = {
-        {v.eye[0], v.eye[1], v.eye[2]}, {v.direction[0], v.direction[1], v.direction[2]}, v.orthographic ? 1 : 0};
+    const lucent_view cv = {{v.eye[0], v.eye[1], v.eye[2]},
+                            {v.direction[0], v.direction[1], v.direction[2]},
+                            v.orthographic ? 1 : 0};
     std::size_t written = 0;
-    ASSERT_EQ(lucent_order_indices(c_model, &cv, got.data(), got.size(), &written), LUCENT_OK) << lucent_last_error();
+    ASSERT_EQ(lucent_order_indices(c_model, &cv, got.data(), got.size(), &written), LUCENT_OK)
+        << lucent_last_error();
     EXPECT_EQ(got, want);
     expected.triangles(v, want_ids.data());
     ASSERT_EQ(lucent_order_triangles(c_model, &cv, got_ids.data(), n, &written), LUCENT_OK);
