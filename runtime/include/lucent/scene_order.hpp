@@ -145,10 +145,13 @@ struct ByteRange {
 /// with the buffer's: the reported ranges hold exactly the values that differ. The result is byte for
 /// byte BackToFrontOrder::indices for the new view.
 ///
-/// Cost per update: the side tests of all nodes (about a tenth of a full order's time: 16 bytes per node
-/// read, nothing written), plus the rewritten subtrees and the unresolved leaves' sorts. A step that
-/// crosses a plane near the root rewrites most of the buffer and costs about a full order. Memory: 12
-/// bytes and 2 bits per node, and a scratch buffer of index_count() values. No allocation per update.
+/// Cost per update: the side tests of all nodes (16 bytes per node read, nothing written), plus the
+/// rewritten subtrees, their comparison with the buffer and the unresolved leaves' sorts. A step that
+/// crosses a plane near the root rewrites most of the buffer. On the models of lucent_frame_update_bench
+/// a 1-degree orbit step rewrites 25 to 86 % of the triangles and an update takes 1.4 to 1.8 times a full
+/// order (0.6 to 1.6 on walks): what it saves is upload, not CPU time (docs/performance.md). Memory: 8
+/// bytes and 2 bits per node, and a scratch buffer of index_count() values. No allocation per update
+/// once the range lists have their capacity.
 class OrderUpdate {
  public:
   OrderUpdate();
