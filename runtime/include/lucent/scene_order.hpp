@@ -148,8 +148,8 @@ struct ByteRange {
 /// Cost per update: the side tests of all nodes (16 bytes per node read, nothing written), plus the
 /// rewritten subtrees, their comparison with the buffer and the unresolved leaves' sorts. A step that
 /// crosses a plane near the root rewrites most of the buffer. On the models of lucent_frame_update_bench
-/// a 1-degree orbit step rewrites 25 to 86 % of the triangles and an update takes 1.4 to 1.8 times a full
-/// order (0.6 to 1.6 on walks): what it saves is upload, not CPU time (docs/performance.md). Memory: 8
+/// a 1-degree orbit step rewrites 25 to 86 % of the triangles and an update takes 1.0 to 1.8 times a full
+/// order (0.6 to 1.6 on walks): what it saves is upload, not CPU time (docs/performance.md). Memory: 12
 /// bytes and 2 bits per node, and a scratch buffer of index_count() values. No allocation per update
 /// once the range lists have their capacity.
 class OrderUpdate {
