@@ -1,7 +1,11 @@
 // lucent_gl against lucent_render: the same BSP model, camera and order drawn by GlModel in an OSMesa
 // context of the test's own (a GL 3.3 core context with a window-sized colour and depth buffer) and by
 // Renderer::draw_sorted; the reversed order must differ; the element buffer after partial uploads must
-// equal a full upload; draw() must restore the GL state it changes.
+// equal a full upload; draw() must restore the GL state it changes. The same draws in an OpenGL ES 3.0
+// context (EGL on Mesa's surfaceless platform, llvmpipe, into a framebuffer object) must give the GL
+// 3.3 context's pixels.
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
 #include <GL/glcorearb.h>
 #include <GL/osmesa.h>
 #include <dlfcn.h>
@@ -125,6 +129,123 @@ TestContext& context() {
   return c;
 }
 
+// An OpenGL ES 3.0 context without a window: EGL on Mesa's surfaceless platform (libEGL opened with
+// dlopen, as OSMesa is), drawing into a kSize x kSize framebuffer object (RGBA8 colour, 24-bit depth)
+// whose pixels glReadPixels returns. Throws when the system offers no such context.
+struct EsContext {
+  void* library = nullptr;
+  EGLDisplay display = EGL_NO_DISPLAY;
+  EGLContext context = EGL_NO_CONTEXT;
+  decltype(&eglMakeCurrent) make_current = nullptr;
+  PFNGLVIEWPORTPROC Viewport = nullptr;
+  PFNGLCLEARCOLORPROC ClearColor = nullptr;
+  PFNGLCLEARPROC Clear = nullptr;
+  PFNGLFINISHPROC Finish = nullptr;
+  PFNGLREADPIXELSPROC ReadPixels = nullptr;
+  PFNGLBINDFRAMEBUFFERPROC BindFramebuffer = nullptr;
+  PFNGLBINDBUFFERPROC BindBuffer = nullptr;
+  PFNGLBUFFERSUBDATAPROC BufferSubData = nullptr;
+  std::string version;
+
+  EsContext() {
+    library = dlopen("libEGL.so.1", RTLD_NOW | RTLD_LOCAL);
+    if (!library) throw std::runtime_error("cannot load libEGL.so.1");
+    auto get_display = symbol<decltype(&eglGetPlatformDisplay)>(library, "eglGetPlatformDisplay");
+    auto initialize = symbol<decltype(&eglInitialize)>(library, "eglInitialize");
+    auto bind_api = symbol<decltype(&eglBindAPI)>(library, "eglBindAPI");
+    auto choose_config = symbol<decltype(&eglChooseConfig)>(library, "eglChooseConfig");
+    auto create_context = symbol<decltype(&eglCreateContext)>(library, "eglCreateContext");
+    make_current = symbol<decltype(&eglMakeCurrent)>(library, "eglMakeCurrent");
+    es_get_proc_address = symbol<decltype(&eglGetProcAddress)>(library, "eglGetProcAddress");
+    display = get_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    EGLint major = 0, minor = 0;
+    if (display == EGL_NO_DISPLAY || !initialize(display, &major, &minor))
+      throw std::runtime_error("EGL: no surfaceless display");
+    if (!bind_api(EGL_OPENGL_ES_API)) throw std::runtime_error("EGL: no OpenGL ES");
+    const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_ES3_BIT, EGL_SURFACE_TYPE,
+                                     EGL_PBUFFER_BIT, EGL_NONE};
+    EGLConfig config = nullptr;
+    EGLint configs = 0;
+    if (!choose_config(display, config_attribs, &config, 1, &configs) || configs == 0)
+      throw std::runtime_error("EGL: no OpenGL ES 3 configuration");
+    const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 0, EGL_NONE};
+    context = create_context(display, config, EGL_NO_CONTEXT, context_attribs);
+    if (context == EGL_NO_CONTEXT) throw std::runtime_error("EGL: no OpenGL ES 3.0 context");
+    current();
+    auto load = [](auto& entry, const char* name) {
+      void* address = es_loader(name);
+      if (!address) throw std::runtime_error(std::string("no ") + name);
+      std::memcpy(&entry, &address, sizeof entry);
+    };
+    PFNGLGENFRAMEBUFFERSPROC GenFramebuffers = nullptr;
+    PFNGLGENRENDERBUFFERSPROC GenRenderbuffers = nullptr;
+    PFNGLBINDRENDERBUFFERPROC BindRenderbuffer = nullptr;
+    PFNGLRENDERBUFFERSTORAGEPROC RenderbufferStorage = nullptr;
+    PFNGLFRAMEBUFFERRENDERBUFFERPROC FramebufferRenderbuffer = nullptr;
+    PFNGLCHECKFRAMEBUFFERSTATUSPROC CheckFramebufferStatus = nullptr;
+    PFNGLGETSTRINGPROC GetString = nullptr;
+    load(GenFramebuffers, "glGenFramebuffers");
+    load(GenRenderbuffers, "glGenRenderbuffers");
+    load(BindRenderbuffer, "glBindRenderbuffer");
+    load(RenderbufferStorage, "glRenderbufferStorage");
+    load(FramebufferRenderbuffer, "glFramebufferRenderbuffer");
+    load(CheckFramebufferStatus, "glCheckFramebufferStatus");
+    load(GetString, "glGetString");
+    load(Viewport, "glViewport");
+    load(ClearColor, "glClearColor");
+    load(Clear, "glClear");
+    load(Finish, "glFinish");
+    load(ReadPixels, "glReadPixels");
+    load(BindFramebuffer, "glBindFramebuffer");
+    load(BindBuffer, "glBindBuffer");
+    load(BufferSubData, "glBufferSubData");
+    version = reinterpret_cast<const char*>(GetString(GL_VERSION));
+    GLuint framebuffer = 0, buffers[2] = {0, 0};
+    GenFramebuffers(1, &framebuffer);
+    GenRenderbuffers(2, buffers);
+    BindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+    BindRenderbuffer(GL_RENDERBUFFER, buffers[0]);
+    RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, kSize, kSize);
+    FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, buffers[0]);
+    BindRenderbuffer(GL_RENDERBUFFER, buffers[1]);
+    RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, kSize, kSize);
+    FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, buffers[1]);
+    if (CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error("OpenGL ES: the framebuffer object is not complete");
+  }
+  void current() {
+    if (!make_current(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context))
+      throw std::runtime_error("EGL: cannot make the ES context current");
+  }
+  void clear() {
+    Viewport(0, 0, kSize, kSize);
+    ClearColor(0, 0, 0, 1);
+    Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  }
+  // The framebuffer as an Image (row 0 at the top).
+  Image image() {
+    Finish();
+    std::vector<uint8_t> pixels(std::size_t(kSize) * kSize * 4);
+    ReadPixels(0, 0, kSize, kSize, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
+    Image out(kSize, kSize);
+    const std::size_t row = std::size_t(kSize) * 4;
+    for (int y = 0; y < kSize; ++y)
+      std::memcpy(out.rgba.data() + std::size_t(y) * row, pixels.data() + std::size_t(kSize - 1 - y) * row,
+                  row);
+    return out;
+  }
+
+  static decltype(&eglGetProcAddress) es_get_proc_address;
+  static void* es_loader(const char* name) { return reinterpret_cast<void*>(es_get_proc_address(name)); }
+};
+decltype(&eglGetProcAddress) EsContext::es_get_proc_address = nullptr;
+
+EsContext& es_context() {
+  static EsContext c;
+  c.current();
+  return c;
+}
+
 struct Scene3 {
   Camera camera;
   BspModel model;
@@ -173,6 +294,55 @@ Image draw_gl(const Scene3& s, bool reversed) {
   c.clear();
   gpu.draw(mvp);
   return c.image();
+}
+
+// The draw of draw_gl in the ES context: the model's order, or that order reversed (uploaded over the
+// translucent part of the element buffer: ES 3.0 cannot read a buffer back, and the order is known).
+Image draw_es(const Scene3& s, bool reversed) {
+  EsContext& c = es_context();
+  GlModel gpu(s.model, EsContext::es_loader);
+  const View view = view_of(s.camera);
+  gpu.update(view);
+  if (reversed) {
+    const std::size_t n = gpu.translucent_triangles();
+    std::vector<uint32_t> order(3 * n), back(3 * n);
+    BackToFrontOrder(s.model).indices(view, order.data());
+    for (std::size_t t = 0; t < n; ++t)
+      for (int k = 0; k < 3; ++k) back[3 * t + k] = order[3 * (n - 1 - t) + k];
+    c.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, gpu.element_buffer());
+    c.BufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0, GLsizeiptr(back.size() * sizeof(uint32_t)), back.data());
+    c.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+  }
+  float mvp[16];
+  mvp_of(s.model, s.camera, mvp);
+  c.clear();
+  gpu.draw(mvp);
+  return c.image();
+}
+
+// OpenGL ES 3.0: GlModel compiles its `#version 300 es` shaders and draws the pixels of the GL 3.3
+// core context, for every blend mode; the reversed order differs there too (so the comparison can fail).
+TEST(GlModel, AnEs3ContextDrawsTheGl33ContextsPixels) {
+  es_context();
+  std::printf("  ES context: %s\n", es_context().version.c_str());
+  EXPECT_EQ(es_context().version.rfind("OpenGL ES 3.", 0), 0u) << es_context().version;
+  for (const auto& modes :
+       {std::vector<BlendMode>{BlendMode::Over},
+        std::vector<BlendMode>{BlendMode::Over, BlendMode::Premultiplied, BlendMode::Transmit},
+        std::vector<BlendMode>{BlendMode::Transmit, BlendMode::Additive, BlendMode::Over}}) {
+    const Scene3 s = pinwheel(modes);
+    const Image gl33 = draw_gl(s, false), es = draw_es(s, false);
+    const ImageMetrics m = compare_images(es, gl33), to_renderer = compare_images(es, reference(s));
+    std::printf("  ES against GL 3.3, %zu modes: max %d  >2: %.4f%% (against the renderer: %.4f%%)\n",
+                modes.size(), m.max_abs, 100.0 * m.frac_gt2, 100.0 * to_renderer.frac_gt2);
+    EXPECT_LE(m.frac_gt2, 0.002);
+    EXPECT_LE(to_renderer.frac_gt2, 0.002);
+  }
+  const Scene3 s = pinwheel({BlendMode::Over});
+  const ImageMetrics wrong = compare_images(draw_es(s, true), draw_gl(s, false));
+  std::printf("  ES reversed against GL 3.3: max %d  >2: %.3f%%\n", wrong.max_abs, 100.0 * wrong.frac_gt2);
+  EXPECT_GE(wrong.frac_gt2, 0.005);
+  EXPECT_GE(wrong.max_abs, 20);
 }
 
 TEST(GlModel, MatchesTheRenderersSortedDrawWithBlendingPerObject) {

@@ -5,6 +5,10 @@
 // thread, and a loader: a function that returns the address of a GL entry point by name
 // (glfwGetProcAddress, SDL_GL_GetProcAddress, eglGetProcAddress, OSMesaGetProcAddress, ...). lucent_gl
 // loads the few entry points it uses itself and links no GL library; it links lucent_runtime only.
+// With an ES context (GL_VERSION starting "OpenGL ES") the shaders are `#version 300 es` with highp
+// floats; every call lucent_gl makes is in ES 3.0. tests/gl draws the same scenes in an ES context
+// (EGL on Mesa's surfaceless platform, llvmpipe; Mesa gives ES 3.2 for the 3.0 request) and in an
+// OSMesa GL 3.3 core context and requires the same pixels.
 //
 // Using it (examples/orbit is a whole program):
 //   once:        BspModel model = read_lbsp(path); GlModel gpu(model, loader);
