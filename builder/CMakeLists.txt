@@ -7,6 +7,7 @@ add_library(lucent_build
   src/bsp_output.cpp
   src/rounded_build.cpp
   src/exact_kernel.cpp
+  src/float_scoring.cpp
   src/model_assembly.cpp
   src/order_check.cpp
 )

@@ -216,6 +216,7 @@ Fragments::Fragments(const Fragments& other)
       store(other.store),
       stats(other.stats),
       positions_(other.positions_),
+      position_errors_(other.position_errors_),
       def_ids_(other.def_ids_),
       input_vertex_(other.input_vertex_),
       splits_(other.splits_) {}
@@ -231,15 +232,13 @@ uint32_t Fragments::intern(const VertexDef& def) {
   } else {
     id = def_ids_.insert(def_key(def), next);
   }
-  if (id == next) defs.push_back(def);
+  if (id == next) {
+    defs.push_back(def);
+    double error;
+    positions_.push_back(kernel->position(def, &error));
+    position_errors_.push_back(error);
+  }
   return id;
-}
-
-const glm::dvec3& Fragments::position_of(uint32_t vertex) {
-  if (positions_.size() < defs.size()) positions_.resize(defs.size(), glm::dvec3(std::nan("")));
-  glm::dvec3& p = positions_[vertex];
-  if (std::isnan(p.x)) p = kernel->position(defs[vertex]);
-  return p;
 }
 
 uint32_t Fragments::vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane) {
@@ -326,8 +325,9 @@ void Fragments::split(uint32_t poly, uint32_t plane, const std::vector<int>& sid
 std::size_t Fragments::bytes() const {
   const std::size_t polygons = 2 * (store.vertex.capacity() + store.label.capacity()) * sizeof(uint32_t) +
                                2 * store.polygons.capacity() * sizeof(PolygonStore::Polygon);
-  const std::size_t vertices =
-      defs.capacity() * sizeof(VertexDef) + def_ids_.bytes() + positions_.capacity() * sizeof(glm::dvec3);
+  const std::size_t vertices = defs.capacity() * sizeof(VertexDef) + def_ids_.bytes() +
+                               positions_.capacity() * sizeof(glm::dvec3) +
+                               position_errors_.capacity() * sizeof(double);
   const std::size_t planes = kernel ? kernel->plane_count() * 160 : 0;
   return polygons + vertices + planes + points.capacity() * 64 + tris.capacity() * 128;
 }
@@ -560,11 +560,11 @@ void Builder::grow_tree(bool defer_tried) {
     for (Item& item : items) build_node(item, sides);
   }
   fragments_.kernel->add_stats(threads.own.stats);
-  stats_.scoring_side_tests += threads.own.stats.side_tests;
+  stats_.scoring_side_tests += threads.own.scoring_tests;
   if (threads.scratch)
     for (const Splitter::Scratch& local : *threads.scratch) {
       fragments_.kernel->add_stats(local.stats);
-      stats_.scoring_side_tests += local.stats.side_tests;
+      stats_.scoring_side_tests += local.scoring_tests;
     }
   stats_.nodes = tree_.nodes.size();
   stats_.depth = tree_.depth;

@@ -27,6 +27,7 @@
 
 #include "build_common.hpp"
 #include "exact_kernel.hpp"
+#include "float_scoring.hpp"
 #include "huge_pages.hpp"
 #include "lucent/build.hpp"
 #include "robust_orient3d.hpp"
@@ -180,8 +181,11 @@ class Fragments {
   uint32_t plane_of(uint32_t poly) const { return tris[store.polygons[poly].tri].plane; }
   /// The id of the vertex with that definition, made when new.
   uint32_t intern(const VertexDef& def);
-  /// The vertex's position, rounded (cached).
-  const glm::dvec3& position_of(uint32_t vertex);
+  /// The vertex's position, rounded (Kernel::position, computed when the vertex is made: the
+  /// splitter's scoring reads it from several threads).
+  const glm::dvec3& position_of(uint32_t vertex) const { return positions_[vertex]; }
+  /// A bound on |position_of(vertex) - exact vertex| per coordinate (0 for an input point).
+  double position_error_of(uint32_t vertex) const { return position_errors_[vertex]; }
   /// The polygon against `plane`, with each vertex's side in `sides` (for split()).
   Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
   /// Cuts a spanning polygon in two by the sides classify() found.
@@ -198,7 +202,8 @@ class Fragments {
  private:
   uint32_t vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane);
 
-  detail::BigVector<glm::dvec3> positions_;   // cache of kernel->position, NaN until computed
+  detail::BigVector<glm::dvec3> positions_;  // per vertex, kernel->position
+  detail::BigVector<double> position_errors_;
   FlatMap<Key128, Key128Hash> def_ids_;       // vertices on edges and of three planes
   detail::BigVector<uint32_t> input_vertex_;  // input point -> its vertex, kNone until used
   std::vector<uint32_t> split_scratch_[4];
@@ -492,36 +497,18 @@ struct SplitterChoice {
 class Splitter {
  public:
   // An evenly strided sample of a node's polygons, scored against one candidate plane after another:
-  // each vertex with the input points that may settle its side, and those points gathered once, so
-  // that a candidate's side tests on them are one pass of the orient3d filter (signs).
+  // their vertices' positions, polygon after polygon, for the floating-point side tests
+  // (float_scoring.hpp).
   struct Sample {
-    struct Vertex {
-      VertexKind kind = VertexKind::Input;
-      // Indices in `signs`: the input point (twice), the ends of the cut edge, or (ThreePlane) the
-      // extra 0 at the end.
-      uint32_t a = kNone, b = kNone;
-      uint32_t c = kNone;          // EdgePlane: the cutting plane (defs[def].c, kept here for the inner loop)
-      uint32_t def = kNone;        // cut vertices: the definition
-      exact::Kernel::EdgeCut cut;  // EdgePlane: for Kernel::filtered_cut_side
-      exact::Kernel::Enclosure box;  // ThreePlane: for Kernel::filtered_enclosure_side
-    };
     std::vector<uint32_t> polys, first;  // vertices of polys[k]: first[k] to first[k + 1]
-    std::vector<VertexKind> deepest;     // per polygon, the highest kind of its vertices
-    std::vector<Vertex> vertices;
-    // The vertices' indices in `signs` again, for count_sample: a and b of kGroup vertices per group
-    // (the extra 0 after a polygon's last vertex), polygon after polygon, each polygon in as few groups
-    // as hold it; last_group: the group ends its polygon. Every candidate reads all of them, and a loop
-    // of fixed length per group is faster than one over each polygon's 3 to 8 vertices.
-    static constexpr std::size_t kGroup = 4;
-    std::vector<std::array<uint32_t, 2 * kGroup>> groups;
-    std::vector<uint8_t> last_group;
-    exact::Kernel::PointBatch points;
-    std::vector<int8_t> signs;   // of `points` for the candidate being scored, then a 0
-    std::vector<uint8_t> sides;  // `signs` as bits (1 in front, 2 behind, 0 on), made by count_sample
+    std::vector<uint32_t> vertices;      // the vertices' ids, polygon after polygon
+    std::vector<double> x, y, z, error;  // their positions and error bounds (Fragments::position_of)
+    std::vector<uint8_t> codes;          // per vertex, for the candidate being scored (scoring_codes)
   };
   // Per thread: what scoring needs to write.
   struct Scratch {
-    exact::KernelStats stats;
+    exact::KernelStats stats;          // exact side tests (the draws' checks, the free-plane search)
+    std::size_t scoring_tests = 0;     // floating-point side tests (BuildStats::scoring_side_tests)
     std::vector<uint32_t> candidates;  // support planes
     std::vector<std::array<uint32_t, 3>> tried;
     struct Shortlisted {
@@ -531,7 +518,6 @@ class Splitter {
     std::vector<Shortlisted> shortlist;
     std::vector<std::pair<double, PlaneChoice>> free_found;  // free cuts scored, in scoring order
     Sample full, coarse;                                     // the scoring samples (see sample())
-    std::vector<uint32_t> slot;  // per input point: its index in the sample being gathered, else kNone
     // The free-plane search: per polygon and per plane, the stamp of the last node it was in.
     std::vector<uint32_t> in_node, plane_mark;
     uint32_t stamp = 0;
@@ -547,23 +533,20 @@ class Splitter {
     std::vector<uint32_t> free_planes;
   };
 
-  Splitter(const Fragments& fragments, const BuildOptions& options) : f_(fragments), options_(options) {}
+  Splitter(const Fragments& fragments, const BuildOptions& options)
+      : f_(fragments), options_(options), variant_(detail::order_kernel()) {}
   /// The plane of the node `work` (its polygons, its parent's free cuts and witnesses), into `out`.
   void choose(const Work& work, uint64_t seed, Scratch& local, SplitterChoice& out) const;
 
  private:
   class Node;  // one node's choice
-  void sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,
-              Sample& s) const;
-  template <class Constructed>
-  unsigned constructed_sides(const Sample& s, std::size_t k, uint32_t plane,
-                             const detail::PlaneFilter& filter, Constructed&& constructed) const;
-  template <class Constructed, class Coplanar>
-  PlaneCounts count_sample(Sample& s, uint32_t plane, const detail::PlaneFilter& filter,
-                           Constructed&& constructed, Coplanar&& coplanar) const;
-  PlaneCounts count_support_plane(Sample& on, uint32_t plane, exact::KernelStats& stats) const;
-  PlaneCounts count_point_plane(Sample& on, const std::array<uint32_t, 3>& through,
-                                exact::KernelStats& stats) const;
+  void sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const;
+  template <class Exact, class Coplanar>
+  PlaneCounts count_sample(Sample& s, const detail::ScoringPlane& plane, Exact&& exact, Coplanar&& coplanar,
+                           Scratch& local) const;
+  PlaneCounts count_support_plane(Sample& on, uint32_t plane, Scratch& local) const;
+  PlaneCounts count_point_plane(Sample& on, const std::array<uint32_t, 3>& through, Scratch& local) const;
+  detail::ScoringPlane scoring_plane(const std::array<uint32_t, 3>& through) const;
   void search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                           const std::vector<Witness>& inherited, SplitterChoice& out) const;
   void keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local,
@@ -571,6 +554,7 @@ class Splitter {
 
   const Fragments& f_;
   const BuildOptions& options_;
+  const detail::OrderKernel variant_;  // of the floating-point side tests
 };
 
 // Phases 3 and 4 (bsp_output.cpp): the tree's polygons with unique vertices along every line and

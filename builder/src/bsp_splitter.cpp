@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <vector>
 
@@ -9,134 +10,75 @@
 
 namespace lucent::bsp {
 
-// polys[0], polys[step], ... with their vertices and their input points (each once, in the order they are
-// met; `slot` maps a point to its index while the sample is gathered and is all kNone again after).
-void Splitter::sample(const std::vector<uint32_t>& polys, std::size_t step, std::vector<uint32_t>& slot,
-                      Sample& s) const {
-  s.polys.clear(), s.first.clear(), s.deepest.clear(), s.vertices.clear(), s.groups.clear();
-  s.last_group.clear();
-  std::vector<uint32_t>& ids = s.points.ids;
-  ids.clear();
-  slot.resize(f_.points.size(), kNone);
-  auto index = [&](uint32_t p) {
-    if (slot[p] == kNone) slot[p] = static_cast<uint32_t>(ids.size()), ids.push_back(p);
-    return slot[p];
-  };
+// polys[0], polys[step], ... with their vertices' positions.
+void Splitter::sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const {
+  s.polys.clear(), s.first.clear(), s.vertices.clear();
+  s.x.clear(), s.y.clear(), s.z.clear(), s.error.clear();
   for (std::size_t i = 0; i < polys.size(); i += step) {
     s.polys.push_back(polys[i]);
     s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
     const PolygonStore::Polygon& P = f_.store.polygons[polys[i]];
-    VertexKind deepest = VertexKind::Input;
     for (uint32_t k = 0; k < P.count; ++k) {
-      const uint32_t id = f_.store.vertex[P.first + k];
-      const VertexDef& d = f_.defs[id];
-      Sample::Vertex v;
-      v.kind = d.kind;
-      switch (d.kind) {
-        case VertexKind::Input:
-          v.a = v.b = index(d.a);
-          break;
-        case VertexKind::EdgePlane:
-          v.a = index(d.a), v.b = index(d.b), v.c = d.c, v.def = id;
-          v.cut = f_.kernel->edge_cut(d);
-          break;
-        case VertexKind::ThreePlane:
-          v.def = id;
-          v.box = f_.kernel->enclosure(d);
-          break;
-      }
-      deepest = std::max(deepest, d.kind);
+      const uint32_t v = f_.store.vertex[P.first + k];
+      const glm::dvec3& p = f_.position_of(v);
       s.vertices.push_back(v);
+      s.x.push_back(p.x), s.y.push_back(p.y), s.z.push_back(p.z), s.error.push_back(f_.position_error_of(v));
     }
-    s.deepest.push_back(deepest);
   }
   s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
-  const auto zero = static_cast<uint32_t>(ids.size());  // the extra 0 at the end of signs
-  for (Sample::Vertex& v : s.vertices)
-    if (v.kind == VertexKind::ThreePlane) v.a = v.b = zero;
-  for (std::size_t k = 0; k + 1 < s.first.size(); ++k) {
-    for (uint32_t j = s.first[k]; j < s.first[k + 1]; j += Sample::kGroup) {
-      std::array<uint32_t, 2 * Sample::kGroup> g;
-      g.fill(zero);
-      for (uint32_t i = 0; i < Sample::kGroup && j + i < s.first[k + 1]; ++i)
-        g[2 * i] = s.vertices[j + i].a, g[2 * i + 1] = s.vertices[j + i].b;
-      s.groups.push_back(g);
-      s.last_group.push_back(j + Sample::kGroup >= s.first[k + 1]);
-    }
-  }
-  for (uint32_t p : ids) slot[p] = kNone;
-  f_.kernel->gather(s.points);
-  s.signs.assign(ids.size() + 1, 0);
-  s.sides.assign(ids.size() + 1, 0);
+  s.codes.assign(s.vertices.size() + 8, 0);  // 8 more: count_sample reads 8 codes at a time
 }
 
-// classify() with Kernel::side for sample polygon k where its input points' signs (in s.signs) leave
-// it open: what the points leave open goes to constructed(v). `plane` is the candidate's id, kNone for
-// a probe. Returns bit 0 if a vertex is in front, bit 1 if one is behind.
-template <class Constructed>
-unsigned Splitter::constructed_sides(const Sample& s, std::size_t k, uint32_t plane,
-                                     const detail::PlaneFilter& filter, Constructed&& constructed) const {
-  bool pos = false, neg = false;
-  for (uint32_t j = s.first[k]; j < s.first[k + 1]; ++j) {
-    const Sample::Vertex& v = s.vertices[j];
-    int side;
-    if (v.kind == VertexKind::Input) {
-      side = s.signs[v.a];
-    } else if (v.kind == VertexKind::EdgePlane) {
-      side = v.c == plane ? 0 : exact::Kernel::side_from_edge_ends(s.signs[v.a], s.signs[v.b]);
-      if (side == 2) {
-        // The edge crosses the plane: the filter on the cut, else intervals and rationals.
-        const exact::Kernel::PointBatch& p = s.points;
-        const double pa[3] = {p.x[v.a], p.y[v.a], p.z[v.a]}, pb[3] = {p.x[v.b], p.y[v.b], p.z[v.b]};
-        side = exact::Kernel::filtered_cut_side(filter, pa, pb, v.cut);
-        if (side == 2) side = constructed(f_.defs[v.def]);
-      }
-    } else {
-      const VertexDef& d = f_.defs[v.def];
-      if (d.a == plane || d.b == plane || d.c == plane) {
-        side = 0;
-      } else {
-        side = exact::Kernel::filtered_enclosure_side(filter, v.box);
-        if (side == 2) side = constructed(d);
-      }
-    }
-    pos |= side > 0;
-    neg |= side < 0;
+namespace {
+// The codes of vertices first to last, or-ed: read 8 at a time (the bytes past `last` masked off).
+inline unsigned or_codes(const uint8_t* codes, uint32_t first, uint32_t last) {
+  uint64_t all = 0;
+  for (; first + 8 <= last; first += 8) {
+    uint64_t word;
+    std::memcpy(&word, codes + first, 8);
+    all |= word;
   }
-  return unsigned(pos) | unsigned(neg) << 1;
+  if (first < last) {
+    uint64_t word;
+    std::memcpy(&word, codes + first, 8);
+    all |= word & (~uint64_t(0) >> (8 * (8 - (last - first))));
+  }
+  all |= all >> 32;
+  all |= all >> 16;
+  all |= all >> 8;
+  return unsigned(all & 0xffu);
 }
+}  // namespace
 
-// The placements of the sample's polygons against the candidate whose signs are in s.signs, counted
-// by PlaneCounts::add_sides. coplanar(k): sample polygon k lies on the candidate (a support plane), known
-// without a test. The same decisions as classify(), polygon by polygon.
-template <class Constructed, class Coplanar>
-PlaneCounts Splitter::count_sample(Sample& s, uint32_t plane, const detail::PlaneFilter& filter,
-                                   Constructed&& constructed, Coplanar&& coplanar) const {
-  // The points' signs as side bits, once per point, so that a vertex costs a load and an or.
-  const int8_t* signs = s.signs.data();
-  uint8_t* point_sides = s.sides.data();
-  for (std::size_t i = 0; i < s.signs.size(); ++i)
-    point_sides[i] = static_cast<uint8_t>(uint8_t(signs[i] > 0) | uint8_t(signs[i] < 0) << 1);
+// The placements of the sample's polygons against the candidate, counted by PlaneCounts::add_sides:
+// each vertex's side from the floating-point filter (scoring_codes), where it leaves the side open
+// from exact(vertex definition). coplanar(k): sample polygon k lies on the candidate (a support plane),
+// known without a test. The sides are exact, so the counts are those of exact side tests.
+template <class Exact, class Coplanar>
+PlaneCounts Splitter::count_sample(Sample& s, const detail::ScoringPlane& plane, Exact&& exact,
+                                   Coplanar&& coplanar, Scratch& local) const {
+  const std::size_t n = s.vertices.size();
+  uint8_t* codes = s.codes.data();
+  detail::scoring_codes(plane, s.x.data(), s.y.data(), s.z.data(), s.error.data(), n, codes, variant_);
+  local.scoring_tests += n;
   PlaneCounts counts;
-  std::size_t k = 0;
-  unsigned seen = 0;
-  for (std::size_t g = 0; g < s.groups.size(); ++g) {
-    const uint32_t* at = s.groups[g].data();
-#pragma GCC unroll 8
-    for (std::size_t i = 0; i < 2 * Sample::kGroup; ++i) seen |= point_sides[at[i]];
-    if (s.last_group[g]) {
-      // The input points alone decide unless a cut vertex's edge ends lie strictly on both sides (the
-      // points' signs then include both) or a vertex is ThreePlane.
-      const VertexKind deepest = s.deepest[k];
-      unsigned sides = seen;
-      if (coplanar(k))
-        sides = 0;
-      else if (deepest == VertexKind::ThreePlane || (deepest == VertexKind::EdgePlane && seen == 3))
-        sides = constructed_sides(s, k, plane, filter, constructed);
-      counts.add_sides(sides);
-      seen = 0;
-      ++k;
+  for (std::size_t k = 0; k + 1 < s.first.size(); ++k) {
+    unsigned sides = or_codes(codes, s.first[k], s.first[k + 1]);
+    if (sides & detail::kScoredOpen) {
+      if (coplanar(k)) {
+        counts.add_sides(0);
+        continue;
+      }
+      sides &= detail::kScoredFront | detail::kScoredBehind;
+      for (uint32_t j = s.first[k]; j < s.first[k + 1]; ++j) {
+        if (codes[j] != detail::kScoredOpen) continue;
+        const int side = exact(f_.defs[s.vertices[j]]);
+        sides |= unsigned(side > 0) | unsigned(side < 0) << 1;
+      }
+    } else if (coplanar(k)) {
+      sides = 0;
     }
+    counts.add_sides(sides);
   }
   return counts;
 }
@@ -230,24 +172,29 @@ void Splitter::keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local
     if (local.plane_mark[w.plane] == stamp) kept.push_back(w);
 }
 
+detail::ScoringPlane Splitter::scoring_plane(const std::array<uint32_t, 3>& through) const {
+  return detail::scoring_plane(&f_.points[through[0]][0], &f_.points[through[1]][0],
+                               &f_.points[through[2]][0]);
+}
+
 // Counts on a sample for a support plane.
-PlaneCounts Splitter::count_support_plane(Sample& on, uint32_t plane, exact::KernelStats& stats) const {
-  const detail::PlaneFilter filter = f_.kernel->sides_of_points(plane, on.points, on.signs.data(), stats);
-  auto constructed = [&](const VertexDef& v) { return f_.kernel->side_of_constructed(plane, v, stats); };
-  return count_sample(on, plane, filter, constructed,
-                      [&](std::size_t k) { return f_.plane_of(on.polys[k]) == plane; });
+PlaneCounts Splitter::count_support_plane(Sample& on, uint32_t plane, Scratch& local) const {
+  return count_sample(
+      on, scoring_plane(f_.kernel->plane_points(plane)),
+      [&](const VertexDef& v) { return f_.kernel->side(plane, v, local.stats); },
+      [&](std::size_t k) { return f_.plane_of(on.polys[k]) == plane; }, local);
 }
 
 // Counts on a sample for the unregistered plane through three input points.
 PlaneCounts Splitter::count_point_plane(Sample& on, const std::array<uint32_t, 3>& through,
-                                        exact::KernelStats& stats) const {
-  const detail::PlaneFilter filter = f_.kernel->sides_of_points(through, on.points, on.signs.data(), stats);
-  std::optional<Kernel::Probe> probe;  // its interval plane, made when a cut vertex first needs it
-  auto constructed = [&](const VertexDef& v) {
+                                        Scratch& local) const {
+  std::optional<Kernel::Probe> probe;  // its interval plane, made when a vertex first needs it
+  auto exact = [&](const VertexDef& v) {
     if (!probe) probe = f_.kernel->probe(through[0], through[1], through[2]);
-    return f_.kernel->side_of_constructed(*probe, v, stats);
+    return f_.kernel->side(*probe, v, local.stats);
   };
-  return count_sample(on, kNone, filter, constructed, [](std::size_t) { return false; });
+  return count_sample(
+      on, scoring_plane(through), exact, [](std::size_t) { return false; }, local);
 }
 
 // Splitter::choose: the splitter of a node, from two families of candidates scored alike on an evenly strided
@@ -343,13 +290,13 @@ void Splitter::Node::choose() {
 bool Splitter::Node::take_inherited() {
   const std::vector<PlaneChoice>& inherited = work_.free_cuts;
   if (inherited.empty() || n_ <= 1) return false;
-  sp_.sample(polys_, stride_, local_.slot, local_.full);
+  sp_.sample(polys_, stride_, local_.full);
   full_gathered_ = true;
   for (std::size_t i = 0; i < inherited.size(); ++i) {
     const PlaneChoice& c = inherited[i];
     const bool support = c.plane != kNone;
-    const PlaneCounts counts = support ? sp_.count_support_plane(local_.full, c.plane, local_.stats)
-                                       : sp_.count_point_plane(local_.full, c.points, local_.stats);
+    const PlaneCounts counts = support ? sp_.count_support_plane(local_.full, c.plane, local_)
+                                       : sp_.count_point_plane(local_.full, c.points, local_);
     ++out_.inherited_tried;
     if (free_progress(counts, support)) {
       out_.free_cuts.assign(inherited.begin() + std::ptrdiff_t(i) + 1, inherited.end());
@@ -380,10 +327,10 @@ void Splitter::Node::score_support_planes() {
   best_ = candidates[0];
   const bool score_faces = candidates.size() > 1 || (options_.point_candidates > 0 && n_ > 1);
   if (!score_faces) return;
-  if (!full_gathered_) sp_.sample(polys_, stride_, local_.slot, local_.full);
+  if (!full_gathered_) sp_.sample(polys_, stride_, local_.full);
   for (std::size_t c = 0; c < candidates.size(); ++c) {
     const uint32_t plane = candidates[c];
-    const PlaneCounts counts = sp_.count_support_plane(local_.full, plane, local_.stats);
+    const PlaneCounts counts = sp_.count_support_plane(local_.full, plane, local_);
     const double score = counts.score(options_);
     found_free(counts, score, {plane, {kNone, kNone, kNone}});
     if (c == 0 || score < best_score_)
@@ -408,7 +355,7 @@ void Splitter::Node::draw_point_planes() {
   local_.tried.clear();
   local_.shortlist.clear();
   Sample& coarse = local_.coarse;
-  sp_.sample(polys_, 8 * stride_, local_.slot, coarse);
+  sp_.sample(polys_, 8 * stride_, coarse);
   // A small node has few distinct such planes: a few draws per polygon find most of them.
   const std::size_t attempts = std::min<std::size_t>(options_.point_candidates, 8 * n_);
   for (std::size_t attempt = 0; attempt < attempts; ++attempt) {
@@ -433,7 +380,7 @@ void Splitter::Node::draw_point_planes() {
     if (cross[0] == 0 && cross[1] == 0 && cross[2] == 0) continue;  // collinear
     const std::array<uint32_t, 3> through{a, b, c};
     local_.shortlist.push_back(
-        {sp_.count_point_plane(coarse, through, local_.stats).score(options_) * 8.0, key, through});
+        {sp_.count_point_plane(coarse, through, local_).score(options_) * 8.0, key, through});
   }
   constexpr std::size_t kShortlist = 16;
   if (local_.shortlist.size() > kShortlist) {
@@ -448,7 +395,7 @@ void Splitter::Node::draw_point_planes() {
 // The shortlist on the full sample: a point plane wins only with sampled polygons on both sides.
 void Splitter::Node::score_point_planes() {
   for (const auto& entry : local_.shortlist) {
-    const PlaneCounts counts = sp_.count_point_plane(local_.full, entry.points, local_.stats);
+    const PlaneCounts counts = sp_.count_point_plane(local_.full, entry.points, local_);
     if (counts.front + counts.spans == 0 || counts.back + counts.spans == 0) continue;  // no progress
     const double score = counts.score(options_);
     found_free(counts, score, {kNone, entry.points});

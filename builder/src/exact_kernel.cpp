@@ -319,128 +319,6 @@ int Kernel::side_of_constructed(const Probe& plane, const VertexDef& v, KernelSt
       *impl_, P, [&] { return make_plane<Rational>(pts[t[0]], pts[t[1]], pts[t[2]]); }, v, stats);
 }
 
-void Kernel::gather(PointBatch& batch) const {
-  const std::size_t n = batch.ids.size();
-  batch.x.resize(n), batch.y.resize(n), batch.z.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const glm::dvec3& p = impl_->points[batch.ids[i]];
-    batch.x[i] = p.x, batch.y[i] = p.y, batch.z[i] = p.z;
-  }
-}
-
-namespace {
-// The filter over the batch for the plane through points t; what it leaves undecided (2) is 0 for
-// t's points and for those known to lie on the plane (`on`, sorted), else the exact expansion's sign.
-detail::PlaneFilter batch_sides(const std::vector<glm::dvec3>& pts, const std::array<uint32_t, 3>& t,
-                                const std::vector<uint32_t>& on, const Kernel::PointBatch& batch, int8_t* out,
-                                KernelStats& stats) {
-  const std::size_t n = batch.ids.size();
-  stats.side_tests += n;
-  const detail::PlaneFilter f = detail::plane_filter(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0]);
-  detail::filtered_orient3d_signs(f, batch.x.data(), batch.y.data(), batch.z.data(), n, out);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (out[i] != 2) continue;
-    const uint32_t q = batch.ids[i];
-    const bool known = q == t[0] || q == t[1] || q == t[2] || std::binary_search(on.begin(), on.end(), q);
-    out[i] = static_cast<int8_t>(
-        known ? 0 : detail::orient3d_sign_exact(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[q][0]));
-  }
-  return f;
-}
-}  // namespace
-
-detail::PlaneFilter Kernel::sides_of_points(uint32_t plane, const PointBatch& batch, int8_t* out,
-                                            KernelStats& stats) const {
-  return batch_sides(impl_->points, impl_->plane_points[plane], impl_->extra_points[plane], batch, out,
-                     stats);
-}
-
-detail::PlaneFilter Kernel::sides_of_points(const std::array<uint32_t, 3>& plane, const PointBatch& batch,
-                                            int8_t* out, KernelStats& stats) const {
-  static const std::vector<uint32_t> none;
-  return batch_sides(impl_->points, plane, none, batch, out, stats);
-}
-
-Kernel::EdgeCut Kernel::edge_cut(const VertexDef& v) const {
-  const auto& pts = impl_->points;
-  const auto& t = impl_->plane_points[v.c];
-  const detail::PlaneFilter q = detail::plane_filter(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0]);
-  EdgeCut cut;
-  cut.at_a = detail::filtered_orient3d_value(q, &pts[v.a][0]);
-  cut.at_b = detail::filtered_orient3d_value(q, &pts[v.b][0]);
-  cut.sign_a = detail::orient3d_sign(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[v.a][0]);
-  return cut;
-}
-
-// With A = P(a), B = P(b), C = Q(a), D = Q(b) known as computed values within bounds alpha..delta, the
-// numerator C B - A D is computed as fl(fl(C B) - fl(A D)). Its error is at most the propagated part
-// |C| beta + |B| gamma + gamma beta + |A| delta + |D| alpha + alpha delta (exact values C + e etc.)
-// plus the three roundings, u/(1-u) (|fl(CB)| + |fl(AD)|) + u |fl(CB) - fl(AD)| <= 3u (|fl(CB)| +
-// |fl(AD)|). Each term of that sum of nonnegative terms passes at most 7 roundings, so the computed sum
-// is at least (1 - 7u) of it, which the factor 1 + 2^-48 makes up; 2^-1000 covers products that
-// underflow. An overflow makes the bound infinite or the numerator NaN: undecided.
-int Kernel::filtered_cut_side(const detail::PlaneFilter& f, const double pa[3], const double pb[3],
-                              const EdgeCut& cut) {
-  if (cut.sign_a == 0) return 2;  // not a cut edge: leave it to the exact path
-  constexpr double u = 0x1p-53;
-  const detail::FilteredValue A = detail::filtered_orient3d_value(f, pa),
-                              B = detail::filtered_orient3d_value(f, pb);
-  const detail::FilteredValue &C = cut.at_a, &D = cut.at_b;
-  const double cb = C.value * B.value, ad = A.value * D.value;
-  const double numerator = cb - ad;
-  const double propagated = std::fabs(C.value) * B.bound + std::fabs(B.value) * C.bound + C.bound * B.bound +
-                            std::fabs(A.value) * D.bound + std::fabs(D.value) * A.bound + A.bound * D.bound;
-  const double bound = (propagated + 3.0 * u * (std::fabs(cb) + std::fabs(ad))) * (1.0 + 0x1p-48) + 0x1p-1000;
-  if (numerator > bound) return cut.sign_a;
-  if (-numerator > bound) return -cut.sign_a;
-  return 2;
-}
-
-Kernel::Enclosure Kernel::enclosure(const VertexDef& v) const {
-  Vec<Interval> c;
-  {
-    CGAL::Protect_FPU_rounding<true> rounding;
-    c = coordinates<Interval>(v, impl_->interval_plane_of(), impl_->interval_point_of());
-  }
-  Enclosure e;
-  const Interval* axes[3] = {&c.x, &c.y, &c.z};
-  for (int k = 0; k < 3; ++k) {
-    const double lo = axes[k]->inf(), hi = axes[k]->sup();
-    double& centre = e.center[k];
-    double& radius = e.radius[k];
-    if (!std::isfinite(lo) || !std::isfinite(hi)) {
-      centre = 0.0, radius = HUGE_VAL;
-      continue;
-    }
-    // Halving is exact and a rounded sum of two values in [lo, hi] stays in it; each difference rounds
-    // down by at most a factor 1 - u, which 1 + 2^-50 makes up.
-    centre = 0.5 * lo + 0.5 * hi;
-    radius = std::max(hi - centre, centre - lo) * (1.0 + 0x1p-50);
-    if (!detail::in_exact_range(centre)) {
-      // The filter needs points in range: a centre too small becomes 0, one too large decides nothing.
-      radius = std::fabs(centre) < 1.0 ? (radius + std::fabs(centre)) * (1.0 + 0x1p-50) : HUGE_VAL;
-      centre = 0.0;
-    }
-  }
-  return e;
-}
-
-// With N the plane's exact normal and x the exact vertex, P(x) = P(c) + N . (x - c). The filter bounds
-// |P(c) - value| (c is a double point in range); |N . (x - c)| <= sum |N_k| r_k. The filter's weight_k
-// is |fl(u_i v_j)| + |fl(u_j v_i)| rounded, for the rounded differences u, v: the exact |N_k| is at most
-// weight_k / (1 - u)^4 (two differences, a product, the sum), and the computed sum of weight_k r_k at
-// least (1 - u)^3 of the exact one, so 1 + 8u covers both; 1 + 2^-48 the last roundings, 2^-1000
-// products that underflow. Infinite radii or an overflow make the bound infinite or NaN: undecided.
-int Kernel::filtered_enclosure_side(const detail::PlaneFilter& f, const Enclosure& e) {
-  constexpr double u = 0x1p-53;
-  const detail::FilteredValue at = detail::filtered_orient3d_value(f, e.center);
-  const double spread = f.weight[0] * e.radius[0] + f.weight[1] * e.radius[1] + f.weight[2] * e.radius[2];
-  const double bound = (at.bound + spread * (1.0 + 8.0 * u)) * (1.0 + 0x1p-48) + 0x1p-1000;
-  if (at.value > bound) return 1;
-  if (-at.value > bound) return -1;
-  return 2;
-}
-
 void Kernel::add_point_on_plane(uint32_t plane, uint32_t point) {
   const auto& t = impl_->plane_points[plane];
   if (point == t[0] || point == t[1] || point == t[2]) return;
@@ -483,7 +361,8 @@ int Kernel::compare_coordinate(int axis, const VertexDef& u, const VertexDef& v)
   return a < b ? -1 : (b < a ? 1 : 0);
 }
 
-glm::dvec3 Kernel::position(const VertexDef& v) {
+glm::dvec3 Kernel::position(const VertexDef& v, double* error) {
+  if (error) *error = 0.0;
   if (v.kind == VertexKind::Input) return impl_->points[v.a];
   Vec<Interval> c;
   {
@@ -498,11 +377,25 @@ glm::dvec3 Kernel::position(const VertexDef& v) {
     return std::isfinite(x.inf()) && std::isfinite(x.sup()) &&
            x.sup() - x.inf() <= std::ldexp(1.0, -40) * scale;
   };
-  if (tight(c.x) && tight(c.y) && tight(c.z))
-    return {0.5 * (c.x.inf() + c.x.sup()), 0.5 * (c.y.inf() + c.y.sup()), 0.5 * (c.z.inf() + c.z.sup())};
+  glm::dvec3 p;
+  if (tight(c.x) && tight(c.y) && tight(c.z)) {
+    p = {0.5 * (c.x.inf() + c.x.sup()), 0.5 * (c.y.inf() + c.y.sup()), 0.5 * (c.z.inf() + c.z.sup())};
+    // The exact coordinate is in [inf, sup], the midpoint too: their distance is at most the larger
+    // rounded difference, which rounds down by at most a factor 1 - u.
+    if (error) {
+      const Interval* axes[3] = {&c.x, &c.y, &c.z};
+      for (int k = 0; k < 3; ++k) *error = std::max({*error, axes[k]->sup() - p[k], p[k] - axes[k]->inf()});
+      *error *= 1.0 + 0x1p-50;
+    }
+    return p;
+  }
   ++stats_.exact_fallbacks;
   Vec<Rational> r = impl_->rational_coordinates(v);
-  return {CGAL::to_double(r.x), CGAL::to_double(r.y), CGAL::to_double(r.z)};
+  p = {CGAL::to_double(r.x), CGAL::to_double(r.y), CGAL::to_double(r.z)};
+  // A rational rounds to a neighbouring double: within an ulp, 2^-52 of the coordinate (2^-1074 for
+  // a subnormal one).
+  if (error) *error = std::ldexp(std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}), -51) + 0x1p-1070;
+  return p;
 }
 
 // position() keeps an interval midpoint only when the interval is at most 2^-40 * extent wide (half of

@@ -72,47 +72,10 @@ class Kernel {
   Probe probe(uint32_t a, uint32_t b, uint32_t c) const;
   int side(const Probe& plane, const VertexDef& v, KernelStats& stats) const;
 
-  /// Input points copied out, structure of arrays, for side tests against one plane after another (the
-  /// splitter's scoring). Set `ids`, then gather().
-  struct PointBatch {
-    std::vector<uint32_t> ids;
-    std::vector<double> x, y, z;
-  };
-  void gather(PointBatch& batch) const;
-  /// out[i] = side_of_point(plane, batch.ids[i]) for every i (batch.ids.size() side tests): the filter
-  /// of orient3d runs over the whole batch, the few it cannot decide are settled one by one. Returns the
-  /// plane's filter (for filtered_cut_side).
-  detail::PlaneFilter sides_of_points(uint32_t plane, const PointBatch& batch, int8_t* out,
-                                      KernelStats& stats) const;
-  /// The same for the unregistered plane through input points `plane` (a probe's points).
-  detail::PlaneFilter sides_of_points(const std::array<uint32_t, 3>& plane, const PointBatch& batch,
-                                      int8_t* out, KernelStats& stats) const;
   /// The side of an EdgePlane vertex where the sides of its edge's ends settle it: the point is strictly
   /// between them, so the plane's value there is a positive mix of theirs. 2 when they are strictly
   /// opposite (then the cut point itself must be tested).
   static int side_from_edge_ends(int sa, int sb) { return sa == 0 ? sb : (sb == 0 || sa == sb) ? sa : 2; }
-  /// What the side of an EdgePlane vertex needs from its cutting plane Q, computed once for many
-  /// planes: Q's filtered orient3d values at the edge ends a and b, and Q's exact sign at a.
-  struct EdgeCut {
-    detail::FilteredValue at_a, at_b;
-    int sign_a = 0;
-  };
-  EdgeCut edge_cut(const VertexDef& v) const;
-  /// The side of EdgePlane vertex v (edge ends pa, pb; `cut` = edge_cut(v)) against the plane whose
-  /// filter is f: +1 or -1 where the double evaluation's error bound proves it, 2 otherwise. At v,
-  /// P = (Q(a) P(b) - P(a) Q(b)) / (Q(a) - Q(b)), whose denominator has the sign of Q(a).
-  static int filtered_cut_side(const detail::PlaneFilter& f, const double pa[3], const double pb[3],
-                               const EdgeCut& cut);
-  /// A box around a constructed vertex, computed once for many planes: the exact vertex lies within
-  /// `radius` of `center` on every axis (a radius is infinite where intervals could not bound it).
-  struct Enclosure {
-    double center[3] = {0, 0, 0}, radius[3] = {0, 0, 0};
-  };
-  Enclosure enclosure(const VertexDef& v) const;
-  /// The side of the vertex that `e` encloses against the plane whose filter is f: +1 or -1 where the
-  /// filter's value at the centre exceeds its error bound plus what the box can add, 2 otherwise (then
-  /// the vertex itself must be tested).
-  static int filtered_enclosure_side(const detail::PlaneFilter& f, const Enclosure& e);
   /// side() of a vertex that no input point settles: a ThreePlane vertex, or an EdgePlane vertex whose
   /// edge ends are strictly on opposite sides. Interval arithmetic, then rationals.
   int side_of_constructed(uint32_t plane, const VertexDef& v, KernelStats& stats) const;
@@ -135,8 +98,10 @@ class Kernel {
   int compare_coordinate(int axis, const VertexDef& u, const VertexDef& v);
 
   /// Double approximation of the vertex: a deterministic function of the definition alone, so two
-  /// fragments that share a definition get bit-identical positions. Within a few ulps of exact.
-  glm::dvec3 position(const VertexDef& v);
+  /// fragments that share a definition get bit-identical positions. Within a few ulps of exact; where
+  /// `error` is given, a bound on |position(v) - exact point| per coordinate for this v goes there (0
+  /// for an input point).
+  glm::dvec3 position(const VertexDef& v, double* error = nullptr);
   /// A bound on |position(v) - exact point| per coordinate, for every v.
   double position_error() const;
   /// Unit normal and offset of the plane in double (n.p + d), for the runtime file.

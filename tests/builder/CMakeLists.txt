@@ -15,3 +15,7 @@ lucent_test(order_check_test SOURCES order_check_test.cpp LIBS lucent_build)
 # (tests/support/robustness_cases.cpp, shared with bench/robustness_bench).
 lucent_test(kernel_robustness_test SOURCES kernel_robustness_test.cpp LIBS lucent_robustness_cases)
 lucent_test(split_budget_test SOURCES split_budget_test.cpp LIBS lucent_build)
+
+# The splitter's floating-point side tests (an internal header of builder/src).
+lucent_test(float_scoring_test SOURCES float_scoring_test.cpp LIBS lucent_build lucent_runtime_internal)
+target_include_directories(float_scoring_test PRIVATE ${PROJECT_SOURCE_DIR}/builder/src)

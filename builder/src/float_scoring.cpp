@@ -1,0 +1,109 @@
+// The splitter's floating-point side tests (float_scoring.hpp has what they promise).
+#include "float_scoring.hpp"
+
+#include <cmath>
+#include <cstring>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define LUCENT_SCORING_X86 1
+#endif
+
+#if defined(__FAST_MATH__)
+#error "float_scoring.cpp needs IEEE arithmetic: do not build it with -ffast-math"
+#endif
+
+namespace lucent::detail {
+
+// The bound. Let u = 2^-53, N the exact (b - a) x (c - a), X the exact vertex, p its position
+// (|p - X|_inf <= e), d the rounded p - a and n the rounded cross product of the rounded differences
+// b - a and c - a. The exact value is V = N . (X - a); the computed one is v = fl((n0 d0 + n1 d1) + n2 d2).
+//  - |n_k - N_k| <= (3 + 16u) u w_k with w_k = |u_i v_j| + |u_j v_i| as rounded (Shewchuk's
+//    ccwerrboundA for the 2x2 determinant), so |N|_1 <= (1 + 4u) w with w = sum of w_k (and |n|_1 <= w (1 + u)).
+//  - |N . (X - p)| <= |N|_1 e.
+//  - |d_k - (p_k - a_k)| <= u |d_k| / (1 - u): adds at most 1.01 u |N|_1 |d|_inf.
+//  - |(N - n) . d| <= 3.01 u w |d|_inf.
+//  - the rounded sum of three products: at most 3.01 u |n|_1 |d|_inf.
+// So |v - V| <= (1 + 4u) w e + 7.1 u w |d|_inf. tol takes 1 + 2^-40 and 8u, computed values of w:
+// w's own rounding (a sum of nonnegative terms) is below 4u relative, and so is tol's (two products
+// and a sum), which the margins cover; 2^-1000 covers products that underflow.
+ScoringPlane scoring_plane(const double a[3], const double b[3], const double c[3]) {
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  ScoringPlane p;
+  double w = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    p.a[k] = a[k];
+    p.n[k] = u[i] * v[j] - u[j] * v[i];
+    w += std::fabs(u[i] * v[j]) + std::fabs(u[j] * v[i]);
+  }
+  p.at_error = w * (1.0 + 0x1p-40) + 0x1p-1000;
+  p.at_reach = w * 0x1p-50;
+  return p;
+}
+
+namespace {
+
+inline uint8_t code_of(const ScoringPlane& p, double x, double y, double z, double e) {
+  const double dx = x - p.a[0], dy = y - p.a[1], dz = z - p.a[2];
+  const double value = (p.n[0] * dx + p.n[1] * dy) + p.n[2] * dz;
+  const double ax = std::fabs(dx), ay = std::fabs(dy), az = std::fabs(dz);
+  const double axy = ax > ay ? ax : ay;  // as _mm256_max_pd
+  const double reach = axy > az ? axy : az;
+  const double tol = p.at_error * e + p.at_reach * reach;
+  return value > tol ? kScoredFront : value < -tol ? kScoredBehind : kScoredOpen;
+}
+
+void codes_scalar(const ScoringPlane& p, const double* x, const double* y, const double* z, const double* e,
+                  std::size_t count, uint8_t* codes) {
+  for (std::size_t i = 0; i < count; ++i) codes[i] = code_of(p, x[i], y[i], z[i], e[i]);
+}
+
+#if defined(LUCENT_SCORING_X86)
+// Bit l of a 4-bit mask to bit 0 of byte l (in memory order: x86 is little-endian).
+inline uint32_t spread(unsigned mask) {
+  return (mask & 1u) | (mask & 2u) << 7 | (mask & 4u) << 14 | (mask & 8u) << 21;
+}
+
+// code_of on four vertices at a time: the same operations, in the same order.
+__attribute__((target("avx2"))) void codes_avx2(const ScoringPlane& p, const double* x, const double* y,
+                                                const double* z, const double* e, std::size_t count,
+                                                uint8_t* codes) {
+  const __m256d ax = _mm256_set1_pd(p.a[0]), ay = _mm256_set1_pd(p.a[1]), az = _mm256_set1_pd(p.a[2]);
+  const __m256d nx = _mm256_set1_pd(p.n[0]), ny = _mm256_set1_pd(p.n[1]), nz = _mm256_set1_pd(p.n[2]);
+  const __m256d at_error = _mm256_set1_pd(p.at_error), at_reach = _mm256_set1_pd(p.at_reach);
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  std::size_t i = 0;
+  for (; i + 4 <= count; i += 4) {
+    const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(x + i), ax), dy = _mm256_sub_pd(_mm256_loadu_pd(y + i), ay),
+                  dz = _mm256_sub_pd(_mm256_loadu_pd(z + i), az);
+    const __m256d value =
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(nx, dx), _mm256_mul_pd(ny, dy)), _mm256_mul_pd(nz, dz));
+    const __m256d reach = _mm256_max_pd(_mm256_max_pd(_mm256_andnot_pd(sign, dx), _mm256_andnot_pd(sign, dy)),
+                                        _mm256_andnot_pd(sign, dz));
+    const __m256d tol =
+        _mm256_add_pd(_mm256_mul_pd(at_error, _mm256_loadu_pd(e + i)), _mm256_mul_pd(at_reach, reach));
+    const unsigned front = unsigned(_mm256_movemask_pd(_mm256_cmp_pd(value, tol, _CMP_GT_OQ)));
+    const unsigned behind =
+        unsigned(_mm256_movemask_pd(_mm256_cmp_pd(value, _mm256_xor_pd(tol, sign), _CMP_LT_OQ)));
+    const unsigned open = ~(front | behind) & 15u;
+    const uint32_t bytes = spread(front) * kScoredFront | spread(behind) * kScoredBehind | spread(open) * kScoredOpen;
+    std::memcpy(codes + i, &bytes, 4);
+  }
+  for (; i < count; ++i) codes[i] = code_of(p, x[i], y[i], z[i], e[i]);
+}
+#endif
+
+}  // namespace
+
+void scoring_codes(const ScoringPlane& plane, const double* x, const double* y, const double* z, const double* e,
+                   std::size_t count, uint8_t* codes, OrderKernel kernel) {
+#if defined(LUCENT_SCORING_X86)
+  if (kernel == OrderKernel::Avx2) return codes_avx2(plane, x, y, z, e, count, codes);
+#endif
+  (void)kernel;
+  codes_scalar(plane, x, y, z, e, count, codes);
+}
+
+}  // namespace lucent::detail

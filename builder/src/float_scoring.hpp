@@ -1,0 +1,42 @@
+// Internal: the splitter's side tests in floating point, with a proven error bound (bsp_splitter.cpp
+// scores candidate planes with them; a filter in the manner of Shewchuk, "Adaptive precision
+// floating-point arithmetic and fast robust geometric predicates", 1997).
+//
+// A candidate is the plane through three input points a, b, c; a vertex is given by its double
+// position p (Kernel::position) and a bound e on |p - exact point| per coordinate. With
+// n = (b - a) x (c - a) rounded, the vertex is proven in front when n . (p - a) > tol, behind when it
+// is < -tol, where tol bounds everything that separates the computed value from the exact orient3d
+// of the exact vertex (float_scoring.cpp derives it); otherwise it is undecided, and the caller asks
+// the exact kernel. Every side the splitter counts is therefore the exact one: the scores, and so the
+// trees, are those of exact scoring, the same on every machine and for every variant.
+//
+// The variants (scalar, AVX2 on 4 doubles) perform the same IEEE operations in the same order (no
+// fused multiply-add: the project builds with -ffp-contract=off and the AVX2 path uses no FMA), so
+// they give bit-identical codes anyway. The variant is the runtime's (detail::order_kernel()): the
+// fastest this processor runs, or the one a test chose.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "order_kernels.hpp"
+
+namespace lucent::detail {
+
+struct ScoringPlane {
+  double a[3], n[3];
+  double at_error, at_reach;  // tol = at_error * e + at_reach * |p - a|_inf
+};
+
+/// The plane through a, b, c (input doubles, in the range of robust_orient3d.hpp).
+ScoringPlane scoring_plane(const double a[3], const double b[3], const double c[3]);
+
+/// Codes of the side tests: proven in front, proven behind, undecided.
+constexpr uint8_t kScoredFront = 1, kScoredBehind = 2, kScoredOpen = 4;
+
+/// codes[i] = the code of vertex i (position x[i], y[i], z[i], error bound e[i]) for i < count, with
+/// `kernel`'s instructions.
+void scoring_codes(const ScoringPlane& plane, const double* x, const double* y, const double* z, const double* e,
+                   std::size_t count, uint8_t* codes, OrderKernel kernel);
+
+}  // namespace lucent::detail
