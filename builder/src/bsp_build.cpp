@@ -217,6 +217,7 @@ Fragments::Fragments(const Fragments& other)
       stats(other.stats),
       positions_(other.positions_),
       position_errors_(other.position_errors_),
+      plane_filters_(other.plane_filters_),
       def_ids_(other.def_ids_),
       input_vertex_(other.input_vertex_),
       splits_(other.splits_) {}
@@ -241,6 +242,13 @@ uint32_t Fragments::intern(const VertexDef& def) {
   return id;
 }
 
+void Fragments::add_plane_filters() {
+  for (auto p = static_cast<uint32_t>(plane_filters_.size()); p < kernel->plane_count(); ++p) {
+    const auto& t = kernel->plane_points(p);
+    plane_filters_.push_back(detail::scoring_plane(&points[t[0]][0], &points[t[1]][0], &points[t[2]][0]));
+  }
+}
+
 uint32_t Fragments::vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane) {
   const InputTriangle& t = tris[tri];
   VertexDef d;
@@ -262,8 +270,16 @@ unsigned Fragments::vertex_sides(uint32_t poly, uint32_t plane, exact::KernelSta
   const PolygonStore::Polygon& P = store.polygons[poly];
   if (sides) sides->resize(P.count);
   unsigned seen = 0;
+  // The floating-point filter first (a side it proves is the exact one), the kernel where it cannot.
+  const detail::ScoringPlane* filter = plane < plane_filters_.size() ? &plane_filters_[plane] : nullptr;
   for (uint32_t i = 0; i < P.count; ++i) {
-    const int s = kernel->side(plane, defs[store.vertex[P.first + i]], side_stats);
+    const uint32_t v = store.vertex[P.first + i];
+    const uint8_t code = filter ? detail::scoring_code(*filter, positions_[v].x, positions_[v].y,
+                                                       positions_[v].z, position_errors_[v])
+                                : detail::kScoredOpen;
+    const int s = code == detail::kScoredFront    ? 1
+                  : code == detail::kScoredBehind ? -1
+                                                  : kernel->side(plane, defs[v], side_stats);
     seen |= unsigned(s > 0) | unsigned(s < 0) << 1;
     if (sides)
       (*sides)[i] = s;
@@ -508,6 +524,7 @@ std::size_t Builder::memory_estimate() const {
 }
 
 void Builder::start_tree() {
+  fragments_.add_plane_filters();
   for (uint32_t i = 0; i < fragments_.tris.size(); ++i) {
     const auto& t = fragments_.tris[i];
     const uint32_t v[3] = {fragments_.intern({VertexKind::Input, t.point[0], 0, 0}),
@@ -552,6 +569,7 @@ void Builder::grow_tree(bool defer_tried) {
   Threads threads;
   while (!todo_.empty()) {
     std::vector<Work> level = todo_.take_level(defer_tried);
+    fragments_.add_plane_filters();
     items.clear();
     chains_and_separators(level, items);
     level.clear();
@@ -587,6 +605,7 @@ void Builder::chains_and_separators(std::vector<Work>& level, std::vector<Item>&
     }
     const uint32_t separating =
         components_.touched().size() > 1 ? separating_.find(components_, fragments_, stats_) : kNone;
+    fragments_.add_plane_filters();
     items.push_back({std::move(w), {}});
     items.back().choice.plane = separating;
   }
@@ -630,6 +649,7 @@ void Builder::build_node(Item& item, std::vector<int>& sides) {
   SplitterChoice& choice = item.choice;
   if (choice.plane == kNone) {
     choice.plane = fragments_.kernel->add_plane(choice.points[0], choice.points[1], choice.points[2]);
+    fragments_.add_plane_filters();
     ++stats_.point_planes;
   }
   if (options_.max_growth > 0) {

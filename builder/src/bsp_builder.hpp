@@ -186,6 +186,9 @@ class Fragments {
   const glm::dvec3& position_of(uint32_t vertex) const { return positions_[vertex]; }
   /// A bound on |position_of(vertex) - exact vertex| per coordinate (0 for an input point).
   double position_error_of(uint32_t vertex) const { return position_errors_[vertex]; }
+  /// The floating-point filters (float_scoring.hpp) of the kernel's planes added since the last call:
+  /// side tests against a plane without one go to the kernel alone (the same sides, more slowly).
+  void add_plane_filters();
   /// The polygon against `plane`, with each vertex's side in `sides` (for split()).
   Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
   /// Cuts a spanning polygon in two by the sides classify() found.
@@ -204,8 +207,9 @@ class Fragments {
 
   detail::BigVector<glm::dvec3> positions_;  // per vertex, kernel->position
   detail::BigVector<double> position_errors_;
-  FlatMap<Key128, Key128Hash> def_ids_;       // vertices on edges and of three planes
-  detail::BigVector<uint32_t> input_vertex_;  // input point -> its vertex, kNone until used
+  std::vector<detail::ScoringPlane> plane_filters_;  // per plane (add_plane_filters)
+  FlatMap<Key128, Key128Hash> def_ids_;              // vertices on edges and of three planes
+  detail::BigVector<uint32_t> input_vertex_;         // input point -> its vertex, kNone until used
   std::vector<uint32_t> split_scratch_[4];
   std::size_t splits_ = 0;
 };
@@ -463,8 +467,8 @@ struct PlaneCounts {
     on += sides == 0;
   }
   // The splitter's score (Splitter::choose), lower is better.
+  static constexpr double kOnWeight = 4.0;
   double score(const BuildOptions& o) const {
-    constexpr double kOnWeight = 4.0;
     return o.split_weight * double(spans) + std::fabs(double(front) - double(back)) - kOnWeight * double(on) -
            (spans == 0 ? o.free_cut : 0.0);
   }
@@ -501,6 +505,9 @@ class Splitter {
   // (float_scoring.hpp).
   struct Sample {
     std::vector<uint32_t> polys, first;  // vertices of polys[k]: first[k] to first[k + 1]
+    std::vector<uint32_t> planes;        // per polygon, its support plane
+    std::vector<uint32_t> sorted_planes;
+    std::size_t most_coplanar = 0;       // the most polygons of one support plane
     std::vector<uint32_t> vertices;      // the vertices' ids, polygon after polygon
     std::vector<double> x, y, z, error;  // their positions and error bounds (Fragments::position_of)
     std::vector<uint8_t> codes;          // per vertex, for the candidate being scored (scoring_codes)
@@ -516,6 +523,7 @@ class Splitter {
       std::array<uint32_t, 3> key, points;
     };
     std::vector<Shortlisted> shortlist;
+    std::vector<double> shortlist_scores;
     std::vector<std::pair<double, PlaneChoice>> free_found;  // free cuts scored, in scoring order
     Sample full, coarse;                                     // the scoring samples (see sample())
     // The free-plane search: per polygon and per plane, the stamp of the last node it was in.
@@ -541,11 +549,17 @@ class Splitter {
  private:
   class Node;  // one node's choice
   void sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const;
+  struct Cutoff {
+    double stop;         // drop the candidate once its score cannot be below this
+    std::size_t on_max;  // sampled polygons that can lie on it, at most
+  };
   template <class Exact, class Coplanar>
-  PlaneCounts count_sample(Sample& s, const detail::ScoringPlane& plane, Exact&& exact, Coplanar&& coplanar,
-                           Scratch& local) const;
-  PlaneCounts count_support_plane(Sample& on, uint32_t plane, Scratch& local) const;
-  PlaneCounts count_point_plane(Sample& on, const std::array<uint32_t, 3>& through, Scratch& local) const;
+  std::optional<PlaneCounts> count_sample(Sample& s, const detail::ScoringPlane& plane, Exact&& exact,
+                                          Coplanar&& coplanar, const Cutoff& cutoff, Scratch& local) const;
+  std::optional<PlaneCounts> count_support_plane(Sample& on, uint32_t plane, double stop,
+                                                 Scratch& local) const;
+  std::optional<PlaneCounts> count_point_plane(Sample& on, const std::array<uint32_t, 3>& through,
+                                               double stop, Scratch& local) const;
   detail::ScoringPlane scoring_plane(const std::array<uint32_t, 3>& through) const;
   void search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                           const std::vector<Witness>& inherited, SplitterChoice& out) const;

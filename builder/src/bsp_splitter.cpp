@@ -12,10 +12,11 @@ namespace lucent::bsp {
 
 // polys[0], polys[step], ... with their vertices' positions.
 void Splitter::sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const {
-  s.polys.clear(), s.first.clear(), s.vertices.clear();
+  s.polys.clear(), s.planes.clear(), s.first.clear(), s.vertices.clear();
   s.x.clear(), s.y.clear(), s.z.clear(), s.error.clear();
   for (std::size_t i = 0; i < polys.size(); i += step) {
     s.polys.push_back(polys[i]);
+    s.planes.push_back(f_.plane_of(polys[i]));
     s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
     const PolygonStore::Polygon& P = f_.store.polygons[polys[i]];
     for (uint32_t k = 0; k < P.count; ++k) {
@@ -27,6 +28,14 @@ void Splitter::sample(const std::vector<uint32_t>& polys, std::size_t step, Samp
   }
   s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
   s.codes.assign(s.vertices.size() + 8, 0);  // 8 more: count_sample reads 8 codes at a time
+  std::vector<uint32_t>& sorted = s.sorted_planes;
+  sorted = s.planes;
+  std::sort(sorted.begin(), sorted.end());
+  s.most_coplanar = 0;
+  for (std::size_t i = 0, j = 0; i < sorted.size(); i = j) {
+    while (j < sorted.size() && sorted[j] == sorted[i]) ++j;
+    s.most_coplanar = std::max(s.most_coplanar, j - i);
+  }
 }
 
 namespace {
@@ -54,31 +63,48 @@ inline unsigned or_codes(const uint8_t* codes, uint32_t first, uint32_t last) {
 // each vertex's side from the floating-point filter (scoring_codes), where it leaves the side open
 // from exact(vertex definition). coplanar(k): sample polygon k lies on the candidate (a support plane),
 // known without a test. The sides are exact, so the counts are those of exact side tests.
+//
+// The candidate is dropped (nullopt) as soon as its score cannot come out below `stop`: once it spans
+// a polygon (no free-cut bonus), split_weight * spans so far + what |front - back| must keep whatever
+// the polygons left do - kOnWeight * on_max (at most on_max sampled polygons lie on it) is a lower
+// bound of its score. Each term is at most the final score's, and rounding is monotonic, so the bound
+// holds in floating point too. Scorers pass stop = infinity where every candidate must be counted.
 template <class Exact, class Coplanar>
-PlaneCounts Splitter::count_sample(Sample& s, const detail::ScoringPlane& plane, Exact&& exact,
-                                   Coplanar&& coplanar, Scratch& local) const {
-  const std::size_t n = s.vertices.size();
+std::optional<PlaneCounts> Splitter::count_sample(Sample& s, const detail::ScoringPlane& plane, Exact&& exact,
+                                                  Coplanar&& coplanar, const Cutoff& cutoff,
+                                                  Scratch& local) const {
+  constexpr std::size_t kBlock = 32;  // polygons between two looks at the bound
+  const std::size_t polygons = s.polys.size();
+  const bool can_stop = cutoff.stop < HUGE_VAL && options_.split_weight >= 0.0;
   uint8_t* codes = s.codes.data();
-  detail::scoring_codes(plane, s.x.data(), s.y.data(), s.z.data(), s.error.data(), n, codes, variant_);
-  local.scoring_tests += n;
   PlaneCounts counts;
-  for (std::size_t k = 0; k + 1 < s.first.size(); ++k) {
-    unsigned sides = or_codes(codes, s.first[k], s.first[k + 1]);
-    if (sides & detail::kScoredOpen) {
+  for (std::size_t k0 = 0; k0 < polygons; k0 += kBlock) {
+    const std::size_t k1 = std::min(polygons, k0 + kBlock);
+    const uint32_t v0 = s.first[k0], v1 = s.first[k1];
+    detail::scoring_codes(plane, s.x.data() + v0, s.y.data() + v0, s.z.data() + v0, s.error.data() + v0,
+                          v1 - v0, codes + v0, variant_);
+    local.scoring_tests += v1 - v0;
+    for (std::size_t k = k0; k < k1; ++k) {
+      unsigned sides = or_codes(codes, s.first[k], s.first[k + 1]);
       if (coplanar(k)) {
-        counts.add_sides(0);
-        continue;
+        sides = 0;
+      } else if (sides & detail::kScoredOpen) {
+        sides &= detail::kScoredFront | detail::kScoredBehind;
+        for (uint32_t j = s.first[k]; j < s.first[k + 1]; ++j) {
+          if (codes[j] != detail::kScoredOpen) continue;
+          const int side = exact(f_.defs[s.vertices[j]]);
+          sides |= unsigned(side > 0) | unsigned(side < 0) << 1;
+        }
       }
-      sides &= detail::kScoredFront | detail::kScoredBehind;
-      for (uint32_t j = s.first[k]; j < s.first[k + 1]; ++j) {
-        if (codes[j] != detail::kScoredOpen) continue;
-        const int side = exact(f_.defs[s.vertices[j]]);
-        sides |= unsigned(side > 0) | unsigned(side < 0) << 1;
-      }
-    } else if (coplanar(k)) {
-      sides = 0;
+      counts.add_sides(sides);
     }
-    counts.add_sides(sides);
+    if (can_stop && counts.spans > 0 && k1 < polygons) {
+      const double left = double(polygons - k1);
+      const double bound = options_.split_weight * double(counts.spans) +
+                           std::max(0.0, std::fabs(double(counts.front) - double(counts.back)) - left) -
+                           PlaneCounts::kOnWeight * double(cutoff.on_max);
+      if (bound >= cutoff.stop) return std::nullopt;
+    }
   }
   return counts;
 }
@@ -177,24 +203,31 @@ detail::ScoringPlane Splitter::scoring_plane(const std::array<uint32_t, 3>& thro
                                &f_.points[through[2]][0]);
 }
 
-// Counts on a sample for a support plane.
-PlaneCounts Splitter::count_support_plane(Sample& on, uint32_t plane, Scratch& local) const {
+// Counts on a sample for a support plane (see count_sample for `stop`).
+std::optional<PlaneCounts> Splitter::count_support_plane(Sample& on, uint32_t plane, double stop,
+                                                         Scratch& local) const {
+  Cutoff cutoff{stop, 0};
+  if (stop < HUGE_VAL) cutoff.on_max = std::size_t(std::count(on.planes.begin(), on.planes.end(), plane));
   return count_sample(
       on, scoring_plane(f_.kernel->plane_points(plane)),
       [&](const VertexDef& v) { return f_.kernel->side(plane, v, local.stats); },
-      [&](std::size_t k) { return f_.plane_of(on.polys[k]) == plane; }, local);
+      [&](std::size_t k) { return on.planes[k] == plane; }, cutoff, local);
 }
 
-// Counts on a sample for the unregistered plane through three input points.
-PlaneCounts Splitter::count_point_plane(Sample& on, const std::array<uint32_t, 3>& through,
-                                        Scratch& local) const {
+// Counts on a sample for the unregistered plane through three input points. The polygons on it lie
+// in one plane, so they share one support plane: at most on.most_coplanar of them.
+std::optional<PlaneCounts> Splitter::count_point_plane(Sample& on, const std::array<uint32_t, 3>& through,
+                                                       double stop, Scratch& local) const {
   std::optional<Kernel::Probe> probe;  // its interval plane, made when a vertex first needs it
   auto exact = [&](const VertexDef& v) {
+    if (v.kind == VertexKind::Input && (v.a == through[0] || v.a == through[1] || v.a == through[2]))
+      return 0;
     if (!probe) probe = f_.kernel->probe(through[0], through[1], through[2]);
     return f_.kernel->side(*probe, v, local.stats);
   };
   return count_sample(
-      on, scoring_plane(through), exact, [](std::size_t) { return false; }, local);
+      on, scoring_plane(through), exact, [](std::size_t) { return false; }, Cutoff{stop, on.most_coplanar},
+      local);
 }
 
 // Splitter::choose: the splitter of a node, from two families of candidates scored alike on an evenly strided
@@ -295,8 +328,8 @@ bool Splitter::Node::take_inherited() {
   for (std::size_t i = 0; i < inherited.size(); ++i) {
     const PlaneChoice& c = inherited[i];
     const bool support = c.plane != kNone;
-    const PlaneCounts counts = support ? sp_.count_support_plane(local_.full, c.plane, local_)
-                                       : sp_.count_point_plane(local_.full, c.points, local_);
+    const PlaneCounts counts = support ? *sp_.count_support_plane(local_.full, c.plane, HUGE_VAL, local_)
+                                       : *sp_.count_point_plane(local_.full, c.points, HUGE_VAL, local_);
     ++out_.inherited_tried;
     if (free_progress(counts, support)) {
       out_.free_cuts.assign(inherited.begin() + std::ptrdiff_t(i) + 1, inherited.end());
@@ -330,7 +363,10 @@ void Splitter::Node::score_support_planes() {
   if (!full_gathered_) sp_.sample(polys_, stride_, local_.full);
   for (std::size_t c = 0; c < candidates.size(); ++c) {
     const uint32_t plane = candidates[c];
-    const PlaneCounts counts = sp_.count_support_plane(local_.full, plane, local_);
+    const std::optional<PlaneCounts> scored =
+        sp_.count_support_plane(local_.full, plane, c == 0 ? HUGE_VAL : best_score_, local_);
+    if (!scored) continue;  // cannot win
+    const PlaneCounts& counts = *scored;
     const double score = counts.score(options_);
     found_free(counts, score, {plane, {kNone, kNone, kNone}});
     if (c == 0 || score < best_score_)
@@ -358,6 +394,10 @@ void Splitter::Node::draw_point_planes() {
   sp_.sample(polys_, 8 * stride_, coarse);
   // A small node has few distinct such planes: a few draws per polygon find most of them.
   const std::size_t attempts = std::min<std::size_t>(options_.point_candidates, 8 * n_);
+  constexpr std::size_t kShortlist = 16;
+  std::vector<double>& best = local_.shortlist_scores;  // a max-heap of the kShortlist best scores so far
+  best.clear();
+  bool dropped = false;
   for (std::size_t attempt = 0; attempt < attempts; ++attempt) {
     s_ = mix(s_);
     const PolygonStore::Polygon& A = f_.store.polygons[polys_[s_ % n_]];
@@ -379,23 +419,43 @@ void Splitter::Node::draw_point_planes() {
     detail::cross_signs(&f_.points[a][0], &f_.points[b][0], &f_.points[c][0], cross);
     if (cross[0] == 0 && cross[1] == 0 && cross[2] == 0) continue;  // collinear
     const std::array<uint32_t, 3> through{a, b, c};
-    local_.shortlist.push_back(
-        {sp_.count_point_plane(coarse, through, local_).score(options_) * 8.0, key, through});
+    // Once kShortlist planes are in, one that must score above all of them cannot get in.
+    const double stop = best.size() < kShortlist ? HUGE_VAL : std::nextafter(best.front() / 8.0, HUGE_VAL);
+    const std::optional<PlaneCounts> counts = sp_.count_point_plane(coarse, through, stop, local_);
+    if (!counts) {
+      dropped = true;
+      continue;
+    }
+    const double score = counts->score(options_) * 8.0;
+    local_.shortlist.push_back({score, key, through});
+    if (best.size() < kShortlist) {
+      best.push_back(score);
+      std::push_heap(best.begin(), best.end());
+    } else if (score < best.front()) {
+      std::pop_heap(best.begin(), best.end());
+      best.back() = score;
+      std::push_heap(best.begin(), best.end());
+    }
   }
-  constexpr std::size_t kShortlist = 16;
-  if (local_.shortlist.size() > kShortlist) {
-    std::partial_sort(local_.shortlist.begin(), local_.shortlist.begin() + kShortlist, local_.shortlist.end(),
-                      [](const auto& x, const auto& y) {
+  // The best kShortlist, ordered (as they would be had none been dropped: a drop leaves more than
+  // kShortlist drawn).
+  if (local_.shortlist.size() > kShortlist || dropped) {
+    const std::size_t keep = std::min(kShortlist, local_.shortlist.size());
+    std::partial_sort(local_.shortlist.begin(), local_.shortlist.begin() + std::ptrdiff_t(keep),
+                      local_.shortlist.end(), [](const auto& x, const auto& y) {
                         return x.score < y.score || (x.score == y.score && x.key < y.key);
                       });
-    local_.shortlist.resize(kShortlist);
+    local_.shortlist.resize(keep);
   }
 }
 
 // The shortlist on the full sample: a point plane wins only with sampled polygons on both sides.
 void Splitter::Node::score_point_planes() {
   for (const auto& entry : local_.shortlist) {
-    const PlaneCounts counts = sp_.count_point_plane(local_.full, entry.points, local_);
+    const std::optional<PlaneCounts> scored =
+        sp_.count_point_plane(local_.full, entry.points, best_score_, local_);
+    if (!scored) continue;  // cannot win
+    const PlaneCounts& counts = *scored;
     if (counts.front + counts.spans == 0 || counts.back + counts.spans == 0) continue;  // no progress
     const double score = counts.score(options_);
     found_free(counts, score, {kNone, entry.points});

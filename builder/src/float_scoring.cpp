@@ -19,7 +19,8 @@ namespace lucent::detail {
 // (|p - X|_inf <= e), d the rounded p - a and n the rounded cross product of the rounded differences
 // b - a and c - a. The exact value is V = N . (X - a); the computed one is v = fl((n0 d0 + n1 d1) + n2 d2).
 //  - |n_k - N_k| <= (3 + 16u) u w_k with w_k = |u_i v_j| + |u_j v_i| as rounded (Shewchuk's
-//    ccwerrboundA for the 2x2 determinant), so |N|_1 <= (1 + 4u) w with w = sum of w_k (and |n|_1 <= w (1 + u)).
+//    ccwerrboundA for the 2x2 determinant), so |N|_1 <= (1 + 4u) w with w = sum of w_k (and |n|_1 <= w (1 +
+//    u)).
 //  - |N . (X - p)| <= |N|_1 e.
 //  - |d_k - (p_k - a_k)| <= u |d_k| / (1 - u): adds at most 1.01 u |N|_1 |d|_inf.
 //  - |(N - n) . d| <= 3.01 u w |d|_inf.
@@ -45,19 +46,9 @@ ScoringPlane scoring_plane(const double a[3], const double b[3], const double c[
 
 namespace {
 
-inline uint8_t code_of(const ScoringPlane& p, double x, double y, double z, double e) {
-  const double dx = x - p.a[0], dy = y - p.a[1], dz = z - p.a[2];
-  const double value = (p.n[0] * dx + p.n[1] * dy) + p.n[2] * dz;
-  const double ax = std::fabs(dx), ay = std::fabs(dy), az = std::fabs(dz);
-  const double axy = ax > ay ? ax : ay;  // as _mm256_max_pd
-  const double reach = axy > az ? axy : az;
-  const double tol = p.at_error * e + p.at_reach * reach;
-  return value > tol ? kScoredFront : value < -tol ? kScoredBehind : kScoredOpen;
-}
-
 void codes_scalar(const ScoringPlane& p, const double* x, const double* y, const double* z, const double* e,
                   std::size_t count, uint8_t* codes) {
-  for (std::size_t i = 0; i < count; ++i) codes[i] = code_of(p, x[i], y[i], z[i], e[i]);
+  for (std::size_t i = 0; i < count; ++i) codes[i] = scoring_code(p, x[i], y[i], z[i], e[i]);
 }
 
 #if defined(LUCENT_SCORING_X86)
@@ -76,7 +67,8 @@ __attribute__((target("avx2"))) void codes_avx2(const ScoringPlane& p, const dou
   const __m256d sign = _mm256_set1_pd(-0.0);
   std::size_t i = 0;
   for (; i + 4 <= count; i += 4) {
-    const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(x + i), ax), dy = _mm256_sub_pd(_mm256_loadu_pd(y + i), ay),
+    const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(x + i), ax),
+                  dy = _mm256_sub_pd(_mm256_loadu_pd(y + i), ay),
                   dz = _mm256_sub_pd(_mm256_loadu_pd(z + i), az);
     const __m256d value =
         _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(nx, dx), _mm256_mul_pd(ny, dy)), _mm256_mul_pd(nz, dz));
@@ -88,17 +80,18 @@ __attribute__((target("avx2"))) void codes_avx2(const ScoringPlane& p, const dou
     const unsigned behind =
         unsigned(_mm256_movemask_pd(_mm256_cmp_pd(value, _mm256_xor_pd(tol, sign), _CMP_LT_OQ)));
     const unsigned open = ~(front | behind) & 15u;
-    const uint32_t bytes = spread(front) * kScoredFront | spread(behind) * kScoredBehind | spread(open) * kScoredOpen;
+    const uint32_t bytes =
+        spread(front) * kScoredFront | spread(behind) * kScoredBehind | spread(open) * kScoredOpen;
     std::memcpy(codes + i, &bytes, 4);
   }
-  for (; i < count; ++i) codes[i] = code_of(p, x[i], y[i], z[i], e[i]);
+  for (; i < count; ++i) codes[i] = scoring_code(p, x[i], y[i], z[i], e[i]);
 }
 #endif
 
 }  // namespace
 
-void scoring_codes(const ScoringPlane& plane, const double* x, const double* y, const double* z, const double* e,
-                   std::size_t count, uint8_t* codes, OrderKernel kernel) {
+void scoring_codes(const ScoringPlane& plane, const double* x, const double* y, const double* z,
+                   const double* e, std::size_t count, uint8_t* codes, OrderKernel kernel) {
 #if defined(LUCENT_SCORING_X86)
   if (kernel == OrderKernel::Avx2) return codes_avx2(plane, x, y, z, e, count, codes);
 #endif

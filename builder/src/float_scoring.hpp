@@ -16,6 +16,7 @@
 // fastest this processor runs, or the one a test chose.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -34,9 +35,21 @@ ScoringPlane scoring_plane(const double a[3], const double b[3], const double c[
 /// Codes of the side tests: proven in front, proven behind, undecided.
 constexpr uint8_t kScoredFront = 1, kScoredBehind = 2, kScoredOpen = 4;
 
+/// The code of one vertex at position (x, y, z) within `error` of exact: the operations of
+/// scoring_codes, one vertex at a time.
+inline uint8_t scoring_code(const ScoringPlane& p, double x, double y, double z, double error) {
+  const double dx = x - p.a[0], dy = y - p.a[1], dz = z - p.a[2];
+  const double value = (p.n[0] * dx + p.n[1] * dy) + p.n[2] * dz;
+  const double ax = std::fabs(dx), ay = std::fabs(dy), az = std::fabs(dz);
+  const double axy = ax > ay ? ax : ay;  // as _mm256_max_pd
+  const double reach = axy > az ? axy : az;
+  const double tol = p.at_error * error + p.at_reach * reach;
+  return value > tol ? kScoredFront : value < -tol ? kScoredBehind : kScoredOpen;
+}
+
 /// codes[i] = the code of vertex i (position x[i], y[i], z[i], error bound e[i]) for i < count, with
 /// `kernel`'s instructions.
-void scoring_codes(const ScoringPlane& plane, const double* x, const double* y, const double* z, const double* e,
-                   std::size_t count, uint8_t* codes, OrderKernel kernel);
+void scoring_codes(const ScoringPlane& plane, const double* x, const double* y, const double* z,
+                   const double* e, std::size_t count, uint8_t* codes, OrderKernel kernel);
 
 }  // namespace lucent::detail
