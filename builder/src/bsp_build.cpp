@@ -271,7 +271,7 @@ unsigned Fragments::vertex_sides(uint32_t poly, uint32_t plane, exact::KernelSta
   if (sides) sides->resize(P.count);
   unsigned seen = 0;
   // The floating-point filter first (a side it proves is the exact one), the kernel where it cannot.
-  const detail::ScoringPlane* filter = plane < plane_filters_.size() ? &plane_filters_[plane] : nullptr;
+  const detail::ScoringPlane* filter = plane_filter(plane);
   for (uint32_t i = 0; i < P.count; ++i) {
     const uint32_t v = store.vertex[P.first + i];
     const uint8_t code = filter ? detail::scoring_code(*filter, positions_[v].x, positions_[v].y,

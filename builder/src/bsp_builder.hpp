@@ -189,6 +189,10 @@ class Fragments {
   /// The floating-point filters (float_scoring.hpp) of the kernel's planes added since the last call:
   /// side tests against a plane without one go to the kernel alone (the same sides, more slowly).
   void add_plane_filters();
+  /// The plane's filter, null where add_plane_filters has not made it yet.
+  const detail::ScoringPlane* plane_filter(uint32_t plane) const {
+    return plane < plane_filters_.size() ? &plane_filters_[plane] : nullptr;
+  }
   /// The polygon against `plane`, with each vertex's side in `sides` (for split()).
   Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
   /// Cuts a spanning polygon in two by the sides classify() found.
@@ -509,6 +513,7 @@ class Splitter {
     std::vector<uint32_t> sorted_planes;
     std::size_t most_coplanar = 0;       // the most polygons of one support plane
     std::vector<uint32_t> vertices;      // the vertices' ids, polygon after polygon
+    std::vector<uint32_t> inputs;        // per vertex, its input point, kNone for a cut vertex
     std::vector<double> x, y, z, error;  // their positions and error bounds (Fragments::position_of)
     std::vector<uint8_t> codes;          // per vertex, for the candidate being scored (scoring_codes)
   };
@@ -558,8 +563,14 @@ class Splitter {
                                           Coplanar&& coplanar, const Cutoff& cutoff, Scratch& local) const;
   std::optional<PlaneCounts> count_support_plane(Sample& on, uint32_t plane, double stop,
                                                  Scratch& local) const;
+  // The plane through `through`, with its filter (scoring_plane) when the caller has it.
   std::optional<PlaneCounts> count_point_plane(Sample& on, const std::array<uint32_t, 3>& through,
-                                               double stop, Scratch& local) const;
+                                               const detail::ScoringPlane& plane, double stop,
+                                               Scratch& local) const;
+  std::optional<PlaneCounts> count_point_plane(Sample& on, const std::array<uint32_t, 3>& through,
+                                               double stop, Scratch& local) const {
+    return count_point_plane(on, through, scoring_plane(through), stop, local);
+  }
   detail::ScoringPlane scoring_plane(const std::array<uint32_t, 3>& through) const;
   void search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
                           const std::vector<Witness>& inherited, SplitterChoice& out) const;

@@ -12,7 +12,7 @@ namespace lucent::bsp {
 
 // polys[0], polys[step], ... with their vertices' positions.
 void Splitter::sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const {
-  s.polys.clear(), s.planes.clear(), s.first.clear(), s.vertices.clear();
+  s.polys.clear(), s.planes.clear(), s.first.clear(), s.vertices.clear(), s.inputs.clear();
   s.x.clear(), s.y.clear(), s.z.clear(), s.error.clear();
   for (std::size_t i = 0; i < polys.size(); i += step) {
     s.polys.push_back(polys[i]);
@@ -23,6 +23,8 @@ void Splitter::sample(const std::vector<uint32_t>& polys, std::size_t step, Samp
       const uint32_t v = f_.store.vertex[P.first + k];
       const glm::dvec3& p = f_.position_of(v);
       s.vertices.push_back(v);
+      const VertexDef& d = f_.defs[v];
+      s.inputs.push_back(d.kind == VertexKind::Input ? d.a : kNone);
       s.x.push_back(p.x), s.y.push_back(p.y), s.z.push_back(p.z), s.error.push_back(f_.position_error_of(v));
     }
   }
@@ -217,7 +219,8 @@ std::optional<PlaneCounts> Splitter::count_support_plane(Sample& on, uint32_t pl
 // Counts on a sample for the unregistered plane through three input points. The polygons on it lie
 // in one plane, so they share one support plane: at most on.most_coplanar of them.
 std::optional<PlaneCounts> Splitter::count_point_plane(Sample& on, const std::array<uint32_t, 3>& through,
-                                                       double stop, Scratch& local) const {
+                                                       const detail::ScoringPlane& plane, double stop,
+                                                       Scratch& local) const {
   std::optional<Kernel::Probe> probe;  // its interval plane, made when a vertex first needs it
   auto exact = [&](const VertexDef& v) {
     if (v.kind == VertexKind::Input && (v.a == through[0] || v.a == through[1] || v.a == through[2]))
@@ -226,7 +229,7 @@ std::optional<PlaneCounts> Splitter::count_point_plane(Sample& on, const std::ar
     return f_.kernel->side(*probe, v, local.stats);
   };
   return count_sample(
-      on, scoring_plane(through), exact, [](std::size_t) { return false; }, Cutoff{stop, on.most_coplanar},
+      on, plane, exact, [](std::size_t) { return false; }, Cutoff{stop, on.most_coplanar},
       local);
 }
 
@@ -275,7 +278,7 @@ class Splitter::Node {
   void found_free(const PlaneCounts& counts, double score, const PlaneChoice& c) {
     if (inherit_ && free_progress(counts, c.plane != kNone)) local_.free_found.push_back({score, c});
   }
-  uint32_t input_point(const PolygonStore::Polygon& P, uint32_t other);
+  uint32_t input_point(std::size_t i, uint32_t other);
   void finish(const PlaneChoice& winner);
 
   const Splitter& sp_;
@@ -374,12 +377,24 @@ void Splitter::Node::score_support_planes() {
   }
 }
 
-// An input point among a polygon's vertices, drawn at random (a few tries: cut vertices are not).
-uint32_t Splitter::Node::input_point(const PolygonStore::Polygon& P, uint32_t other) {
+// An input point among the vertices of polys_[i], drawn at random (a few tries: cut vertices are not).
+// The full sample holds every polygon of a node it does not stride (its vertices' input points at hand).
+uint32_t Splitter::Node::input_point(std::size_t i, uint32_t other) {
+  const Sample& s = local_.full;
+  const bool sampled = stride_ == 1;
+  const PolygonStore::Polygon& P = f_.store.polygons[polys_[i]];
+  const uint32_t count = sampled ? s.first[i + 1] - s.first[i] : P.count;
   for (int tries = 0; tries < 8; ++tries) {
     s_ = mix(s_);
-    const VertexDef& d = f_.defs[f_.store.vertex[P.first + (s_ >> 20) % P.count]];
-    if (d.kind == VertexKind::Input && d.a != other) return d.a;
+    const uint32_t k = uint32_t((s_ >> 20) % count);
+    uint32_t p;
+    if (sampled) {
+      p = s.inputs[s.first[i] + k];
+    } else {
+      const VertexDef& d = f_.defs[f_.store.vertex[P.first + k]];
+      p = d.kind == VertexKind::Input ? d.a : kNone;
+    }
+    if (p != kNone && p != other) return p;
   }
   return kNone;
 }
@@ -400,28 +415,39 @@ void Splitter::Node::draw_point_planes() {
   bool dropped = false;
   for (std::size_t attempt = 0; attempt < attempts; ++attempt) {
     s_ = mix(s_);
-    const PolygonStore::Polygon& A = f_.store.polygons[polys_[s_ % n_]];
+    const std::size_t A = s_ % n_;
     const uint32_t a = input_point(A, kNone);
     if (a == kNone) continue;
     const uint32_t b = input_point(A, a);
     if (b == kNone) continue;
     s_ = mix(s_);
-    const uint32_t c = input_point(f_.store.polygons[polys_[s_ % n_]], kNone);
+    const uint32_t c = input_point(s_ % n_, kNone);
     if (c == kNone || c == a || c == b) continue;
     // On A's support plane: that is a support plane (a candidate of the other family), with its id.
-    if (f_.kernel->side_of_point(f_.tris[A.tri].plane, c, local_.stats) == 0) continue;
+    // The filter proves most points off it.
+    const uint32_t plane_a = stride_ == 1 ? local_.full.planes[A] : f_.plane_of(polys_[A]);
+    const detail::ScoringPlane* filter_a = f_.plane_filter(plane_a);
+    const glm::dvec3& pc = f_.points[c];
+    if ((!filter_a || detail::scoring_code(*filter_a, pc.x, pc.y, pc.z, 0.0) == detail::kScoredOpen) &&
+        f_.kernel->side_of_point(plane_a, c, local_.stats) == 0)
+      continue;
     std::array<uint32_t, 3> key{a, b, c};
     std::sort(key.begin(), key.end());
     const auto at = std::lower_bound(local_.tried.begin(), local_.tried.end(), key);  // kept sorted
     if (at != local_.tried.end() && *at == key) continue;
     local_.tried.insert(at, key);
-    int cross[3];
-    detail::cross_signs(&f_.points[a][0], &f_.points[b][0], &f_.points[c][0], cross);
-    if (cross[0] == 0 && cross[1] == 0 && cross[2] == 0) continue;  // collinear
     const std::array<uint32_t, 3> through{a, b, c};
+    // Collinear points make no plane. The rounded normal is within 4u w_k of the exact one per axis
+    // (float_scoring.cpp), below at_reach: a component above it proves the exact normal non-zero.
+    const detail::ScoringPlane plane = sp_.scoring_plane(through);
+    if (std::max({std::fabs(plane.n[0]), std::fabs(plane.n[1]), std::fabs(plane.n[2])}) <= plane.at_reach) {
+      int cross[3];
+      detail::cross_signs(&f_.points[a][0], &f_.points[b][0], &f_.points[c][0], cross);
+      if (cross[0] == 0 && cross[1] == 0 && cross[2] == 0) continue;
+    }
     // Once kShortlist planes are in, one that must score above all of them cannot get in.
     const double stop = best.size() < kShortlist ? HUGE_VAL : std::nextafter(best.front() / 8.0, HUGE_VAL);
-    const std::optional<PlaneCounts> counts = sp_.count_point_plane(coarse, through, stop, local_);
+    const std::optional<PlaneCounts> counts = sp_.count_point_plane(coarse, through, plane, stop, local_);
     if (!counts) {
       dropped = true;
       continue;
