@@ -554,6 +554,8 @@ class Splitter {
  private:
   class Node;  // one node's choice
   void sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const;
+  void subsample(const Sample& from, std::size_t step, Sample& s) const;
+  static void finish_sample(Sample& s);
   struct Cutoff {
     double stop;         // drop the candidate once its score cannot be below this
     std::size_t on_max;  // sampled polygons that can lie on it, at most

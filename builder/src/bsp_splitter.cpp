@@ -29,6 +29,30 @@ void Splitter::sample(const std::vector<uint32_t>& polys, std::size_t step, Samp
     }
   }
   s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
+  finish_sample(s);
+}
+
+// Polygons 0, step, 2 step, ... of `from`, as sample() would gather them.
+void Splitter::subsample(const Sample& from, std::size_t step, Sample& s) const {
+  s.polys.clear(), s.planes.clear(), s.first.clear(), s.vertices.clear(), s.inputs.clear();
+  s.x.clear(), s.y.clear(), s.z.clear(), s.error.clear();
+  for (std::size_t k = 0; k < from.polys.size(); k += step) {
+    s.polys.push_back(from.polys[k]);
+    s.planes.push_back(from.planes[k]);
+    s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
+    for (uint32_t j = from.first[k]; j < from.first[k + 1]; ++j) {
+      s.vertices.push_back(from.vertices[j]);
+      s.inputs.push_back(from.inputs[j]);
+      s.x.push_back(from.x[j]), s.y.push_back(from.y[j]), s.z.push_back(from.z[j]);
+      s.error.push_back(from.error[j]);
+    }
+  }
+  s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
+  finish_sample(s);
+}
+
+// The codes' room and the most polygons of one plane.
+void Splitter::finish_sample(Sample& s) {
   s.codes.assign(s.vertices.size() + 8, 0);  // 8 more: count_sample reads 8 codes at a time
   std::vector<uint32_t>& sorted = s.sorted_planes;
   sorted = s.planes;
@@ -75,7 +99,7 @@ template <class Exact, class Coplanar>
 std::optional<PlaneCounts> Splitter::count_sample(Sample& s, const detail::ScoringPlane& plane, Exact&& exact,
                                                   Coplanar&& coplanar, const Cutoff& cutoff,
                                                   Scratch& local) const {
-  constexpr std::size_t kBlock = 32;  // polygons between two looks at the bound
+  constexpr std::size_t kBlock = 8;  // polygons between two looks at the bound
   const std::size_t polygons = s.polys.size();
   const bool can_stop = cutoff.stop < HUGE_VAL && options_.split_weight >= 0.0;
   uint8_t* codes = s.codes.data();
@@ -406,7 +430,7 @@ void Splitter::Node::draw_point_planes() {
   local_.tried.clear();
   local_.shortlist.clear();
   Sample& coarse = local_.coarse;
-  sp_.sample(polys_, 8 * stride_, coarse);
+  sp_.subsample(local_.full, 8, coarse);  // every eighth polygon of the full sample
   // A small node has few distinct such planes: a few draws per polygon find most of them.
   const std::size_t attempts = std::min<std::size_t>(options_.point_candidates, 8 * n_);
   constexpr std::size_t kShortlist = 16;
