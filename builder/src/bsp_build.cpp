@@ -344,7 +344,8 @@ std::size_t Fragments::bytes() const {
   const std::size_t vertices = defs.capacity() * sizeof(VertexDef) + def_ids_.bytes() +
                                positions_.capacity() * sizeof(glm::dvec3) +
                                position_errors_.capacity() * sizeof(double);
-  const std::size_t planes = kernel ? kernel->plane_count() * 160 : 0;
+  const std::size_t planes =
+      (kernel ? kernel->plane_count() * 160 : 0) + plane_filters_.capacity() * sizeof(detail::ScoringPlane);
   return polygons + vertices + planes + points.capacity() * 64 + tris.capacity() * 128;
 }
 

@@ -253,8 +253,7 @@ std::optional<PlaneCounts> Splitter::count_point_plane(Sample& on, const std::ar
     return f_.kernel->side(*probe, v, local.stats);
   };
   return count_sample(
-      on, plane, exact, [](std::size_t) { return false; }, Cutoff{stop, on.most_coplanar},
-      local);
+      on, plane, exact, [](std::size_t) { return false; }, Cutoff{stop, on.most_coplanar}, local);
 }
 
 // Splitter::choose: the splitter of a node, from two families of candidates scored alike on an evenly strided

@@ -117,10 +117,12 @@ TEST(BspBuild, Deterministic) {
 
 // The splitters of a tree level are scored in parallel; the result must not depend on how many threads
 // did it. Scenes that take every path: interpenetrating closed objects (separating planes, components
-// moved whole), an intersecting soup (many small nodes), nested shells (convex chains).
+// moved whole), a larger closed mesh (levels of many nodes), an intersecting soup (many small nodes),
+// nested shells (convex chains).
 TEST(BspBuild, SameOutputForAnyThreadCount) {
   std::vector<Scene> scenes;
   scenes.push_back(load_scene(mesh_path("bones.off"), LoadOptions{ColorBy::Face}));
+  scenes.push_back(load_scene(mesh_path("spot.obj")));
   scenes.push_back(generate_scene("soup", R"({"n": 1500, "seed": 7})"));
   scenes.push_back(generate_scene("nested-shells", R"({"shells": 3, "segments": 24})"));
   for (const Scene& scene : scenes) {
@@ -152,8 +154,9 @@ TEST(BspBuild, OpaqueObjectsStayOutOfTheTree) {
   for (uint32_t t = 0; t < r.model.translucent_triangles; ++t) EXPECT_EQ(r.model.triangle_object[t], 0u);
 }
 
-// Scoring decides each sampled fragment's side with batched filters (count_sample in bsp_splitter.cpp),
-// classification one fragment at a time; both must decide alike. Where a node's scoring sample held
+// Scoring decides each sampled fragment's side with a vectorised floating-point filter and the exact
+// kernel where it cannot (count_sample in bsp_splitter.cpp), classification one fragment at a time;
+// both must decide alike. Where a node's scoring sample held
 // every fragment, the builder checks the winner's counts against the classification
 // (BuildStats::scoring_checked, scoring_mismatches). Meshes with cut and three-plane vertices, support
 // and point planes, and inherited free cuts.
@@ -184,8 +187,8 @@ TEST(BspBuild, SplitsByNodeSizeAccountForEverySplit) {
 // and teapot_npm (1,554 against 1,681 and 1,308 against 1,342, `lucent build MESH --json` and with
 // `--free-cut 0`; docs/performance.md, "Free cuts", has the measurements). Inherited ones
 // (BuildOptions::free_cut_inherit) spare the children of a free cut their scoring: fewer of the side
-// tests spent scoring (`--free-cut-inherit 0`, and without the option, gives scoring_side_tests 8.88M
-// and 2.19M on pig, 2.20M and 0.97M on teapot_npm). The orders stay correct either way. The stats count
+// tests spent scoring (`--free-cut-inherit 0`, and without the option, gives scoring_side_tests 14.4M
+// and 3.24M on pig, 2.88M and 1.32M on teapot_npm). The orders stay correct either way. The stats count
 // the inherited cuts: on pig 562 nodes took one, of 880 tested (none without inheritance).
 TEST(BspBuild, FreeCutsLowerGrowthAndInheritedOnesSaveScoring) {
   for (const char* name : {"pig.off", "teapot_npm.off"}) {

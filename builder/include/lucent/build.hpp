@@ -107,8 +107,11 @@ struct BuildStats {
   std::size_t tjunction_vertices = 0;  ///< vertices inserted into neighbours' edges
   std::size_t nodes = 0;
   std::size_t depth = 0;
-  std::size_t side_tests = 0;          ///< exact side-of-plane predicates evaluated
-  std::size_t scoring_side_tests = 0;  ///< of those, scoring candidate splitters (the parallel part)
+  /// Exact side-of-plane predicates evaluated (on what the floating-point filter left open).
+  std::size_t side_tests = 0;
+  /// Floating-point side tests of vertices scoring candidate splitters (the parallel part), one per
+  /// sampled vertex and candidate; those the filter could not decide are also in side_tests.
+  std::size_t scoring_side_tests = 0;
   /// Nodes whose scoring sample held every fragment, where the winner's sampled counts (front, back,
   /// spanning, on the plane) were checked against the node's exact classification, and how many of
   /// them differed (a bug if any: the sampled tests make the decisions classification makes); also
