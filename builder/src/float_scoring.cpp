@@ -19,15 +19,15 @@ namespace lucent::detail {
 // (|p - X|_inf <= e), d the rounded p - a and n the rounded cross product of the rounded differences
 // b - a and c - a. The exact value is V = N . (X - a); the computed one is v = fl((n0 d0 + n1 d1) + n2 d2).
 //  - |n_k - N_k| <= (3 + 16u) u w_k with w_k = |u_i v_j| + |u_j v_i| as rounded (Shewchuk's
-//    ccwerrboundA for the 2x2 determinant), so |N|_1 <= (1 + 4u) w with w = sum of w_k (and |n|_1 <= w (1 +
-//    u)).
+//    ccwerrboundA for the 2x2 determinant), and |n_k| <= (1 + 2u) w_k, so with w the rounded sum of
+//    the w_k, |n|_1 <= (1 + 4u) w and |N|_1 <= (1 + 8u) w.
 //  - |N . (X - p)| <= |N|_1 e.
 //  - |d_k - (p_k - a_k)| <= u |d_k| / (1 - u): adds at most 1.01 u |N|_1 |d|_inf.
 //  - |(N - n) . d| <= 3.01 u w |d|_inf.
 //  - the rounded sum of three products: at most 3.01 u |n|_1 |d|_inf.
-// So |v - V| <= (1 + 4u) w e + 7.1 u w |d|_inf. tol takes 1 + 2^-40 and 8u, computed values of w:
-// w's own rounding (a sum of nonnegative terms) is below 4u relative, and so is tol's (two products
-// and a sum), which the margins cover; 2^-1000 covers products that underflow.
+// So |v - V| <= (1 + 8u) w e + 7.1 u w |d|_inf. tol takes 1 + 2^-40 and 8u (2^-50) of w: its own
+// rounding (two products and a sum) is below 3u relative, which the margins cover; kUnderflow covers
+// products that underflow (coordinates in robust_orient3d.hpp's range keep them far above it).
 ScoringPlane scoring_plane(const double a[3], const double b[3], const double c[3]) {
   const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
@@ -39,7 +39,7 @@ ScoringPlane scoring_plane(const double a[3], const double b[3], const double c[
     p.n[k] = u[i] * v[j] - u[j] * v[i];
     w += std::fabs(u[i] * v[j]) + std::fabs(u[j] * v[i]);
   }
-  p.at_error = w * (1.0 + 0x1p-40) + 0x1p-1000;
+  p.at_error = w * (1.0 + 0x1p-40);
   p.at_reach = w * 0x1p-50;
   return p;
 }
@@ -64,7 +64,7 @@ __attribute__((target("avx2"))) void codes_avx2(const ScoringPlane& p, const dou
   const __m256d ax = _mm256_set1_pd(p.a[0]), ay = _mm256_set1_pd(p.a[1]), az = _mm256_set1_pd(p.a[2]);
   const __m256d nx = _mm256_set1_pd(p.n[0]), ny = _mm256_set1_pd(p.n[1]), nz = _mm256_set1_pd(p.n[2]);
   const __m256d at_error = _mm256_set1_pd(p.at_error), at_reach = _mm256_set1_pd(p.at_reach);
-  const __m256d sign = _mm256_set1_pd(-0.0);
+  const __m256d sign = _mm256_set1_pd(-0.0), floor = _mm256_set1_pd(kUnderflow);
   std::size_t i = 0;
   for (; i + 4 <= count; i += 4) {
     const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(x + i), ax),
@@ -74,8 +74,9 @@ __attribute__((target("avx2"))) void codes_avx2(const ScoringPlane& p, const dou
         _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(nx, dx), _mm256_mul_pd(ny, dy)), _mm256_mul_pd(nz, dz));
     const __m256d reach = _mm256_max_pd(_mm256_max_pd(_mm256_andnot_pd(sign, dx), _mm256_andnot_pd(sign, dy)),
                                         _mm256_andnot_pd(sign, dz));
-    const __m256d tol =
-        _mm256_add_pd(_mm256_mul_pd(at_error, _mm256_loadu_pd(e + i)), _mm256_mul_pd(at_reach, reach));
+    const __m256d tol = _mm256_add_pd(
+        _mm256_add_pd(_mm256_mul_pd(at_error, _mm256_loadu_pd(e + i)), _mm256_mul_pd(at_reach, reach)),
+        floor);
     const unsigned front = unsigned(_mm256_movemask_pd(_mm256_cmp_pd(value, tol, _CMP_GT_OQ)));
     const unsigned behind =
         unsigned(_mm256_movemask_pd(_mm256_cmp_pd(value, _mm256_xor_pd(tol, sign), _CMP_LT_OQ)));

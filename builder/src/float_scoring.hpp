@@ -26,11 +26,13 @@ namespace lucent::detail {
 
 struct ScoringPlane {
   double a[3], n[3];
-  double at_error, at_reach;  // tol = at_error * e + at_reach * |p - a|_inf
+  double at_error, at_reach;  // tol = (at_error * e + at_reach * |p - a|_inf) + kUnderflow
 };
 
 /// The plane through a, b, c (input doubles, in the range of robust_orient3d.hpp).
 ScoringPlane scoring_plane(const double a[3], const double b[3], const double c[3]);
+
+constexpr double kUnderflow = 0x1p-1000;
 
 /// Codes of the side tests: proven in front, proven behind, undecided.
 constexpr uint8_t kScoredFront = 1, kScoredBehind = 2, kScoredOpen = 4;
@@ -43,7 +45,7 @@ inline uint8_t scoring_code(const ScoringPlane& p, double x, double y, double z,
   const double ax = std::fabs(dx), ay = std::fabs(dy), az = std::fabs(dz);
   const double axy = ax > ay ? ax : ay;  // as _mm256_max_pd
   const double reach = axy > az ? axy : az;
-  const double tol = p.at_error * error + p.at_reach * reach;
+  const double tol = (p.at_error * error + p.at_reach * reach) + kUnderflow;
   return value > tol ? kScoredFront : value < -tol ? kScoredBehind : kScoredOpen;
 }
 
