@@ -223,7 +223,8 @@ int run(const BuildCommand& c) {
     std::printf("tries: %zu (%zu subtrees, %zu vertices saved)\n", s.tries, s.tried_subtrees,
                 s.tried_vertices_saved);
   std::printf("scoring_checked: %zu (mismatches: %zu)\n", s.scoring_checked, s.scoring_mismatches);
-  std::printf("side_tests: %zu exact (scoring: %zu floating-point vertex tests)\n", s.side_tests, s.scoring_side_tests);
+  std::printf("side_tests: %zu exact (scoring: %zu floating-point vertex tests)\n", s.side_tests,
+              s.scoring_side_tests);
   std::printf("growth: %.4f\n", s.growth());
   if (options.max_growth > 0)
     std::printf("unresolved: %zu nodes, %zu triangles (--max-growth %g)\n", s.unresolved_nodes,
