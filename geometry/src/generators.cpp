@@ -8,6 +8,9 @@
 //   soup           seeded random triangles in a box: many crossings, for speed and stress tests
 //   stack          parallel layers in z = const planes, submitted front to back for a +Z eye: depth
 //                  complexity equal to the layer count, and the worst case for unsorted drawing
+//   knot           a closed tube around a (2, 3) torus knot (a trefoil) whose cross-section is a star
+//                  of twisting folds: one closed, non-convex object that overlaps itself in every
+//                  projection, at any size (2 x segments x sides triangles), for the scaling bench
 //
 // Output depends only on the parameters: the random numbers come from splitmix64 (Steele, Lea and Flood
 // 2014) and are turned into doubles by hand, since std distributions differ between standard libraries.
@@ -313,6 +316,60 @@ Scene stack(Params& p) {
   return scene;
 }
 
+Scene knot(Params& p) {
+  const int64_t segments = p.integer("segments", 200, 8, 10000000);  // along the knot
+  const int64_t sides = p.integer("sides", 16, 3, 100000);           // around the tube
+  const int64_t folds = p.integer("folds", 5, 0, 1000);  // ridges of the cross-section (0: a round tube)
+  const double fold_depth = p.number("fold_depth", 0.35, 0.0, 0.9);  // relative to the tube radius
+  p.reject_unknown();
+  if (segments * sides > 5000000)
+    p.fail("segments", "2 x segments x sides = " + std::to_string(2 * segments * sides) +
+                           " triangles, more than the limit of 10000000");
+  // The centre line c(t) = ((2 + cos 3t) cos 2t, (2 + cos 3t) sin 2t, sin 3t): its strands stay more
+  // than 0.7 apart, and its tangent always turns about z (|dc/dt| in the xy plane >= 2), so z x tangent
+  // gives a frame that closes up with the curve. The tube radius, at most 0.2 (1 + fold_depth) < 0.38,
+  // keeps strands apart; the folds twist three times along the knot.
+  constexpr double kTube = 0.2;
+  const auto centre = [](double t) {
+    const double r = 2.0 + std::cos(3.0 * t);
+    return glm::dvec3(r * std::cos(2.0 * t), r * std::sin(2.0 * t), std::sin(3.0 * t));
+  };
+  const auto tangent = [](double t) {
+    const double r = 2.0 + std::cos(3.0 * t), dr = -3.0 * std::sin(3.0 * t);
+    return glm::dvec3(dr * std::cos(2.0 * t) - 2.0 * r * std::sin(2.0 * t),
+                      dr * std::sin(2.0 * t) + 2.0 * r * std::cos(2.0 * t), 3.0 * std::cos(3.0 * t));
+  };
+  Object o = make_object("knot", 0);
+  Mesh& m = o.mesh;
+  m.positions.reserve(std::size_t(segments * sides));
+  for (int64_t i = 0; i < segments; ++i) {
+    const double t = 2.0 * kPi * double(i) / double(segments);
+    const glm::dvec3 c = centre(t), d = glm::normalize(tangent(t));
+    const glm::dvec3 n = glm::normalize(glm::cross(glm::dvec3(0.0, 0.0, 1.0), d));
+    const glm::dvec3 b = glm::cross(d, n);
+    for (int64_t j = 0; j < sides; ++j) {
+      const double v = 2.0 * kPi * double(j) / double(sides);
+      const double radius = kTube * (1.0 + fold_depth * std::sin(double(folds) * v + 3.0 * t));
+      m.positions.push_back(c + radius * (std::cos(v) * n + std::sin(v) * b));
+    }
+  }
+  // Quads (i, j), (i, j + 1), (i + 1, j + 1), (i + 1, j), both indices wrapping: closed, outward.
+  m.triangles.reserve(std::size_t(2 * segments * sides));
+  const auto vid = [&](int64_t i, int64_t j) { return uint32_t((i % segments) * sides + j % sides); };
+  for (int64_t i = 0; i < segments; ++i)
+    for (int64_t j = 0; j < sides; ++j) {
+      const uint32_t a = vid(i, j), b = vid(i, j + 1), c = vid(i + 1, j + 1), d = vid(i + 1, j);
+      m.triangles.push_back({a, b, c});
+      m.triangles.push_back({a, c, d});
+    }
+  Scene scene;
+  scene.objects.push_back(std::move(o));
+  const double tube = kTube * (1.0 + fold_depth);
+  scene.cameras = default_cameras(Bounds{glm::dvec3(-3.0 - tube, -3.0 - tube, -1.0 - tube),
+                                         glm::dvec3(3.0 + tube, 3.0 + tube, 1.0 + tube)});
+  return scene;
+}
+
 }  // namespace
 
 Scene generate_scene(const std::string& generator, const std::string& params_json) {
@@ -328,9 +385,11 @@ Scene generate_scene(const std::string& generator, const std::string& params_jso
     scene = soup(params);
   else if (generator == "stack")
     scene = stack(params);
+  else if (generator == "knot")
+    scene = knot(params);
   else
     throw InputError(generator +
-                     ": unknown generator (expected pinwheel, crossing, nested-shells, soup, stack)");
+                     ": unknown generator (expected pinwheel, crossing, nested-shells, soup, stack, knot)");
   scene.source = generator;
   validate_scene(scene);
   return scene;

@@ -1,4 +1,5 @@
 // generate_scene: determinism, parameter checking, and the property each scene exists to show.
+#include <algorithm>
 #include <cstring>
 
 #include "geometry_test_util.hpp"
@@ -22,7 +23,7 @@ bool same_scene(const Scene& a, const Scene& b) {
 }
 
 TEST(Generators, AllDeterministicAndValid) {
-  for (const char* name : {"pinwheel", "crossing", "nested-shells", "soup", "stack"}) {
+  for (const char* name : {"pinwheel", "crossing", "nested-shells", "soup", "stack", "knot"}) {
     SCOPED_TRACE(name);
     const Scene a = generate_scene(name), b = generate_scene(name);
     test::check_scene_invariants(a);
@@ -169,6 +170,53 @@ TEST(Generators, SoupIsStableAcrossPlatforms) {
   EXPECT_TRUE(std::abs(p.x) < 0.7 && std::abs(p.y) < 0.7 && std::abs(p.z) < 0.7);
 }
 
+// The knot is one closed object of 2 x segments x sides triangles, not convex (a face with vertices on
+// both sides of its plane), and it overlaps itself seen from +Z: some vertical line meets it four times
+// or more (two layers of tube), which a closed convex object never does.
+TEST(Generators, KnotIsClosedNonConvexAndOverlapsItself) {
+  const Scene s = generate_scene("knot", R"({"segments": 90, "sides": 8})");
+  ASSERT_EQ(s.objects.size(), 1u);
+  const Mesh& m = s.objects[0].mesh;
+  EXPECT_EQ(m.triangles.size(), 2u * 90u * 8u);
+  EXPECT_TRUE(mesh_topology(m).closed);
+  std::size_t faces_with_vertices_on_both_sides = 0;
+  for (const auto& t : m.triangles) {
+    const glm::dvec3 a = m.positions[t[0]];
+    const glm::dvec3 n = glm::cross(m.positions[t[1]] - a, m.positions[t[2]] - a);
+    bool front = false, back = false;
+    for (const glm::dvec3& p : m.positions) {
+      const double side = glm::dot(n, p - a);
+      front = front || side > 1e-9;
+      back = back || side < -1e-9;
+    }
+    faces_with_vertices_on_both_sides += front && back;
+  }
+  EXPECT_GT(faces_with_vertices_on_both_sides, 0u);
+  // Layers over points of an xy grid: how many triangles' projections hold the point.
+  std::size_t most_layers = 0;
+  for (int i = 0; i <= 60; ++i)
+    for (int j = 0; j <= 60; ++j) {
+      const double x = -3.3 + 0.11 * i + 1e-4, y = -3.3 + 0.11 * j + 2e-4;
+      std::size_t layers = 0;
+      for (const auto& t : m.triangles) {
+        int sign = 0;
+        bool inside = true;
+        for (int k = 0; k < 3 && inside; ++k) {
+          const glm::dvec3 &p = m.positions[t[k]], &q = m.positions[t[(k + 1) % 3]];
+          const double e = (q.x - p.x) * (y - p.y) - (q.y - p.y) * (x - p.x);
+          const int sk = e > 0 ? 1 : -1;
+          inside = sign == 0 || sk == sign;
+          sign = sk;
+        }
+        layers += inside;
+      }
+      most_layers = std::max(most_layers, layers);
+    }
+  EXPECT_GE(most_layers, 4u);
+  const Scene other = generate_scene("knot", R"({"segments": 90, "sides": 8, "folds": 3})");
+  EXPECT_FALSE(same_scene(s, other));
+}
+
 TEST(Generators, ParameterErrors) {
   expect_input_error([] { generate_scene("soup", R"({"n": 0})"); }, {"soup", "n", "integer"});
   expect_input_error([] { generate_scene("soup", R"({"n": 2.5})"); }, {"soup", "n"});
@@ -179,6 +227,8 @@ TEST(Generators, ParameterErrors) {
                      {"noise", "1 / (2 shells)"});
   expect_input_error([] { generate_scene("pinwheel", R"({"width": 5})"); }, {"pinwheel", "width"});
   expect_input_error([] { generate_scene("soup", "{"); }, {"soup", "invalid JSON"});
+  expect_input_error([] { generate_scene("knot", R"({"segments": 10000, "sides": 1000})"); },
+                     {"knot", "segments", "limit"});
   expect_input_error([] { generate_scene("teapot"); }, {"teapot", "unknown generator"});
 }
 

@@ -183,7 +183,7 @@ Scene load_scene(const std::string& path, const LoadOptions& options = {});
 /// True for a glTF path: .gltf or .glb (any case).
 bool is_gltf_path(const std::string& path);
 
-/// Builds a procedural scene by name ("pinwheel", "crossing", "nested-shells", "soup", "stack") with
+/// Builds a procedural scene by name ("pinwheel", "crossing", "nested-shells", "soup", "stack", "knot") with
 /// parameters given as a JSON object text (e.g. R"({"n": 1000, "seed": 7})"). Throws InputError.
 Scene generate_scene(const std::string& generator, const std::string& params_json = "{}");
 
