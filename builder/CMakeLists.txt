@@ -9,6 +9,7 @@ add_library(lucent_build
   src/exact_kernel.cpp
   src/model_assembly.cpp
   src/order_check.cpp
+  src/quality_presets.cpp
 )
 target_include_directories(lucent_build PUBLIC include)
 target_link_libraries(lucent_build

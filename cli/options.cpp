@@ -206,7 +206,7 @@ CLI::Option* add_choice(CLI::App* app, const std::string& name, std::initializer
 
 const char* kInputHelp =
     "scene (.json), mesh (.obj .ply .off .stl; all translucent) or gen:NAME[:JSON] "
-    "(pinwheel, crossing, nested-shells, soup, stack)";
+    "(pinwheel, crossing, nested-shells, soup, stack, knot)";
 
 /// --strict: what loading would warn about (a missing glTF image) is an error.
 void add_strict_option(CLI::App* sub, InputArgs& in) {
@@ -266,6 +266,15 @@ CLI::Option* only_for(ArithmeticKernel kernel, CLI::Option* opt, KernelOnly* onl
 void add_splitter_options(CLI::App* sub, BuildOptions& o, KernelOnly* only) {
   CLI::App* g = sub->add_option_group("BSP splitter", "how the BSP chooses each node's splitting plane");
   const auto exact = [only](CLI::Option* opt) { return only_for(ArithmeticKernel::Exact, opt, only); };
+  // Applied while the command line is read (trigger_on_parse), before any other option's value is
+  // stored: an option of the group given as well overrides the preset, wherever it stands.
+  add_choice(
+      g, "--quality", {Quality::Fast, Quality::Default, Quality::Best}, quality_name,
+      [&o](Quality q) { o = quality_preset(q, o); },
+      "preset of the options below: fast, default or best (docs/performance.md measures them); an "
+      "option below given as well overrides the preset's value")
+      ->default_str(quality_name(Quality::Default))
+      ->trigger_on_parse();
   g->add_option("--candidates", o.candidates, "support planes sampled per node")->capture_default_str();
   exact(g->add_option("--point-candidates", o.point_candidates,
                       "planes through a fragment's edge or diagonal and another input point, drawn per node"))

@@ -1,5 +1,5 @@
 # End-to-end tests of the `lucent` executable (path in LUCENT_EXE, set by lucent_test()).
-lucent_test(cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json)
+lucent_test(cli_test SOURCES cli_test.cpp LIBS nlohmann_json::nlohmann_json lucent_build)
 add_dependencies(cli_test lucent)
 
 # ---- SIGKILL during `lucent build` (atomic output) and determinism across processes --------

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "cli_fixture.hpp"
+#include "lucent/build.hpp"
 #include "support/data.hpp"
 
 #include <algorithm>
@@ -311,6 +312,75 @@ TEST_F(Cli, BuildTriesReportsTheTrials) {
   EXPECT_EQ(bad.code, 1);
   expect_error_line(bad, "--tries");
   EXPECT_FALSE(fs::exists(dir_ / "t.lbsp"));
+}
+
+// The splitter options of `o`, spelt out as `lucent build` arguments.
+std::vector<std::string> splitter_args(const lucent::BuildOptions& o) {
+  auto text = [](double v) {
+    std::ostringstream s;
+    s.precision(17);
+    s << v;
+    return s.str();
+  };
+  return {"--candidates",
+          std::to_string(o.candidates),
+          "--score-sample",
+          std::to_string(o.score_sample),
+          "--point-candidates",
+          std::to_string(o.point_candidates),
+          "--split-weight",
+          text(o.split_weight),
+          "--free-cut",
+          text(o.free_cut),
+          "--free-cut-inherit",
+          std::to_string(o.free_cut_inherit),
+          "--free-search",
+          std::to_string(o.free_search),
+          "--free-search-budget",
+          std::to_string(o.free_search_budget),
+          "--tries",
+          std::to_string(o.tries)};
+}
+
+// --quality X builds what the library's preset, spelt out option by option, builds; `default` is the
+// build without the option; a splitter option given with a preset wins wherever it stands.
+TEST_F(Cli, QualityPresetsAreTheLibrarysAndGivenOptionsOverride) {
+  const std::string input = "gen:soup:{\"n\":200,\"seed\":3}";
+  auto built = [&](const std::string& name, std::vector<std::string> extra) {
+    std::vector<std::string> args = {"build", input, "-o", name};
+    args.insert(args.end(), extra.begin(), extra.end());
+    RunResult r = lucent(args);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return read_bytes(dir_ / name);
+  };
+  const std::string plain = built("plain.lbsp", {});
+  ASSERT_FALSE(plain.empty());
+  EXPECT_TRUE(built("default.lbsp", {"--quality", "default"}) == plain);
+  for (lucent::Quality q : {lucent::Quality::Fast, lucent::Quality::Best}) {
+    const std::string name = lucent::quality_name(q);
+    const std::string preset = built(name + ".lbsp", {"--quality", name});
+    EXPECT_FALSE(preset == plain) << name << " builds what default builds: the preset changed nothing";
+    EXPECT_TRUE(built(name + "-spelt.lbsp", splitter_args(lucent::quality_preset(q))) == preset) << name;
+  }
+  // fast with best's point planes and tries, given before and after --quality.
+  const lucent::BuildOptions best = lucent::quality_preset(lucent::Quality::Best);
+  lucent::BuildOptions mixed = lucent::quality_preset(lucent::Quality::Fast);
+  mixed.point_candidates = best.point_candidates;
+  mixed.tries = best.tries;
+  ASSERT_NE(splitter_args(mixed), splitter_args(lucent::quality_preset(lucent::Quality::Fast)));
+  const std::vector<std::string> own = {"--point-candidates", std::to_string(mixed.point_candidates),
+                                        "--tries", std::to_string(mixed.tries)};
+  std::vector<std::string> before = own, after = {"--quality", "fast"};
+  before.insert(before.end(), after.begin(), after.end());
+  after.insert(after.end(), own.begin(), own.end());
+  const std::string spelt = built("mixed-spelt.lbsp", splitter_args(mixed));
+  EXPECT_TRUE(built("mixed-before.lbsp", before) == spelt);
+  EXPECT_TRUE(built("mixed-after.lbsp", after) == spelt);
+
+  RunResult bad = lucent({"build", input, "-o", "bad.lbsp", "--quality", "slow"});
+  EXPECT_EQ(bad.code, 1);
+  expect_error_line(bad, "--quality");
+  EXPECT_FALSE(fs::exists(dir_ / "bad.lbsp"));
 }
 
 TEST_F(Cli, InfoShowsCountsAndJson) {

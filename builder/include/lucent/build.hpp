@@ -91,6 +91,22 @@ struct BuildOptions {
   std::function<void(const char* phase, double fraction)> progress;
 };
 
+/// Named settings of the splitter (`lucent build --quality`): the trade of build time against growth.
+/// docs/performance.md measures each on every mesh in data/meshes (lucent_build_bench --presets).
+enum class Quality : uint8_t {
+  Fast = 0,     ///< fewer candidates, a smaller sample, no free-plane search: faster, more fragments
+  Default = 1,  ///< BuildOptions' own defaults
+  Best = 2,     ///< subtrees tried several ways, free cuts preferred more: fewer fragments, a slower build
+};
+/// "fast", "default", "best".
+const char* quality_name(Quality quality);
+/// Parses a quality_name. Throws std::invalid_argument naming the accepted values.
+Quality parse_quality(const std::string& name);
+/// `base` with the splitter's settings (candidates, score_sample, point_candidates, split_weight,
+/// free_cut, free_cut_inherit, free_search, free_search_budget, tries) set to the preset's; its other
+/// fields (kernel, seed, threads, limits, ...) are kept. Quality::Default sets them to BuildOptions{}'s.
+BuildOptions quality_preset(Quality quality, BuildOptions base = {});
+
 /// The build could not finish (fragment limit exceeded, empty input, ...).
 class BuildError : public std::runtime_error {
  public:
