@@ -19,7 +19,8 @@ target_link_libraries(lucent_order_bench PRIVATE lucent_runtime_internal)  # ord
 # run (a file whose header has other columns is refused: bench_build_csv_old_header).
 set(LUCENT_SMOKE_DIR ${PROJECT_BINARY_DIR}/bench-smoke)
 add_test(NAME bench_smoke_csv_setup
-  COMMAND ${CMAKE_COMMAND} -E rm -f ${LUCENT_SMOKE_DIR}/build.csv ${LUCENT_SMOKE_DIR}/build-tries.csv)
+  COMMAND ${CMAKE_COMMAND} -E rm -f ${LUCENT_SMOKE_DIR}/build.csv ${LUCENT_SMOKE_DIR}/build-tries.csv
+          ${LUCENT_SMOKE_DIR}/build-presets.csv ${LUCENT_SMOKE_DIR}/build-threads.csv)
 add_test(NAME bench_old_header_setup
   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/testdata/build-csv-old-header.csv
           ${LUCENT_SMOKE_DIR}/old-header.csv)
@@ -31,7 +32,16 @@ add_test(NAME bench_smoke_build
 add_test(NAME bench_smoke_build_tries
   COMMAND lucent_build_bench --filter pig --tries 2 --csv ${LUCENT_SMOKE_DIR}/build-tries.csv
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(bench_smoke_build bench_smoke_build_tries PROPERTIES FIXTURES_REQUIRED bench_csv)
+# Every preset on the smallest mesh; and the smallest scaling case with 1 and 2 threads, which fails
+# (exit 3) if the two .lbsp files differ.
+add_test(NAME bench_smoke_build_presets
+  COMMAND lucent_build_bench --presets --filter tetra --csv ${LUCENT_SMOKE_DIR}/build-presets.csv
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME bench_smoke_build_threads
+  COMMAND lucent_build_bench --filter knot-1k --compare-threads 2 --csv ${LUCENT_SMOKE_DIR}/build-threads.csv
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(bench_smoke_build bench_smoke_build_tries bench_smoke_build_presets bench_smoke_build_threads
+  PROPERTIES FIXTURES_REQUIRED bench_csv TIMEOUT 60 LABELS bench)
 # The old header (before the tries columns): refused, nothing appended. PASS_REGULAR_EXPRESSION ignores
 # the exit status, so the message is what is checked.
 add_test(NAME bench_build_csv_old_header

@@ -1,11 +1,16 @@
 // build_bench.cpp — the build harness: exact BSP builds of the shared meshes and of generated scenes
-// from 10^3 to 10^6 triangles, one line per case and one CSV row per case:
+// from 10^3 to 2 x 10^6 triangles, one line per case and one CSV row per case:
 //
-//   name: N tris -> M fragments (growth G, depth D) in T ms (R tris/s; input a, planes b, tree c,
-//         tjunctions d, output e ms; S convex shells), peak RSS X MB (Y bytes/input tri),
+//   name: N tris -> M fragments (growth G, depth D) in T ms (R tris/s, U us/tri; input a, planes b,
+//         tree c, tjunctions d, output e ms; S convex shells), peak RSS X MB (Y bytes/input tri),
 //         lbsp Z bytes/fragment
 //
-// T is build_bsp() alone (loading and encoding excluded), R = N / T, and a..e are BuildStats' phases. Peak
+// T is build_bsp() alone (loading and encoding excluded), R = N / T, U = T / N, and a..e are BuildStats'
+// phases. With --repeat K each case runs K times and the run of median T is the one reported. The scaling
+// family is the generator "knot" (a closed, folded, self-overlapping tube) from 10^3 to 2 x 10^6
+// triangles. --presets builds each mesh with every lucent::Quality preset (the table of
+// docs/performance.md); --compare-threads N builds each chosen case with 1 and with N threads and
+// prints the speed-up and whether the two .lbsp files are the same bytes. Peak
 // RSS is per case: each case runs in a child process forked from this small parent, and the parent reads the
 // child's ru_maxrss from wait4(). It covers everything the child touched (the process baseline, the loaded
 // scene, the build and the encoded file), so it is an upper bound on the builder's own memory. A child is
@@ -13,9 +18,11 @@
 // (RLIMIT_AS); the fork, limits and wait live in child_process.cpp, shared with the robustness harness.
 //
 // usage: lucent_build_bench [--quick] [--filter SUBSTR] [--csv FILE] [--max-seconds S] [--max-memory-mb M]
-//                           [--data DIR] [--threads N] [--tries K]
+//                           [--data DIR] [--threads N] [--tries K] [--repeat K] [--presets]
+//                           [--compare-threads N] [--mesh FILE]...
 // The meshes are read from data/meshes by default (LUCENT_DATA_DIR, tests/support/data.hpp).
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -50,8 +57,12 @@ struct Options {
   double max_seconds = 120.0;
   double max_memory_mb = 8192.0;
   std::string data = lucent::test::data_dir() + "/meshes";
-  uint32_t threads = 0;  // BuildOptions::threads
-  uint32_t tries = 1;    // BuildOptions::tries
+  uint32_t threads = 0;             // BuildOptions::threads
+  uint32_t tries = 1;               // BuildOptions::tries
+  uint32_t repeat = 1;              // runs of each case; the median build time is reported
+  bool presets = false;             // each mesh once per lucent::Quality
+  uint32_t compare_threads = 0;     // 0: off; else each case with 1 and with this many threads
+  std::vector<std::string> meshes;  // --mesh: these files are the cases instead
 };
 
 struct Case {
@@ -60,7 +71,9 @@ struct Case {
   std::string params;  // mesh path or generator parameters, for the CSV
   bool quick = false;  // part of --quick (the CI smoke test): all of them together well under 2 s
   std::function<lucent::Scene()> make;
-  std::string required_file;  // empty for generated scenes
+  std::string required_file;                           // empty for generated scenes
+  lucent::Quality quality = lucent::Quality::Default;  // the splitter's preset (--presets)
+  uint32_t threads = 0;                                // BuildOptions::threads
 };
 
 // BuildStats's phases, in the CSV's column order; the last (the trials) is shown only with --tries.
@@ -78,6 +91,7 @@ struct CaseResult {
   uint64_t nodes = 0;
   uint64_t splits = 0;
   uint64_t lbsp_bytes = 0;
+  uint64_t lbsp_hash = 0;    // FNV-1a of the encoded file: whether two builds wrote the same bytes
   uint64_t load_hwm_kb = 0;  // VmHWM right after loading: the scene's share of the peak
   uint64_t convex_shells = 0;
   double load_ms = 0.0;
@@ -101,7 +115,23 @@ void set_error(CaseResult& r, const std::string& message) {
   std::snprintf(r.error, sizeof r.error, "%s", message.c_str());
 }
 
-// Runs in the child: load, build with the default (exact) options, encode.
+// FNV-1a, 64 bits (Fowler, Noll and Vo).
+uint64_t fnv1a(const std::vector<uint8_t>& bytes) {
+  uint64_t h = 14695981039346656037ull;
+  for (uint8_t b : bytes) h = (h ^ b) * 1099511628211ull;
+  return h;
+}
+
+// The options a case builds with: the defaults (exact kernel), or with --presets the case's preset.
+lucent::BuildOptions case_options(const Case& c, const Options& opt) {
+  lucent::BuildOptions options;
+  options.exact_vertices = false;  // only the order checker needs them
+  options.threads = c.threads;
+  options.tries = opt.tries;
+  return opt.presets ? lucent::quality_preset(c.quality, options) : options;
+}
+
+// Runs in the child: load, build with case_options, encode.
 CaseResult run_case(const Case& c, const Options& opt) {
   CaseResult r;
   try {
@@ -109,10 +139,7 @@ CaseResult run_case(const Case& c, const Options& opt) {
     lucent::Scene scene = c.make();
     r.load_ms = ms_since(t0);
     r.load_hwm_kb = vm_hwm_kb();
-    lucent::BuildOptions options;
-    options.exact_vertices = false;  // only the order checker needs them
-    options.threads = opt.threads;
-    options.tries = opt.tries;
+    const lucent::BuildOptions options = case_options(c, opt);
     t0 = std::chrono::steady_clock::now();
     lucent::BuildResult built = lucent::build_bsp(scene, options);
     r.build_ms = ms_since(t0);
@@ -126,7 +153,9 @@ CaseResult run_case(const Case& c, const Options& opt) {
     const double phases[kPhaseCount] = {st.input_seconds,     st.planes_seconds, st.tree_seconds,
                                         st.tjunction_seconds, st.output_seconds, st.tries_seconds};
     for (int k = 0; k < kPhaseCount; ++k) r.phase_ms[k] = 1000.0 * phases[k];
-    r.lbsp_bytes = lucent::encode_lbsp(built.model).size();
+    const std::vector<uint8_t> lbsp = lucent::encode_lbsp(built.model);
+    r.lbsp_bytes = lbsp.size();
+    r.lbsp_hash = fnv1a(lbsp);
     r.ok = 1;
   } catch (const lucent::BuildError& e) {
     r.build_error = 1;
@@ -170,7 +199,21 @@ Measured measure_in_child(const Case& c, const Options& opt) {
   return m;
 }
 
-std::vector<Case> all_cases(const Options& opt) {
+// --repeat K: the case K times, each in its own child; the run of median build time (the first failure,
+// if one fails: a case that fails once is not timed).
+Measured measure(const Case& c, const Options& opt) {
+  std::vector<Measured> runs;
+  for (uint32_t k = 0; k < opt.repeat; ++k) {
+    runs.push_back(measure_in_child(c, opt));
+    if (runs.back().outcome != Outcome::Ok) return runs.back();
+  }
+  std::sort(runs.begin(), runs.end(),
+            [](const Measured& a, const Measured& b) { return a.result.build_ms < b.result.build_ms; });
+  return runs[runs.size() / 2];
+}
+
+// The harness's own cases: the shared meshes and the generated families.
+std::vector<Case> standard_cases(const Options& opt) {
   std::vector<Case> cases;
   auto mesh = [&](const std::string& name, const std::string& file, bool quick) {
     const std::string path = opt.data + "/" + file;
@@ -227,7 +270,44 @@ std::vector<Case> all_cases(const Options& opt) {
   generated("soup-10k", "soup", R"({"n": 10000, "seed": 1})", false);
   generated("soup-100k", "soup", R"({"n": 100000, "seed": 1})", false);
   generated("soup-1M", "soup", R"({"n": 1000000, "seed": 1})", false);
+  // The scaling family: one closed, non-convex knot tube that overlaps itself in every projection,
+  // 2 x segments x sides triangles.
+  generated("knot-1k", "knot", R"({"segments": 50, "sides": 10})", false);      // 1,000
+  generated("knot-10k", "knot", R"({"segments": 250, "sides": 20})", false);    // 10,000
+  generated("knot-100k", "knot", R"({"segments": 1000, "sides": 50})", false);  // 100,000
+  generated("knot-1M", "knot", R"({"segments": 5000, "sides": 100})", false);   // 1,000,000
+  generated("knot-2M", "knot", R"({"segments": 10000, "sides": 100})", false);  // 2,000,000
   return cases;
+}
+
+// What this run measures: the standard cases or the --mesh files, with their threads, and with --presets
+// each mesh once per preset.
+std::vector<Case> all_cases(const Options& opt) {
+  std::vector<Case> cases;
+  if (opt.meshes.empty()) {
+    cases = standard_cases(opt);
+  } else {
+    // Each named file, by its file name without the extension (scripts/bench --peer times these).
+    for (const std::string& path : opt.meshes) {
+      const std::string name = std::filesystem::path(path).stem().string();
+      cases.push_back({name, name, path, false, [path] { return lucent::load_scene(path); }, path});
+    }
+  }
+  for (Case& c : cases) c.threads = opt.compare_threads ? 1 : opt.threads;  // --compare-threads: 1 first
+  if (!opt.presets) return cases;
+  // Each mesh once per preset, the three of a mesh one after another (their times are compared).
+  std::vector<Case> presets;
+  for (const Case& c : cases) {
+    if (c.required_file.empty()) continue;
+    for (lucent::Quality q : {lucent::Quality::Fast, lucent::Quality::Default, lucent::Quality::Best}) {
+      Case p = c;
+      p.name = c.name + "/" + lucent::quality_name(q);
+      p.family = p.name;
+      p.quality = q;
+      presets.push_back(p);
+    }
+  }
+  return presets;
 }
 
 std::string csv_quote(const std::string& s) {
@@ -247,12 +327,11 @@ constexpr const char* kCsvHeader =
     "run,name,family,params,status,input_triangles,fragments,growth,depth,nodes,splits,"
     "load_ms,build_ms,input_triangles_per_s,peak_rss_bytes,peak_rss_bytes_per_input_triangle,"
     "load_peak_rss_bytes,lbsp_bytes,lbsp_bytes_per_fragment,input_ms,planes_ms,tree_ms,tjunctions_ms,"
-    "output_ms,tries_ms,convex_shells,threads,tries,message";
+    "output_ms,tries_ms,convex_shells,threads,tries,quality,lbsp_fnv1a,message";
 
 class CsvLog {
  public:
-  CsvLog(const std::string& path, const Options& opt)
-      : run_(utc_now()), threads_(opt.threads), tries_(opt.tries) {
+  CsvLog(const std::string& path, const Options& opt) : run_(utc_now()), opt_(opt) {
     const std::filesystem::path p(path);
     if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
     const bool fresh = !std::filesystem::exists(p) || std::filesystem::file_size(p) == 0;
@@ -294,13 +373,18 @@ class CsvLog {
     } else {
       std::fprintf(file_, ",,,,,,,,,,,,,,,,,,,,,");
     }
-    std::fprintf(file_, ",%u,%u,%s\n", threads_, tries_, csv_quote(message).c_str());
+    const lucent::BuildOptions options = case_options(c, opt_);
+    char hash[24] = "";
+    if (m && m->outcome == Outcome::Ok)
+      std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)m->result.lbsp_hash);
+    std::fprintf(file_, ",%u,%u,%s,%s,%s\n", options.threads, options.tries, lucent::quality_name(c.quality),
+                 hash, csv_quote(message).c_str());
     std::fflush(file_);  // a row per finished case, even if the run is interrupted
   }
 
  private:
   std::string run_;
-  uint32_t threads_, tries_;  // every row's builds (BuildOptions::threads, BuildOptions::tries)
+  Options opt_;  // how each row's case was built (case_options)
   std::FILE* file_ = nullptr;
 };
 
@@ -309,6 +393,7 @@ class CsvLog {
       code ? stderr : stdout,
       "usage: lucent_build_bench [--quick] [--filter SUBSTR] [--csv FILE] [--max-seconds S]\n"
       "                          [--max-memory-mb M] [--data DIR] [--threads N] [--tries K]\n"
+      "                          [--repeat K] [--presets] [--compare-threads N] [--mesh FILE]...\n"
       "  --quick          only the small cases (a CI smoke test, well under 2 s)\n"
       "  --filter SUBSTR  only cases whose name contains SUBSTR\n"
       "  --csv FILE       append one row per case (default out/bench/build.csv)\n"
@@ -318,7 +403,12 @@ class CsvLog {
       "data/meshes)\n"
       "  --threads N      worker threads of each build, 0 = one per core (default 0)\n"
       "  --tries K        build each small subtree K ways, the best kept (lucent build --tries; default "
-      "1)\n");
+      "1)\n"
+      "  --repeat K       run each case K times, report the run of median build time (default 1)\n"
+      "  --presets        the meshes only, each with --quality fast, default and best (not with --tries)\n"
+      "  --compare-threads N  each case with 1 and with N threads: the speed-up, and whether the .lbsp "
+      "files are the same bytes\n"
+      "  --mesh FILE      this mesh file as the only case (repeatable), named by its file name\n");
   std::exit(code);
 }
 
@@ -351,14 +441,51 @@ Options parse(int argc, char** argv) {
         usage(1);
       }
       opt.tries = static_cast<uint32_t>(k);
-    } else if (a == "--help" || a == "-h")
+    } else if (a == "--repeat")
+      opt.repeat = static_cast<uint32_t>(number(1.0));
+    else if (a == "--mesh")
+      opt.meshes.push_back(value());
+    else if (a == "--presets")
+      opt.presets = true;
+    else if (a == "--compare-threads")
+      opt.compare_threads = static_cast<uint32_t>(number(1.0));
+    else if (a == "--help" || a == "-h")
       usage(0);
     else {
       std::fprintf(stderr, "lucent_build_bench: unknown argument '%s'\n", a.c_str());
       usage(1);
     }
   }
+  if (opt.presets && opt.tries != 1) {
+    std::fprintf(stderr, "lucent_build_bench: --presets sets --tries itself (best tries several ways)\n");
+    usage(1);
+  }
   return opt;
+}
+
+std::string ok_line(const Case& c, const Measured& m, const Options& opt) {
+  const CaseResult& r = m.result;
+  const lucent::BuildOptions options = case_options(c, opt);
+  const double n = double(r.input_triangles), f = double(r.fragments);
+  char phases[256];
+  int used = 0;
+  for (int k = 0; k < (options.tries > 1 ? kPhaseCount : kPhaseCount - 1); ++k)
+    used += std::snprintf(phases + used, sizeof phases - std::size_t(used), "%s%s %.0f", k ? ", " : "",
+                          kPhases[k], r.phase_ms[k]);
+  char line[1024];
+  std::snprintf(
+      line, sizeof line,
+      "%s: %llu tris -> %llu fragments (growth %.3f, depth %llu) in %.1f ms (%.0f tris/s, %.2f us/tri; %s "
+      "ms; %llu convex shells; %s threads%s), peak RSS %.1f MB (%.0f bytes/input tri), lbsp %.1f "
+      "bytes/fragment",
+      c.name.c_str(), (unsigned long long)r.input_triangles, (unsigned long long)r.fragments, n ? f / n : 0.0,
+      (unsigned long long)r.depth, r.build_ms, r.build_ms > 0 ? n / (r.build_ms / 1000.0) : 0.0,
+      n ? 1000.0 * r.build_ms / n : 0.0, phases, (unsigned long long)r.convex_shells,
+      c.threads ? std::to_string(c.threads).c_str() : "all",
+      options.tries > 1 ? ("; " + std::to_string(options.tries) + " tries").c_str() : "",
+      double(m.peak_rss_bytes) / 1048576.0, n ? double(m.peak_rss_bytes) / n : 0.0,
+      f ? double(r.lbsp_bytes) / f : 0.0);
+  return line;
 }
 
 }  // namespace
@@ -391,27 +518,31 @@ int main(int argc, char** argv) {
       continue;
     }
     ++ran;
-    const Measured m = measure_in_child(c, opt);
+    const Measured m = measure(c, opt);
     if (m.outcome == Outcome::Ok) {
-      const CaseResult& r = m.result;
-      const double n = double(r.input_triangles), f = double(r.fragments);
-      char phases[256];
-      int used = 0;
-      for (int k = 0; k < (opt.tries > 1 ? kPhaseCount : kPhaseCount - 1); ++k)
-        used += std::snprintf(phases + used, sizeof phases - std::size_t(used), "%s%s %.0f", k ? ", " : "",
-                              kPhases[k], r.phase_ms[k]);
-      std::printf(
-          "%s: %llu tris -> %llu fragments (growth %.3f, depth %llu) in %.1f ms (%.0f tris/s; %s ms; "
-          "%llu convex shells; %s threads%s), peak RSS %.1f MB (%.0f bytes/input tri), lbsp %.1f "
-          "bytes/fragment\n",
-          c.name.c_str(), (unsigned long long)r.input_triangles, (unsigned long long)r.fragments,
-          n ? f / n : 0.0, (unsigned long long)r.depth, r.build_ms,
-          r.build_ms > 0 ? n / (r.build_ms / 1000.0) : 0.0, phases, (unsigned long long)r.convex_shells,
-          opt.threads ? std::to_string(opt.threads).c_str() : "all",
-          opt.tries > 1 ? ("; " + std::to_string(opt.tries) + " tries").c_str() : "",
-          double(m.peak_rss_bytes) / 1048576.0, n ? double(m.peak_rss_bytes) / n : 0.0,
-          f ? double(r.lbsp_bytes) / f : 0.0);
+      std::printf("%s\n", ok_line(c, m, opt).c_str());
       csv->row(c, "ok", &m, "");
+      if (opt.compare_threads) {
+        // The same case with compare_threads threads: the speed-up over the run above, and the bytes.
+        Case more = c;
+        more.threads = opt.compare_threads;
+        const Measured mm = measure(more, opt);
+        if (mm.outcome == Outcome::Ok) {
+          std::printf("%s\n", ok_line(more, mm, opt).c_str());
+          csv->row(more, "ok", &mm, "");
+          const bool same =
+              mm.result.lbsp_hash == m.result.lbsp_hash && mm.result.lbsp_bytes == m.result.lbsp_bytes;
+          if (!same) ++failures;  // the output must not depend on the thread count
+          std::printf("%s: threads %u vs %u: %.1f ms vs %.1f ms, speed-up %.2fx, .lbsp %s\n", c.name.c_str(),
+                      c.threads, more.threads, m.result.build_ms, mm.result.build_ms,
+                      mm.result.build_ms > 0 ? m.result.build_ms / mm.result.build_ms : 0.0,
+                      same ? "identical" : "DIFFERENT");
+        } else {
+          ++failures;
+          std::printf("%s: with %u threads: %s\n", c.name.c_str(), more.threads,
+                      mm.outcome == Outcome::TimedOut ? "timed out" : mm.result.error);
+        }
+      }
       continue;
     }
     // A larger case of the same family would take longer and need more: skip it.
