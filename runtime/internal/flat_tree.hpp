@@ -68,9 +68,11 @@ struct Subtree {
 /// triangles read in preorder from from + 3 first_triangle. positions[i] gets the output value where
 /// flat node i's own triangles go; a subtree that ends at the last node sets the padding lanes of the
 /// last block too, so size positions to whole blocks.
+/// With `sides` (the view's flat_sides bits) the walk takes the sides from there instead of testing
+/// the planes again.
 void flat_subtree_indices(const FlatTree& tree, const BspModel& model, const View& view,
                           const Subtree* subtrees, std::size_t count, const uint32_t* from, uint32_t* out,
-                          uint32_t* positions);
+                          uint32_t* positions, const uint8_t* sides = nullptr);
 
 /// baseline_sort.cpp: ids[0, count) far to near by centroid depth, ties by id (the triangle order).
 void sort_by_centroid_depth(const BspModel& m, const View& view, uint32_t* ids, std::size_t count);

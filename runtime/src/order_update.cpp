@@ -30,19 +30,24 @@ using detail::NodeBlock;
 
 namespace {
 
-// Bit k: a[k] != b[k], for k < 16.
-inline uint32_t differing_values(const uint32_t* a, const uint32_t* b) {
+// Copies 16 values from `from` to `to`; bit k of the result: to[k] differed from from[k] before.
+inline uint32_t copy_differing(uint32_t* to, const uint32_t* from) {
 #if defined(__SSE2__)
   uint32_t equal = 0;
   for (int q = 0; q < 4; ++q) {
-    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(a + 4 * q)),
-                  y = _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + 4 * q));
+    auto* const at = reinterpret_cast<__m128i*>(to + 4 * q);
+    const __m128i x = _mm_loadu_si128(at),
+                  y = _mm_loadu_si128(reinterpret_cast<const __m128i*>(from + 4 * q));
     equal |= static_cast<uint32_t>(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(x, y)))) << (4 * q);
+    _mm_storeu_si128(at, y);
   }
   return ~equal & 0xffffu;
 #else
   uint32_t differ = 0;
-  for (int k = 0; k < 16; ++k) differ |= uint32_t(a[k] != b[k]) << k;
+  for (int k = 0; k < 16; ++k) {
+    differ |= uint32_t(to[k] != from[k]) << k;
+    to[k] = from[k];
+  }
   return differ;
 #endif
 }
@@ -188,13 +193,13 @@ const std::vector<ByteRange>& OrderUpdate::update(const View& view, uint32_t* in
     }
   }
   detail::flat_subtree_indices(*s.tree, *s.model, view, s.subtrees.data(), s.subtrees.size(), s.from,
-                               s.next.data(), s.position.data());
+                               s.next.data(), s.position.data(), s.next_sides.data());
   s.sort_unresolved(view, s.next.data(), true);
   s.sides.swap(s.next_sides);
 
-  // The rewritten ranges ascending (an unresolved leaf may lie inside a rewritten subtree); each is
-  // compared with the buffer 16 values at a time, the runs of differing values reported, and the
-  // whole range copied.
+  // The rewritten ranges ascending (an unresolved leaf may lie inside a rewritten subtree), each copied
+  // into the buffer 16 values at a time while compared with what was there; the runs of differing
+  // values are reported. Each rewritten value is read and written once.
   std::sort(s.rewritten.begin(), s.rewritten.end(),
             [](const ByteRange& p, const ByteRange& q) { return p.offset < q.offset; });
   const uint32_t* from = s.next.data();
@@ -218,10 +223,13 @@ const std::vector<ByteRange>& OrderUpdate::update(const View& view, uint32_t* in
     std::size_t i = std::max(done, 3 * r.offset);
     if (i >= end) continue;
     rewritten_ += (end - i) / 3;
-    const std::size_t range_first = i;
     constexpr std::size_t kBlock = 16;  // values compared at once (64 bytes)
     for (; i + kBlock <= end; i += kBlock) {
-      uint32_t differ = differing_values(indices + i, from + i);
+      uint32_t differ = copy_differing(indices + i, from + i);
+      if (differ == 0xffffu) {  // all moved: the common case in a rewritten range
+        add_run(i, i + kBlock);
+        continue;
+      }
       while (differ != 0) {  // its runs of ones
         const uint32_t at = static_cast<uint32_t>(__builtin_ctz(differ));
         const uint32_t length = static_cast<uint32_t>(__builtin_ctz(~(differ >> at)));
@@ -230,8 +238,10 @@ const std::vector<ByteRange>& OrderUpdate::update(const View& view, uint32_t* in
       }
     }
     for (; i < end; ++i)
-      if (indices[i] != from[i]) add_run(i, i + 1);
-    std::memcpy(indices + range_first, from + range_first, (end - range_first) * sizeof(uint32_t));
+      if (indices[i] != from[i]) {
+        add_run(i, i + 1);
+        indices[i] = from[i];
+      }
     done = end;
   }
   close();

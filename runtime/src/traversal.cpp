@@ -383,6 +383,18 @@ void steps_scalar(const NodeBlock* blocks, std::size_t count, const ViewTerms& v
   }
 }
 
+// The steps when the sides are known already (bit l of sides[j]: the viewer in front of node 8 j + l, as
+// flat_sides gives them): the first pass without its side tests, for OrderUpdate's subtree walks.
+using SideStepKernel = void (*)(const NodeBlock* blocks, std::size_t count, const uint8_t* sides,
+                                uint32_t unit, Steps& out);
+
+void side_steps_scalar(const NodeBlock* blocks, std::size_t count, const uint8_t* sides, uint32_t unit,
+                       Steps& out) {
+  for (std::size_t j = 0; j < count; ++j)
+    for (std::size_t l = 0; l < kLanes; ++l)
+      lane_steps(blocks[j], l, (sides[j] >> l) & 1u ? ~0u : 0u, unit, kLanes * j + l, out);
+}
+
 // The first pass's decisions alone (flat_sides): per block, bit l of front[j] when the float plane puts
 // the viewer in front, of undecided[j] when it cannot decide.
 using SideKernel = void (*)(const NodeBlock* blocks, std::size_t count, const ViewTerms& v, uint8_t* front,
@@ -460,7 +472,28 @@ __attribute__((target("avx2"))) void steps_avx2(const NodeBlock* blocks, std::si
     out.undecided[j] = static_cast<uint8_t>(~_mm256_movemask_ps(decided));
   }
 }
+
+__attribute__((target("avx2"))) void side_steps_avx2(const NodeBlock* blocks, std::size_t count,
+                                                     const uint8_t* sides, uint32_t unit, Steps& out) {
+  const __m256i lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+  const __m256i units = _mm256_set1_epi32(static_cast<int>(unit));
+  for (std::size_t j = 0; j < count; ++j) {
+    const __m256i bits = _mm256_and_si256(_mm256_set1_epi32(sides[j]), lane_bit);
+    block_steps_avx2(blocks[j], _mm256_cmpeq_epi32(bits, lane_bit), units, kLanes * j, out);
+  }
+}
 #endif
+
+SideStepKernel side_step_kernel(OrderKernel kernel) {
+  switch (kernel) {
+#if defined(LUCENT_ORDER_KERNELS_X86)
+    case OrderKernel::Avx2:
+      return &side_steps_avx2;
+#endif
+    default:
+      return &side_steps_scalar;
+  }
+}
 
 StepKernel step_kernel(OrderKernel kernel) {
   switch (kernel) {
@@ -647,10 +680,12 @@ inline bool exact_side(const FlatTree& t, const BspModel& model, const View& vie
 // emit(count, position) writes the next `count` triangles in preorder from output value `position` on
 // (Emit::kUnit values per triangle). walk_flat_range walks one subtree, the flat nodes [begin, end),
 // whose range of the output starts at value `base` (it never reads or writes outside the subtree, and
-// calls emit for its nodes only); walk_flat the whole tree.
+// calls emit for its nodes only); walk_flat the whole tree. With `sides` (flat_sides' bits for this
+// view) the walk takes the sides from there instead of testing the planes again.
 template <class Emit>
 void walk_flat_range(const FlatTree& t, const BspModel& model, const View& view, const ViewTerms& terms,
-                     Emit& emit, std::size_t begin, std::size_t end, uint32_t base);
+                     Emit& emit, std::size_t begin, std::size_t end, uint32_t base,
+                     const uint8_t* sides = nullptr);
 
 template <class Emit>
 void walk_flat(const FlatTree& t, const BspModel& model, const View& view, Emit emit) {
@@ -660,8 +695,9 @@ void walk_flat(const FlatTree& t, const BspModel& model, const View& view, Emit 
 
 template <class Emit>
 void walk_flat_range(const FlatTree& t, const BspModel& model, const View& view, const ViewTerms& terms,
-                     Emit& emit, std::size_t begin, std::size_t end, uint32_t base) {
+                     Emit& emit, std::size_t begin, std::size_t end, uint32_t base, const uint8_t* sides) {
   const StepKernel first_pass = step_kernel(kernel_in_use());
+  const SideStepKernel known_sides = side_step_kernel(kernel_in_use());
 
   // The stack: slot 0, which the last leaf pops, then the pending bases below the register top.
   Scratch& scratch = this_thread_scratch(std::size_t(t.max_pending) + 2);
@@ -675,12 +711,16 @@ void walk_flat_range(const FlatTree& t, const BspModel& model, const View& view,
   for (std::size_t first = begin / kLanes * kLanes; first < end; first += kChunk) {
     const std::size_t len = std::min(kChunk, end - first), blocks = (len + kLanes - 1) / kLanes;
     const NodeBlock* const chunk = t.blocks.data() + first / kLanes;
-    first_pass(chunk, blocks, terms, steps);
-    for (std::size_t j = 0; j < blocks; ++j) {
-      for (unsigned open = steps.undecided[j]; open != 0; open &= open - 1) {
-        const std::size_t l = static_cast<std::size_t>(__builtin_ctz(open)), i = kLanes * j + l;
-        if (i >= len) break;  // padding lanes
-        lane_steps(chunk[j], l, exact_side(t, model, view, first + i) ? ~0u : 0u, terms.unit, i, steps);
+    if (sides) {
+      known_sides(chunk, blocks, sides + first / kLanes, terms.unit, steps);
+    } else {
+      first_pass(chunk, blocks, terms, steps);
+      for (std::size_t j = 0; j < blocks; ++j) {
+        for (unsigned open = steps.undecided[j]; open != 0; open &= open - 1) {
+          const std::size_t l = static_cast<std::size_t>(__builtin_ctz(open)), i = kLanes * j + l;
+          if (i >= len) break;  // padding lanes
+          lane_steps(chunk[j], l, exact_side(t, model, view, first + i) ? ~0u : 0u, terms.unit, i, steps);
+        }
       }
     }
     // Whole blocks in the range go through walk_steps, the nodes of a block partly in it one by one.
@@ -820,14 +860,15 @@ void sort_unresolved(const BspModel& model, const FlatTree& t, const View& view,
 namespace detail {
 
 void flat_subtree_indices(const FlatTree& t, const BspModel& model, const View& view, const Subtree* subtrees,
-                          std::size_t count, const uint32_t* from, uint32_t* out, uint32_t* positions) {
+                          std::size_t count, const uint32_t* from, uint32_t* out, uint32_t* positions,
+                          const uint8_t* sides) {
   if (count == 0) return;
   const ViewTerms terms = view_terms(t, view, EmitIndices::kUnit);
   for (std::size_t k = 0; k < count; ++k) {
     const Subtree& s = subtrees[k];
     RecordPositions<EmitIndices> emit{EmitIndices{out, from + 3 * std::size_t(s.first_triangle)},
                                       positions + s.top};
-    walk_flat_range(t, model, view, terms, emit, s.top, s.end, s.base);
+    walk_flat_range(t, model, view, terms, emit, s.top, s.end, s.base, sides);
   }
 }
 
