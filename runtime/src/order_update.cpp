@@ -69,6 +69,7 @@ struct OrderUpdate::State {
   std::vector<uint32_t> next;             // the rewritten ranges' new values, at their place in the buffer
   std::vector<detail::Subtree> subtrees;  // scratch: the subtrees to write anew
   std::vector<ByteRange> rewritten;       // scratch: the rewritten ranges (in triangles)
+  std::vector<uint32_t> edges;            // scratch: where the runs of changed values open and close
   std::vector<uint32_t> ids;              // scratch: an unresolved leaf's triangles
 
   // kPush: both children; 0: one child, the front one when kFrontNext says so; kPop: a leaf.
@@ -176,9 +177,11 @@ const std::vector<ByteRange>& OrderUpdate::update(const View& view, uint32_t* in
     uint64_t a, b;
     std::memcpy(&a, s.sides.data() + 8 * w, 8);
     std::memcpy(&b, s.next_sides.data() + 8 * w, 8);
-    for (uint64_t x = a ^ b; x != 0; x &= x - 1) {
+    // The changed nodes of this word at or after `covered` (the ones before lie in a subtree taken).
+    uint64_t x = a ^ b;
+    if (covered > 64 * w) x &= ~uint64_t(0) << (covered - 64 * w);
+    while (x != 0) {
       const uint32_t i = static_cast<uint32_t>(64 * w) + static_cast<uint32_t>(__builtin_ctzll(x));
-      if (i < covered) continue;
       if (i >= nodes) break;
       // The subtree's range starts where it did: its own triangles were at base + K in front, base + F
       // behind (K, F the triangles of its back and front subtrees).
@@ -190,6 +193,7 @@ const std::vector<ByteRange>& OrderUpdate::update(const View& view, uint32_t* in
       s.rewritten.push_back({base / 3, s.total(i)});
       covered = i + s.span[i];
       if (covered >= 64 * (w + 1)) break;
+      x &= ~uint64_t(0) << (covered - 64 * w);
     }
   }
   detail::flat_subtree_indices(*s.tree, *s.model, view, s.subtrees.data(), s.subtrees.size(), s.from,
@@ -203,48 +207,50 @@ const std::vector<ByteRange>& OrderUpdate::update(const View& view, uint32_t* in
   std::sort(s.rewritten.begin(), s.rewritten.end(),
             [](const ByteRange& p, const ByteRange& q) { return p.offset < q.offset; });
   const uint32_t* from = s.next.data();
-  std::size_t run_first = 0, run_end = 0;  // the open range of changed values; empty when equal
-  auto close = [&] {
-    if (run_end == run_first) return;
-    ByteRange& r = changed_.emplace_back();  // (fields set in place: a pushed temporary measured slower)
-    r.offset = run_first * sizeof(uint32_t);
-    r.size = (run_end - run_first) * sizeof(uint32_t);
-    changed_bytes_ += r.size;
-    run_first = run_end = 0;
-  };
-  auto add_run = [&](std::size_t first, std::size_t end) {
-    if (run_end != first) close();
-    if (run_end == run_first) run_first = first;
-    run_end = end;
-  };
-  std::size_t done = 0;  // values before this are compared
-  for (const ByteRange& r : s.rewritten) {
-    const std::size_t end = 3 * (r.offset + r.size);
-    std::size_t i = std::max(done, 3 * r.offset);
-    if (i >= end) continue;
-    rewritten_ += (end - i) / 3;
-    constexpr std::size_t kBlock = 16;  // values compared at once (64 bytes)
-    for (; i + kBlock <= end; i += kBlock) {
-      uint32_t differ = copy_differing(indices + i, from + i);
-      if (differ == 0xffffu) {  // all moved: the common case in a rewritten range
-        add_run(i, i + kBlock);
-        continue;
-      }
-      while (differ != 0) {  // its runs of ones
-        const uint32_t at = static_cast<uint32_t>(__builtin_ctz(differ));
-        const uint32_t length = static_cast<uint32_t>(__builtin_ctz(~(differ >> at)));
-        add_run(i + at, i + at + length);
-        differ &= ~(((1u << length) - 1) << at);
+  // The differing values as one stream of bits over the buffer (0 between rewritten ranges): its
+  // transitions, the values where a bit differs from the one before, are where the runs of changed
+  // values open and close, alternately. They are collected 16 values at a time without a branch per
+  // transition (a branch per run, mispredicted, cost more than the comparison), then paired.
+  std::vector<uint32_t>& edges = s.edges;
+  std::size_t n = 0;         // transitions so far (odd: a run is open)
+  std::size_t read_end = 0;  // the end of the values read
+  auto transitions = [&](std::size_t i, uint32_t differ, uint32_t length) {
+    const uint32_t t = (differ ^ ((differ << 1) | uint32_t(n & 1))) & ((1u << length) - 1);
+    if (t != 0) {
+      uint32_t* const e = edges.data();
+      const uint32_t at = static_cast<uint32_t>(i);
+      for (uint32_t k = 0; k < 16; ++k) {
+        e[n] = at + k;
+        n += (t >> k) & 1u;
       }
     }
-    for (; i < end; ++i)
-      if (indices[i] != from[i]) {
-        add_run(i, i + 1);
-        indices[i] = from[i];
+    read_end = i + length;
+  };
+  for (const ByteRange& r : s.rewritten) {
+    const std::size_t end = 3 * (r.offset + r.size);
+    std::size_t i = std::max(read_end, 3 * r.offset);
+    if (i >= end) continue;
+    rewritten_ += (end - i) / 3;
+    if (edges.size() < n + (end - i) + 18) edges.resize(n + (end - i) + 18);
+    if (i != read_end) transitions(read_end, 0, 1);  // the unchanged values between: a run closes
+    constexpr std::size_t kBlock = 16;               // values compared at once (64 bytes)
+    for (; i + kBlock <= end; i += kBlock) transitions(i, copy_differing(indices + i, from + i), kBlock);
+    if (i < end) {
+      uint32_t differ = 0;
+      for (std::size_t k = i; k < end; ++k) {
+        differ |= uint32_t(indices[k] != from[k]) << (k - i);
+        indices[k] = from[k];
       }
-    done = end;
+      transitions(i, differ, static_cast<uint32_t>(end - i));
+    }
   }
-  close();
+  if (n & 1) transitions(read_end, 0, 1);
+  changed_.resize(n / 2);
+  for (std::size_t k = 0; k < n / 2; ++k) {
+    changed_[k].offset = edges[2 * k] * sizeof(uint32_t);
+    changed_[k].size = (edges[2 * k + 1] - edges[2 * k]) * sizeof(uint32_t);
+    changed_bytes_ += changed_[k].size;
+  }
   return changed_;
 }
 
