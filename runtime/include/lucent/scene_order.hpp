@@ -145,13 +145,15 @@ struct ByteRange {
 /// with the buffer's: the reported ranges hold exactly the values that differ. The result is byte for
 /// byte BackToFrontOrder::indices for the new view.
 ///
-/// Cost per update: the side tests of all nodes (16 bytes per node read, nothing written), plus the
-/// rewritten subtrees, their comparison with the buffer and the unresolved leaves' sorts. A step that
-/// crosses a plane near the root rewrites most of the buffer. On the models of lucent_frame_update_bench
-/// a 1-degree orbit step rewrites 25 to 86 % of the triangles and an update takes 1.0 to 1.8 times a full
-/// order (0.6 to 1.6 on walks): what it saves is upload, not CPU time (docs/performance.md). Memory: 12
-/// bytes and 2 bits per node, and a scratch buffer of index_count() values. No allocation per update
-/// once the range lists have their capacity.
+/// Cost per update: the side tests of all nodes (16 bytes per node read, one bit written), plus the
+/// rewritten subtrees (the full order's walk, its steps from those side bits), one pass over them that
+/// copies them into the buffer while comparing, and the unresolved leaves' sorts. A step that crosses a
+/// plane near the root rewrites most of the buffer. On the models of lucent_frame_update_bench a 1-degree
+/// orbit step rewrites 25 to 86 % of the triangles and an update takes 1.1 to 1.5 times a full order
+/// (0.6 to 1.3 on walks): most of what a full order writes moves anyway, and what the update saves is
+/// upload, not CPU time (docs/performance.md). Memory: 12 bytes and 2 bits per node, a scratch buffer
+/// of index_count() values, and one of the changed ranges' ends (grown as needed, at most about
+/// index_count() values). No allocation per update once the scratch lists have their capacity.
 class OrderUpdate {
  public:
   OrderUpdate();
