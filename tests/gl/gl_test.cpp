@@ -276,15 +276,22 @@ Image reference(const Scene3& s) {
   return renderer.draw_sorted(s.model, s.camera, order, settings).image;
 }
 
+// The triangles of an index list in the opposite order (each triangle's own indices kept).
+std::vector<uint32_t> reversed_triangles(const std::vector<uint32_t>& order) {
+  const std::size_t n = order.size() / 3;
+  std::vector<uint32_t> back(order.size());
+  for (std::size_t t = 0; t < n; ++t)
+    for (int k = 0; k < 3; ++k) back[3 * t + k] = order[3 * (n - 1 - t) + k];
+  return back;
+}
+
 Image draw_gl(const Scene3& s, bool reversed) {
   TestContext& c = context();
   GlModel gpu(s.model, loader);
   gpu.update(view_of(s.camera));
   if (reversed) {
     const std::size_t n = gpu.translucent_triangles();
-    std::vector<uint32_t> order = c.buffer(gpu.element_buffer(), 3 * n), back(3 * n);
-    for (std::size_t t = 0; t < n; ++t)
-      for (int k = 0; k < 3; ++k) back[3 * t + k] = order[3 * (n - 1 - t) + k];
+    const std::vector<uint32_t> back = reversed_triangles(c.buffer(gpu.element_buffer(), 3 * n));
     c.BindBuffer(GL_COPY_WRITE_BUFFER, gpu.element_buffer());
     c.BufferSubData(GL_COPY_WRITE_BUFFER, 0, GLsizeiptr(back.size() * sizeof(uint32_t)), back.data());
     c.BindBuffer(GL_COPY_WRITE_BUFFER, 0);
@@ -305,10 +312,9 @@ Image draw_es(const Scene3& s, bool reversed) {
   gpu.update(view);
   if (reversed) {
     const std::size_t n = gpu.translucent_triangles();
-    std::vector<uint32_t> order(3 * n), back(3 * n);
+    std::vector<uint32_t> order(3 * n);
     BackToFrontOrder(s.model).indices(view, order.data());
-    for (std::size_t t = 0; t < n; ++t)
-      for (int k = 0; k < 3; ++k) back[3 * t + k] = order[3 * (n - 1 - t) + k];
+    const std::vector<uint32_t> back = reversed_triangles(order);
     c.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, gpu.element_buffer());
     c.BufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0, GLsizeiptr(back.size() * sizeof(uint32_t)), back.data());
     c.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
