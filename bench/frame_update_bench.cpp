@@ -24,6 +24,7 @@
 #include "lucent/geometry.hpp"
 #include "lucent/runtime.hpp"
 #include "support/data.hpp"
+#include "support/view_paths.hpp"
 
 namespace {
 
@@ -41,40 +42,6 @@ struct Case {
   std::string scene;        // a path under the data folder
   double max_growth = 0.0;  // the split budget (BuildOptions::max_growth); 0: an exact build
 };
-
-// A perspective view from e.
-View from(const double e[3]) {
-  View v;
-  std::copy(e, e + 3, v.eye);
-  return v;
-}
-
-std::vector<View> orbit(const BspModel& m, int frames) {
-  double c[3], d[3];
-  for (int k = 0; k < 3; ++k) {
-    c[k] = 0.5 * (m.bounds_min[k] + m.bounds_max[k]);
-    d[k] = m.bounds_max[k] - m.bounds_min[k];
-  }
-  const double r = 1.2 * std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-  std::vector<View> views;
-  for (int f = 0; f < frames; ++f) {
-    const double a = f * 3.14159265358979323846 / 180;  // 1 degree per frame
-    const double e[3] = {c[0] + r * std::cos(a), c[1] + 0.25 * r, c[2] + r * std::sin(a)};
-    views.push_back(from(e));
-  }
-  return views;
-}
-
-std::vector<View> walk(const BspModel& m, int frames) {
-  std::vector<View> views;
-  for (int f = 0; f < frames; ++f) {
-    const double t = -0.25 + 1.5 * f / std::max(frames - 1, 1);
-    double e[3];
-    for (int k = 0; k < 3; ++k) e[k] = m.bounds_min[k] + t * (m.bounds_max[k] - m.bounds_min[k]);
-    views.push_back(from(e));
-  }
-  return views;
-}
 
 struct Result {
   double full_seconds = 1e300, update_seconds = 1e300;
@@ -167,7 +134,9 @@ int main(int argc, char** argv) {
         built_name = c.name;
       }
       const int frames = quick ? 31 : (path[0] == 'o' ? 361 : 241);
-      const std::vector<View> views = path[0] == 'o' ? orbit(model, frames) : walk(model, frames);
+      const std::vector<View> views = path[0] == 'o'
+                                          ? lucent::test::orbit_views(model, {frames, 1.0, 1.2, 0.25})
+                                          : lucent::test::walk_views(model, frames, -0.25, 1.25);
       const Result r = run_path(model, views, repeat);
       all_same = all_same && r.same;
       const double steps = frames - 1;

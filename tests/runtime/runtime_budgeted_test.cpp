@@ -11,6 +11,7 @@
 #include "lucent/runtime.hpp"
 #include "runtime_temp_folder.hpp"
 #include "scene_test_models.hpp"
+#include "support/view_paths.hpp"
 
 namespace lucent::test {
 namespace {
@@ -19,29 +20,14 @@ using BudgetedFileTest = TempFolderTest;
 
 // Views around and through the model, perspective and orthographic.
 std::vector<View> views_of(const BspModel& m) {
-  double c[3], d[3];
-  for (int k = 0; k < 3; ++k) {
-    c[k] = 0.5 * (m.bounds_min[k] + m.bounds_max[k]);
-    d[k] = m.bounds_max[k] - m.bounds_min[k];
-  }
-  const double r = 1.5 * std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
   std::vector<View> views;
-  for (int f = 0; f < 24; ++f) {
-    const double a = f * 15 * 3.14159265358979323846 / 180;
-    View v;
-    v.eye[0] = c[0] + r * std::cos(a);
-    v.eye[1] = c[1] + 0.3 * r;
-    v.eye[2] = c[2] + r * std::sin(a);
+  for (View v : orbit_views(m, {24, 15.0})) {
     views.push_back(v);
     v.orthographic = true;
-    for (int k = 0; k < 3; ++k) v.direction[k] = c[k] - v.eye[k];
+    for (int k = 0; k < 3; ++k) v.direction[k] = 0.5 * (m.bounds_min[k] + m.bounds_max[k]) - v.eye[k];
     views.push_back(v);
   }
-  for (int f = 0; f <= 10; ++f) {
-    View v;
-    for (int k = 0; k < 3; ++k) v.eye[k] = m.bounds_min[k] + (-0.2 + 1.4 * f / 10) * d[k];
-    views.push_back(v);
-  }
+  for (const View& v : walk_views(m, 11)) views.push_back(v);
   return views;
 }
 

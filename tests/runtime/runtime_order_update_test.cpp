@@ -10,6 +10,7 @@
 #include "lucent/runtime.hpp"
 #include "order_kernels.hpp"
 #include "scene_test_models.hpp"
+#include "support/view_paths.hpp"
 
 namespace lucent::test {
 namespace {
@@ -23,28 +24,7 @@ View eye_at(double x, double y, double z) {
 }
 
 std::vector<View> orbit(const BspModel& m, int frames, double degrees_per_frame) {
-  const double c[3] = {0.5 * (m.bounds_min[0] + m.bounds_max[0]), 0.5 * (m.bounds_min[1] + m.bounds_max[1]),
-                       0.5 * (m.bounds_min[2] + m.bounds_max[2])};
-  const double r = 1.5 * std::hypot(m.bounds_max[0] - m.bounds_min[0], m.bounds_max[1] - m.bounds_min[1],
-                                    m.bounds_max[2] - m.bounds_min[2]);
-  std::vector<View> views;
-  for (int f = 0; f < frames; ++f) {
-    const double a = f * degrees_per_frame * 3.14159265358979323846 / 180;
-    views.push_back(eye_at(c[0] + r * std::cos(a), c[1] + 0.3 * r, c[2] + r * std::sin(a)));
-  }
-  return views;
-}
-
-// Along the diagonal of the bounds, from outside through the model to outside.
-std::vector<View> walk(const BspModel& m, int frames) {
-  std::vector<View> views;
-  for (int f = 0; f < frames; ++f) {
-    const double t = -0.2 + 1.4 * f / (frames - 1);
-    views.push_back(eye_at(m.bounds_min[0] + t * (m.bounds_max[0] - m.bounds_min[0]),
-                           m.bounds_min[1] + t * (m.bounds_max[1] - m.bounds_min[1]),
-                           m.bounds_min[2] + t * (m.bounds_max[2] - m.bounds_min[2])));
-  }
-  return views;
+  return orbit_views(m, {frames, degrees_per_frame});
 }
 
 // Runs the views through an OrderUpdate and checks each frame against BackToFrontOrder; returns the
@@ -100,7 +80,7 @@ TEST(OrderUpdate, EveryKernelMatchesTheFullOrder) {
     SCOPED_TRACE(detail::order_kernel_name(k));
     detail::use_order_kernel(k);
     check_path(m, orbit(m, 91, 4));
-    check_path(m, walk(m, 61));
+    check_path(m, walk_views(m, 61));
   }
   detail::use_order_kernel(in_use);
 }
@@ -113,13 +93,13 @@ TEST(OrderUpdate, BudgetedBuildOrbitAndWalkMatchTheFullOrder) {
     const BspModel& m = budgeted_mesh(name, 1.2);
     ASSERT_GT(unresolved_nodes(m), 0u);
     check_path(m, orbit(m, 181, 2));
-    check_path(m, walk(m, 121));
+    check_path(m, walk_views(m, 121));
   }
 }
 
 TEST(OrderUpdate, WalkThroughTheModelAndOrthographicViews) {
   const BspModel& m = built_mesh("elephant.off");
-  std::vector<View> views = walk(m, 121);
+  std::vector<View> views = walk_views(m, 121);
   for (int f = 0; f < 60; ++f) {  // orthographic, the direction turning
     View v;
     v.orthographic = true;
