@@ -281,6 +281,8 @@ int Kernel::side_of_constructed(uint32_t plane, const VertexDef& v, KernelStats&
 Kernel::Probe Kernel::probe(uint32_t a, uint32_t b, uint32_t c) const {
   Probe p;
   p.points = {a, b, c};
+  p.sorted = p.points;
+  std::sort(p.sorted.begin(), p.sorted.end());
   CGAL::Protect_FPU_rounding<true> rounding;
   const Plane<Interval> P = make_plane<Interval>(impl_->points[a], impl_->points[b], impl_->points[c]);
   const Interval* parts[7] = {&P.n.x, &P.n.y, &P.n.z, &P.a.x, &P.a.y, &P.a.z, &P.d};
@@ -307,6 +309,17 @@ int Kernel::side(const Probe& plane, const VertexDef& v, KernelStats& stats) con
     case VertexKind::ThreePlane:
       break;
   }
+  // A vertex made by a registered plane through the probe's three points (a point plane that cut an
+  // ancestor, drawn again) lies on it: known without arithmetic (the intervals cannot decide a zero,
+  // the rationals would).
+  auto through_same = [&](uint32_t q) {
+    std::array<uint32_t, 3> s = impl_->plane_points[q];
+    std::sort(s.begin(), s.end());
+    return s == plane.sorted;
+  };
+  if (v.kind == VertexKind::EdgePlane ? through_same(v.c)
+                                      : through_same(v.a) || through_same(v.b) || through_same(v.c))
+    return 0;
   return side_of_constructed(plane, v, stats);
 }
 

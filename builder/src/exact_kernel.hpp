@@ -67,7 +67,8 @@ class Kernel {
   /// tests are exact like those of registered planes, without adding the plane to the kernel.
   struct Probe {
     std::array<uint32_t, 3> points;
-    double interval[14];  // the interval plane (normal, point, offset), as the kernel keeps it
+    std::array<uint32_t, 3> sorted;  // the points ascending (a registered plane through the same three)
+    double interval[14];             // the interval plane (normal, point, offset), as the kernel keeps it
   };
   Probe probe(uint32_t a, uint32_t b, uint32_t c) const;
   int side(const Probe& plane, const VertexDef& v, KernelStats& stats) const;
