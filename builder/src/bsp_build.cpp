@@ -575,7 +575,10 @@ void Builder::grow_tree(bool defer_tried) {
     chains_and_separators(level, items);
     level.clear();
     level.shrink_to_fit();
+    const auto scoring_start = std::chrono::steady_clock::now();
     score_splitters(items, threads);
+    stats_.scoring_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - scoring_start).count();
     for (Item& item : items) build_node(item, sides);
   }
   fragments_.kernel->add_stats(threads.own.stats);

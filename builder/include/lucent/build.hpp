@@ -166,6 +166,9 @@ struct BuildStats {
   /// vertices along lines, T-junction repair), output (triangulation, attributes, layout).
   double input_seconds = 0.0, planes_seconds = 0.0, tree_seconds = 0.0, tjunction_seconds = 0.0,
          output_seconds = 0.0;
+  /// Of tree_seconds, the wall time spent choosing the splitters (scoring candidate planes, in parallel
+  /// on a level's nodes); the rest of the tree is classification, splitting, chains and separating planes.
+  double scoring_seconds = 0.0;
   /// BuildOptions::tries: the trials (the tried subtrees built from a copy of the top, one per way) but
   /// the one kept, if one is kept as the build; the top and the final subtrees are in tree_seconds.
   double tries_seconds = 0.0;
