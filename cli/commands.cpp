@@ -233,9 +233,10 @@ int run(const BuildCommand& c) {
   std::printf("depth: %zu\n", s.depth);
   std::printf("nodes: %zu\n", s.nodes);
   std::printf("build_seconds: %.4f\n", s.seconds);
-  std::printf("phase_seconds: input %.4f, planes %.4f, tree %.4f (scoring %.4f), tjunctions %.4f, output %.4f",
-              s.input_seconds, s.planes_seconds, s.tree_seconds, s.scoring_seconds, s.tjunction_seconds,
-              s.output_seconds);
+  std::printf(
+      "phase_seconds: input %.4f, planes %.4f, tree %.4f (scoring %.4f), tjunctions %.4f, output %.4f",
+      s.input_seconds, s.planes_seconds, s.tree_seconds, s.scoring_seconds, s.tjunction_seconds,
+      s.output_seconds);
   if (s.tries > 1) std::printf(", tries %.4f", s.tries_seconds);
   std::printf("\n");
   std::printf("output: %s (%zu bytes)\n", c.output.c_str(), bytes.size());

@@ -504,9 +504,10 @@ struct SplitterChoice {
 // its own Scratch.
 class Splitter {
  public:
-  // An evenly strided sample of a node's polygons, scored against one candidate plane after another:
-  // their vertices' positions, polygon after polygon, for the floating-point side tests
-  // (float_scoring.hpp).
+  // An evenly strided sample of a node's polygons, scored against one candidate plane after another.
+  // For the floating-point side tests (float_scoring.hpp: scoring_groups) each polygon's vertices are
+  // laid out in groups of four lanes, the last group padded with copies of its first vertex, so that a
+  // group's code holds whole polygons' sides: a triangle or quad is one group, one AVX2 step.
   struct Sample {
     std::vector<uint32_t> polys, first;  // vertices of polys[k]: first[k] to first[k + 1]
     std::vector<uint32_t> planes;        // per polygon, its support plane
@@ -514,15 +515,37 @@ class Splitter {
     std::size_t most_coplanar = 0;       // the most polygons of one support plane
     std::vector<uint32_t> vertices;      // the vertices' ids, polygon after polygon
     std::vector<uint32_t> inputs;        // per vertex, its input point, kNone for a cut vertex
-    std::vector<double> x, y, z, error;  // their positions and error bounds (Fragments::position_of)
-    std::vector<uint8_t> codes;          // per vertex, for the candidate being scored (scoring_codes)
+    std::vector<uint32_t> group_first;   // groups of polys[k]: group_first[k] to group_first[k + 1]
+    std::vector<double> x, y, z, error;  // per lane, its vertex's position and error bound (position_of)
+    std::vector<uint32_t> lane_vertex;   // per lane, its vertex (an index of `vertices`), kNone for padding
+    std::vector<uint8_t> codes;          // per group of a block, its code for the candidate being scored
+    void clear();
   };
   // Per thread: what scoring needs to write.
   struct Scratch {
     exact::KernelStats stats;          // exact side tests (the draws' checks, the free-plane search)
     std::size_t scoring_tests = 0;     // floating-point side tests (BuildStats::scoring_side_tests)
     std::vector<uint32_t> candidates;  // support planes
+    // The point planes drawn at a node (sorted triples): an open-addressing set with room for twice
+    // the draws, a power of two of slots.
     std::vector<std::array<uint32_t, 3>> tried;
+    void clear_tried(std::size_t draws) {
+      std::size_t slots = 16;
+      while (slots < 2 * draws) slots *= 2;
+      tried.assign(slots, {kNone, kNone, kNone});
+    }
+    // Inserts `key` (no kNone in it); false when it was in already.
+    bool insert_tried(const std::array<uint32_t, 3>& key) {
+      const std::size_t mask = tried.size() - 1;
+      for (std::size_t i = mix(uint64_t(key[0]) << 32 ^ uint64_t(key[1]) << 16 ^ key[2]) & mask;;
+           i = (i + 1) & mask) {
+        if (tried[i] == key) return false;
+        if (tried[i][0] == kNone) {
+          tried[i] = key;
+          return true;
+        }
+      }
+    }
     struct Shortlisted {
       double score;
       std::array<uint32_t, 3> key, points;
@@ -574,8 +597,10 @@ class Splitter {
     return count_point_plane(on, through, scoring_plane(through), stop, local);
   }
   detail::ScoringPlane scoring_plane(const std::array<uint32_t, 3>& through) const;
-  void search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
-                          const std::vector<Witness>& inherited, SplitterChoice& out) const;
+  void search_free_planes(const std::vector<uint32_t>& polys, const Sample* whole, uint64_t seed,
+                          Scratch& local, const std::vector<Witness>& inherited, SplitterChoice& out) const;
+  // Fragments::spans of sample polygon k, from the sample's lanes.
+  bool sample_spans(const Sample& s, std::size_t k, uint32_t plane, Scratch& local) const;
   void keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local,
                       const std::vector<Witness>& inherited, std::vector<Witness>& kept) const;
 

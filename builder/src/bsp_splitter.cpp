@@ -10,50 +10,70 @@
 
 namespace lucent::bsp {
 
-// polys[0], polys[step], ... with their vertices' positions.
+void Splitter::Sample::clear() {
+  polys.clear(), planes.clear(), first.clear(), vertices.clear(), inputs.clear(), group_first.clear();
+  x.clear(), y.clear(), z.clear(), error.clear(), lane_vertex.clear();
+}
+
+// polys[0], polys[step], ... with their vertices' positions, in groups of four lanes.
 void Splitter::sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const {
-  s.polys.clear(), s.planes.clear(), s.first.clear(), s.vertices.clear(), s.inputs.clear();
-  s.x.clear(), s.y.clear(), s.z.clear(), s.error.clear();
+  s.clear();
   for (std::size_t i = 0; i < polys.size(); i += step) {
     s.polys.push_back(polys[i]);
     s.planes.push_back(f_.plane_of(polys[i]));
-    s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
+    const auto first = static_cast<uint32_t>(s.vertices.size());
+    s.first.push_back(first);
+    s.group_first.push_back(static_cast<uint32_t>(s.lane_vertex.size() / 4));
     const PolygonStore::Polygon& P = f_.store.polygons[polys[i]];
     for (uint32_t k = 0; k < P.count; ++k) {
       const uint32_t v = f_.store.vertex[P.first + k];
-      const glm::dvec3& p = f_.position_of(v);
       s.vertices.push_back(v);
       const VertexDef& d = f_.defs[v];
       s.inputs.push_back(d.kind == VertexKind::Input ? d.a : kNone);
-      s.x.push_back(p.x), s.y.push_back(p.y), s.z.push_back(p.z), s.error.push_back(f_.position_error_of(v));
     }
+    for (uint32_t k = 0; k < P.count; k += 4)
+      for (uint32_t l = 0; l < 4; ++l) {
+        const bool real = k + l < P.count;
+        const uint32_t v = f_.store.vertex[P.first + (real ? k + l : k)];
+        const glm::dvec3& p = f_.position_of(v);
+        s.x.push_back(p.x), s.y.push_back(p.y), s.z.push_back(p.z),
+            s.error.push_back(f_.position_error_of(v));
+        s.lane_vertex.push_back(real ? first + k + l : kNone);
+      }
   }
   s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
+  s.group_first.push_back(static_cast<uint32_t>(s.lane_vertex.size() / 4));
   finish_sample(s);
 }
 
 // Polygons 0, step, 2 step, ... of `from`, as sample() would gather them.
 void Splitter::subsample(const Sample& from, std::size_t step, Sample& s) const {
-  s.polys.clear(), s.planes.clear(), s.first.clear(), s.vertices.clear(), s.inputs.clear();
-  s.x.clear(), s.y.clear(), s.z.clear(), s.error.clear();
+  s.clear();
   for (std::size_t k = 0; k < from.polys.size(); k += step) {
     s.polys.push_back(from.polys[k]);
     s.planes.push_back(from.planes[k]);
-    s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
+    const auto first = static_cast<uint32_t>(s.vertices.size());
+    s.first.push_back(first);
+    s.group_first.push_back(static_cast<uint32_t>(s.lane_vertex.size() / 4));
     for (uint32_t j = from.first[k]; j < from.first[k + 1]; ++j) {
       s.vertices.push_back(from.vertices[j]);
       s.inputs.push_back(from.inputs[j]);
-      s.x.push_back(from.x[j]), s.y.push_back(from.y[j]), s.z.push_back(from.z[j]);
-      s.error.push_back(from.error[j]);
+    }
+    for (uint32_t i = 4 * from.group_first[k]; i < 4 * from.group_first[k + 1]; ++i) {
+      s.x.push_back(from.x[i]), s.y.push_back(from.y[i]), s.z.push_back(from.z[i]);
+      s.error.push_back(from.error[i]);
+      const uint32_t j = from.lane_vertex[i];
+      s.lane_vertex.push_back(j == kNone ? kNone : j - from.first[k] + first);
     }
   }
   s.first.push_back(static_cast<uint32_t>(s.vertices.size()));
+  s.group_first.push_back(static_cast<uint32_t>(s.lane_vertex.size() / 4));
   finish_sample(s);
 }
 
 // The codes' room and the most polygons of one plane.
 void Splitter::finish_sample(Sample& s) {
-  s.codes.assign(s.vertices.size() + 8, 0);  // 8 more: count_sample reads 8 codes at a time
+  s.codes.assign(s.group_first.back(), 0);
   std::vector<uint32_t>& sorted = s.sorted_planes;
   sorted = s.planes;
   std::sort(sorted.begin(), sorted.end());
@@ -65,62 +85,62 @@ void Splitter::finish_sample(Sample& s) {
 }
 
 namespace {
-// The codes of vertices first to last, or-ed: read 8 at a time (the bytes past `last` masked off).
-inline unsigned or_codes(const uint8_t* codes, uint32_t first, uint32_t last) {
-  uint64_t all = 0;
-  for (; first + 8 <= last; first += 8) {
-    uint64_t word;
-    std::memcpy(&word, codes + first, 8);
-    all |= word;
+// A group's code (scoring_groups) as sides: bit 0 a lane in front, bit 1 one behind, bit 2 one open.
+constexpr std::array<uint8_t, 256> kGroupSides = [] {
+  std::array<uint8_t, 256> t{};
+  for (unsigned c = 0; c < 256; ++c) {
+    const unsigned front = c & 15u, behind = c >> 4;
+    t[c] =
+        uint8_t(unsigned(front != 0) | unsigned(behind != 0) << 1 | unsigned((front | behind) != 15u) << 2);
   }
-  if (first < last) {
-    uint64_t word;
-    std::memcpy(&word, codes + first, 8);
-    all |= word & (~uint64_t(0) >> (8 * (8 - (last - first))));
-  }
-  all |= all >> 32;
-  all |= all >> 16;
-  all |= all >> 8;
-  return unsigned(all & 0xffu);
-}
+  return t;
+}();
 }  // namespace
 
 // The placements of the sample's polygons against the candidate, counted by PlaneCounts::add_sides:
-// each vertex's side from the floating-point filter (scoring_codes), where it leaves the side open
-// from exact(vertex definition). coplanar(k): sample polygon k lies on the candidate (a support plane),
-// known without a test. The sides are exact, so the counts are those of exact side tests.
+// each vertex's side from the floating-point filter (scoring_groups), where it leaves the side open
+// from exact(j), j the vertex's place in the sample. coplanar(k): sample polygon k lies on the candidate (a
+// support plane), known without a test. The sides are exact, so the counts are those of exact side tests.
 //
 // The candidate is dropped (nullopt) as soon as its score cannot come out below `stop`: once it spans
 // a polygon (no free-cut bonus), split_weight * spans so far + what |front - back| must keep whatever
 // the polygons left do - kOnWeight * on_max (at most on_max sampled polygons lie on it) is a lower
 // bound of its score. Each term is at most the final score's, and rounding is monotonic, so the bound
 // holds in floating point too. Scorers pass stop = infinity where every candidate must be counted.
+// The bound is looked at after each block of kBlock polygons (where it stops changes the work, not the
+// result).
 template <class Exact, class Coplanar>
 std::optional<PlaneCounts> Splitter::count_sample(Sample& s, const detail::ScoringPlane& plane, Exact&& exact,
                                                   Coplanar&& coplanar, const Cutoff& cutoff,
                                                   Scratch& local) const {
-  constexpr std::size_t kBlock = 8;  // polygons between two looks at the bound
+  constexpr std::size_t kBlock = 16;
   const std::size_t polygons = s.polys.size();
   const bool can_stop = cutoff.stop < HUGE_VAL && options_.split_weight >= 0.0;
   uint8_t* codes = s.codes.data();
   PlaneCounts counts;
   for (std::size_t k0 = 0; k0 < polygons; k0 += kBlock) {
     const std::size_t k1 = std::min(polygons, k0 + kBlock);
-    const uint32_t v0 = s.first[k0], v1 = s.first[k1];
-    detail::scoring_codes(plane, s.x.data() + v0, s.y.data() + v0, s.z.data() + v0, s.error.data() + v0,
-                          v1 - v0, codes + v0, variant_);
-    local.scoring_tests += v1 - v0;
+    const uint32_t g0 = s.group_first[k0], g1 = s.group_first[k1];
+    detail::scoring_groups(plane, s.x.data() + 4 * g0, s.y.data() + 4 * g0, s.z.data() + 4 * g0,
+                           s.error.data() + 4 * g0, g1 - g0, codes + g0, variant_);
+    local.scoring_tests += s.first[k1] - s.first[k0];
     for (std::size_t k = k0; k < k1; ++k) {
-      unsigned sides = or_codes(codes, s.first[k], s.first[k + 1]);
       if (coplanar(k)) {
-        sides = 0;
-      } else if (sides & detail::kScoredOpen) {
+        counts.add_sides(0);
+        continue;
+      }
+      const uint32_t first = s.group_first[k], last = s.group_first[k + 1];
+      unsigned sides = kGroupSides[codes[first]];
+      for (uint32_t g = first + 1; g < last; ++g) sides |= kGroupSides[codes[g]];
+      if (sides & detail::kScoredOpen) {
         sides &= detail::kScoredFront | detail::kScoredBehind;
-        for (uint32_t j = s.first[k]; j < s.first[k + 1]; ++j) {
-          if (codes[j] != detail::kScoredOpen) continue;
-          const int side = exact(f_.defs[s.vertices[j]]);
-          sides |= unsigned(side > 0) | unsigned(side < 0) << 1;
-        }
+        for (uint32_t g = first; g < last; ++g)
+          for (uint32_t l = 0; l < 4; ++l) {
+            const uint32_t j = s.lane_vertex[4 * g + l];
+            if (j == kNone || (codes[g] >> l & 0x11u)) continue;
+            const int side = exact(j);
+            sides |= unsigned(side > 0) | unsigned(side < 0) << 1;
+          }
       }
       counts.add_sides(sides);
     }
@@ -141,9 +161,11 @@ std::optional<PlaneCounts> Splitter::count_sample(Sample& s, const detail::Scori
 // whose spanning polygon (its witness) is still here is not; the others are tested against the node's
 // polygons, outward from the plane's own polygon, until one spans it, within
 // options.free_search_budget tests per polygon of the node (planes left untested are left out of
-// out.witnesses, so a child tests them).
-void Splitter::search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
-                                  const std::vector<Witness>& inherited, SplitterChoice& out) const {
+// out.witnesses, so a child tests them). `whole`, where given, is a sample of every polygon of the
+// node, in the order of `polys`: the tests read its lanes (in cache) instead of the polygon store.
+void Splitter::search_free_planes(const std::vector<uint32_t>& polys, const Sample* whole, uint64_t seed,
+                                  Scratch& local, const std::vector<Witness>& inherited,
+                                  SplitterChoice& out) const {
   constexpr uint32_t kUntested = kNone - 1;
   const std::size_t n = polys.size();
   local.in_node.resize(f_.store.polygons.size(), 0);
@@ -186,7 +208,7 @@ void Splitter::search_free_planes(const std::vector<uint32_t>& polys, uint64_t s
       const std::size_t step = (i + 1) / 2;
       const std::size_t at = i % 2 ? (from + step) % n : (from + n - step) % n;  // step <= n / 2
       const uint32_t p = polys[at];
-      if (f_.spans(p, w.plane, local.stats)) {
+      if (whole ? sample_spans(*whole, at, w.plane, local) : f_.spans(p, w.plane, local.stats)) {
         w.poly = p;
         ++tests;
         break;
@@ -209,6 +231,23 @@ void Splitter::search_free_planes(const std::vector<uint32_t>& polys, uint64_t s
     std::swap(free[i], free[i + seed % (free.size() - i)]);
   }
   free.resize(k);
+}
+
+bool Splitter::sample_spans(const Sample& s, std::size_t k, uint32_t plane, Scratch& local) const {
+  const detail::ScoringPlane* filter = f_.plane_filter(plane);
+  if (!filter) return f_.spans(s.polys[k], plane, local.stats);
+  if (s.planes[k] == plane) return false;
+  unsigned seen = 0;
+  for (uint32_t j = s.first[k]; j < s.first[k + 1] && seen != 3; ++j) {
+    const uint32_t i = 4 * s.group_first[k] + (j - s.first[k]);  // j's lane
+    const uint8_t code = detail::scoring_code(*filter, s.x[i], s.y[i], s.z[i], s.error[i]);
+    const int side = code == detail::kScoredFront    ? 1
+                     : code == detail::kScoredBehind ? -1
+                     : s.inputs[j] != kNone ? f_.kernel->side_of_point(plane, s.inputs[j], local.stats)
+                                            : f_.kernel->side(plane, f_.defs[s.vertices[j]], local.stats);
+    seen |= unsigned(side > 0) | unsigned(side < 0) << 1;
+  }
+  return seen == 3;
 }
 
 // The entries of `inherited` for planes of the node's polygons (a node that searched nothing hands on
@@ -234,9 +273,15 @@ std::optional<PlaneCounts> Splitter::count_support_plane(Sample& on, uint32_t pl
                                                          Scratch& local) const {
   Cutoff cutoff{stop, 0};
   if (stop < HUGE_VAL) cutoff.on_max = std::size_t(std::count(on.planes.begin(), on.planes.end(), plane));
+  const std::array<uint32_t, 3>& through = f_.kernel->plane_points(plane);
   return count_sample(
-      on, scoring_plane(f_.kernel->plane_points(plane)),
-      [&](const VertexDef& v) { return f_.kernel->side(plane, v, local.stats); },
+      on, scoring_plane(through),
+      [&](uint32_t j) {  // an input point is answered without its definition (often one of `through`)
+        const uint32_t p = on.inputs[j];
+        if (p == through[0] || p == through[1] || p == through[2]) return 0;
+        return p != kNone ? f_.kernel->side_of_point(plane, p, local.stats)
+                          : f_.kernel->side(plane, f_.defs[on.vertices[j]], local.stats);
+      },
       [&](std::size_t k) { return on.planes[k] == plane; }, cutoff, local);
 }
 
@@ -246,11 +291,11 @@ std::optional<PlaneCounts> Splitter::count_point_plane(Sample& on, const std::ar
                                                        const detail::ScoringPlane& plane, double stop,
                                                        Scratch& local) const {
   std::optional<Kernel::Probe> probe;  // its interval plane, made when a vertex first needs it
-  auto exact = [&](const VertexDef& v) {
-    if (v.kind == VertexKind::Input && (v.a == through[0] || v.a == through[1] || v.a == through[2]))
-      return 0;
+  auto exact = [&](uint32_t j) {
+    const uint32_t p = on.inputs[j];
+    if (p == through[0] || p == through[1] || p == through[2]) return 0;
     if (!probe) probe = f_.kernel->probe(through[0], through[1], through[2]);
-    return f_.kernel->side(*probe, v, local.stats);
+    return f_.kernel->side(*probe, f_.defs[on.vertices[j]], local.stats);
   };
   return count_sample(
       on, plane, exact, [](std::size_t) { return false; }, Cutoff{stop, on.most_coplanar}, local);
@@ -378,7 +423,9 @@ void Splitter::Node::score_support_planes() {
       polys_, seed_, options_, [&](uint32_t p) { return f_.plane_of(p); }, candidates);
   sampled_ = candidates.size();
   if (options_.free_search > 0 && n_ > 1) {
-    sp_.search_free_planes(polys_, mix(seed_ ^ 0x5eedu), local_, work_.witnesses, out_);
+    if (stride_ == 1 && !full_gathered_) sp_.sample(polys_, 1, local_.full), full_gathered_ = true;
+    sp_.search_free_planes(polys_, stride_ == 1 ? &local_.full : nullptr, mix(seed_ ^ 0x5eedu), local_,
+                           work_.witnesses, out_);
     for (uint32_t plane : local_.free_planes)  // distinct: only the sampled ones may repeat them
       if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end())
         candidates.push_back(plane);
@@ -426,12 +473,12 @@ uint32_t Splitter::Node::input_point(std::size_t i, uint32_t other) {
 // the coarse sample (every eighth polygon of the scoring sample) into the shortlist, which keeps the
 // best kShortlist.
 void Splitter::Node::draw_point_planes() {
-  local_.tried.clear();
   local_.shortlist.clear();
   Sample& coarse = local_.coarse;
   sp_.subsample(local_.full, 8, coarse);  // every eighth polygon of the full sample
   // A small node has few distinct such planes: a few draws per polygon find most of them.
   const std::size_t attempts = std::min<std::size_t>(options_.point_candidates, 8 * n_);
+  local_.clear_tried(attempts);
   constexpr std::size_t kShortlist = 16;
   std::vector<double>& best = local_.shortlist_scores;  // a max-heap of the kShortlist best scores so far
   best.clear();
@@ -456,9 +503,7 @@ void Splitter::Node::draw_point_planes() {
       continue;
     std::array<uint32_t, 3> key{a, b, c};
     std::sort(key.begin(), key.end());
-    const auto at = std::lower_bound(local_.tried.begin(), local_.tried.end(), key);  // kept sorted
-    if (at != local_.tried.end() && *at == key) continue;
-    local_.tried.insert(at, key);
+    if (!local_.insert_tried(key)) continue;
     const std::array<uint32_t, 3> through{a, b, c};
     // Collinear points make no plane. The rounded normal is within 4u w_k of the exact one per axis
     // (float_scoring.cpp), below at_reach: a component above it proves the exact normal non-zero.

@@ -2,7 +2,6 @@
 #include "float_scoring.hpp"
 
 #include <cmath>
-#include <cstring>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
@@ -46,27 +45,30 @@ ScoringPlane scoring_plane(const double a[3], const double b[3], const double c[
 
 namespace {
 
-void codes_scalar(const ScoringPlane& p, const double* x, const double* y, const double* z, const double* e,
-                  std::size_t count, uint8_t* codes) {
-  for (std::size_t i = 0; i < count; ++i) codes[i] = scoring_code(p, x[i], y[i], z[i], e[i]);
+void groups_scalar(const ScoringPlane& p, const double* x, const double* y, const double* z, const double* e,
+                   std::size_t groups, uint8_t* codes) {
+  for (std::size_t g = 0; g < groups; ++g) {
+    unsigned code = 0;
+    for (std::size_t l = 0; l < 4; ++l) {
+      const std::size_t i = 4 * g + l;
+      const uint8_t c = scoring_code(p, x[i], y[i], z[i], e[i]);
+      code |= unsigned(c == kScoredFront) << l | unsigned(c == kScoredBehind) << (4 + l);
+    }
+    codes[g] = uint8_t(code);
+  }
 }
 
 #if defined(LUCENT_SCORING_X86)
-// Bit l of a 4-bit mask to bit 0 of byte l (in memory order: x86 is little-endian).
-inline uint32_t spread(unsigned mask) {
-  return (mask & 1u) | (mask & 2u) << 7 | (mask & 4u) << 14 | (mask & 8u) << 21;
-}
-
-// code_of on four vertices at a time: the same operations, in the same order.
-__attribute__((target("avx2"))) void codes_avx2(const ScoringPlane& p, const double* x, const double* y,
-                                                const double* z, const double* e, std::size_t count,
-                                                uint8_t* codes) {
+// groups_scalar a group at a time: the operations of scoring_code, in the same order.
+__attribute__((target("avx2"))) void groups_avx2(const ScoringPlane& p, const double* x, const double* y,
+                                                 const double* z, const double* e, std::size_t groups,
+                                                 uint8_t* codes) {
   const __m256d ax = _mm256_set1_pd(p.a[0]), ay = _mm256_set1_pd(p.a[1]), az = _mm256_set1_pd(p.a[2]);
   const __m256d nx = _mm256_set1_pd(p.n[0]), ny = _mm256_set1_pd(p.n[1]), nz = _mm256_set1_pd(p.n[2]);
   const __m256d at_error = _mm256_set1_pd(p.at_error), at_reach = _mm256_set1_pd(p.at_reach);
   const __m256d sign = _mm256_set1_pd(-0.0), floor = _mm256_set1_pd(kUnderflow);
-  std::size_t i = 0;
-  for (; i + 4 <= count; i += 4) {
+  for (std::size_t g = 0; g < groups; ++g) {
+    const std::size_t i = 4 * g;
     const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(x + i), ax),
                   dy = _mm256_sub_pd(_mm256_loadu_pd(y + i), ay),
                   dz = _mm256_sub_pd(_mm256_loadu_pd(z + i), az);
@@ -80,24 +82,20 @@ __attribute__((target("avx2"))) void codes_avx2(const ScoringPlane& p, const dou
     const unsigned front = unsigned(_mm256_movemask_pd(_mm256_cmp_pd(value, tol, _CMP_GT_OQ)));
     const unsigned behind =
         unsigned(_mm256_movemask_pd(_mm256_cmp_pd(value, _mm256_xor_pd(tol, sign), _CMP_LT_OQ)));
-    const unsigned open = ~(front | behind) & 15u;
-    const uint32_t bytes =
-        spread(front) * kScoredFront | spread(behind) * kScoredBehind | spread(open) * kScoredOpen;
-    std::memcpy(codes + i, &bytes, 4);
+    codes[g] = uint8_t(front | behind << 4);
   }
-  for (; i < count; ++i) codes[i] = scoring_code(p, x[i], y[i], z[i], e[i]);
 }
 #endif
 
 }  // namespace
 
-void scoring_codes(const ScoringPlane& plane, const double* x, const double* y, const double* z,
-                   const double* e, std::size_t count, uint8_t* codes, OrderKernel kernel) {
+void scoring_groups(const ScoringPlane& plane, const double* x, const double* y, const double* z,
+                    const double* e, std::size_t groups, uint8_t* codes, OrderKernel kernel) {
 #if defined(LUCENT_SCORING_X86)
-  if (kernel == OrderKernel::Avx2) return codes_avx2(plane, x, y, z, e, count, codes);
+  if (kernel == OrderKernel::Avx2) return groups_avx2(plane, x, y, z, e, groups, codes);
 #endif
   (void)kernel;
-  codes_scalar(plane, x, y, z, e, count, codes);
+  groups_scalar(plane, x, y, z, e, groups, codes);
 }
 
 }  // namespace lucent::detail

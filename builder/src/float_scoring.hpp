@@ -10,7 +10,7 @@
 // the exact kernel. Every side the splitter counts is therefore the exact one: the scores, and so the
 // trees, are those of exact scoring, the same on every machine and for every variant.
 //
-// The variants (scalar, AVX2 on 4 doubles) perform the same IEEE operations in the same order (no
+// The variants (scalar, AVX2 on a group of 4 doubles) perform the same IEEE operations in the same order (no
 // fused multiply-add: the project builds with -ffp-contract=off and the AVX2 path uses no FMA), so
 // they give bit-identical codes anyway. The variant is the runtime's (detail::order_kernel()): the
 // fastest this processor runs, or the one a test chose.
@@ -49,9 +49,10 @@ inline uint8_t scoring_code(const ScoringPlane& p, double x, double y, double z,
   return value > tol ? kScoredFront : value < -tol ? kScoredBehind : kScoredOpen;
 }
 
-/// codes[i] = the code of vertex i (position x[i], y[i], z[i], error bound e[i]) for i < count, with
-/// `kernel`'s instructions.
-void scoring_codes(const ScoringPlane& plane, const double* x, const double* y, const double* z,
-                   const double* e, std::size_t count, uint8_t* codes, OrderKernel kernel);
+/// The codes of vertices in groups of four, with `kernel`'s instructions: for group g (lanes 4g to
+/// 4g + 3 of x, y, z, e, each a vertex's position and error bound), codes[g] gets bit l when lane l is
+/// proven in front, bit 4 + l when it is proven behind (neither: open).
+void scoring_groups(const ScoringPlane& plane, const double* x, const double* y, const double* z,
+                    const double* e, std::size_t groups, uint8_t* codes, OrderKernel kernel);
 
 }  // namespace lucent::detail

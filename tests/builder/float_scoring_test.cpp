@@ -78,6 +78,9 @@ TEST(FloatScoring, ProvenSidesAreExactAndVariantsAgree) {
     const glm::dvec3 p = kernel.position(v, &error);
     x.push_back(p.x), y.push_back(p.y), z.push_back(p.z), e.push_back(error);
   }
+  // In groups of four lanes (the last padded with copies of vertex 0), as the splitter lays them out.
+  std::vector<double> gx = x, gy = y, gz = z, ge = e;
+  while (gx.size() % 4) gx.push_back(x[0]), gy.push_back(y[0]), gz.push_back(z[0]), ge.push_back(e[0]);
   std::size_t on = 0, on_constructed = 0, decided = 0, off = 0;
   for (uint32_t plane : planes) {
     const auto& t = kernel.plane_points(plane);
@@ -85,9 +88,19 @@ TEST(FloatScoring, ProvenSidesAreExactAndVariantsAgree) {
         lucent::detail::scoring_plane(&points[t[0]][0], &points[t[1]][0], &points[t[2]][0]);
     std::vector<std::vector<uint8_t>> codes;
     for (OrderKernel k : variants()) {
-      codes.emplace_back(vertices.size());
-      lucent::detail::scoring_codes(sp, x.data(), y.data(), z.data(), e.data(), vertices.size(),
-                                    codes.back().data(), k);
+      std::vector<uint8_t> groups(gx.size() / 4);
+      lucent::detail::scoring_groups(sp, gx.data(), gy.data(), gz.data(), ge.data(), groups.size(),
+                                     groups.data(), k);
+      codes.emplace_back();
+      for (std::size_t i = 0; i < vertices.size(); ++i) {
+        const unsigned lane = groups[i / 4] >> (i % 4) & 0x11u;
+        EXPECT_NE(lane, 0x11u) << "vertex " << i << " both in front and behind";
+        codes.back().push_back(lane == 1u    ? lucent::detail::kScoredFront
+                               : lane == 16u ? lucent::detail::kScoredBehind
+                                             : lucent::detail::kScoredOpen);
+        EXPECT_EQ(codes.back().back(), lucent::detail::scoring_code(sp, x[i], y[i], z[i], e[i]))
+            << "vertex " << i << " differs from scoring_code";
+      }
     }
     for (std::size_t i = 0; i < vertices.size(); ++i) {
       const int exact = kernel.side(plane, vertices[i]);
