@@ -43,6 +43,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 
 #include "bsp_builder.hpp"
@@ -636,12 +637,22 @@ void Builder::score_splitters(std::vector<Item>& items, Threads& threads) {
     threads.arena.emplace(workers());
     threads.scratch.emplace();
   }
+  // Largest first, one node a task: a level often holds a few large nodes among many small ones, and
+  // the threads finish together only if those start first. (Each node's choice is its own: the order
+  // changes nothing in the tree.)
+  auto work = [&](uint32_t i) {
+    return std::min<std::size_t>(items[i].work.polys.size(), options_.score_sample);
+  };
+  std::stable_sort(to_score.begin(), to_score.end(),
+                   [&](uint32_t a, uint32_t b) { return work(a) > work(b); });
   threads.arena->execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, to_score.size(), 8),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        Splitter::Scratch& local = threads.scratch->local();
-                        for (std::size_t k = r.begin(); k != r.end(); ++k) score(to_score[k], local);
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, to_score.size(), 1),
+        [&](const tbb::blocked_range<std::size_t>& r) {
+          Splitter::Scratch& local = threads.scratch->local();
+          for (std::size_t k = r.begin(); k != r.end(); ++k) score(to_score[k], local);
+        },
+        tbb::simple_partitioner());
   });
 }
 

@@ -450,20 +450,21 @@ void Splitter::Node::score_support_planes() {
 // An input point among the vertices of polys_[i], drawn at random (a few tries: cut vertices are not).
 // The full sample holds every polygon of a node it does not stride (its vertices' input points at hand).
 uint32_t Splitter::Node::input_point(std::size_t i, uint32_t other) {
-  const Sample& s = local_.full;
-  const bool sampled = stride_ == 1;
+  if (stride_ == 1) {  // the polygon store is not read: the sample is in cache, the store is not
+    const Sample& s = local_.full;
+    const uint32_t first = s.first[i], count = s.first[i + 1] - first;
+    for (int tries = 0; tries < 8; ++tries) {
+      s_ = mix(s_);
+      const uint32_t p = s.inputs[first + uint32_t((s_ >> 20) % count)];
+      if (p != kNone && p != other) return p;
+    }
+    return kNone;
+  }
   const PolygonStore::Polygon& P = f_.store.polygons[polys_[i]];
-  const uint32_t count = sampled ? s.first[i + 1] - s.first[i] : P.count;
   for (int tries = 0; tries < 8; ++tries) {
     s_ = mix(s_);
-    const uint32_t k = uint32_t((s_ >> 20) % count);
-    uint32_t p;
-    if (sampled) {
-      p = s.inputs[s.first[i] + k];
-    } else {
-      const VertexDef& d = f_.defs[f_.store.vertex[P.first + k]];
-      p = d.kind == VertexKind::Input ? d.a : kNone;
-    }
+    const VertexDef& d = f_.defs[f_.store.vertex[P.first + uint32_t((s_ >> 20) % P.count)]];
+    const uint32_t p = d.kind == VertexKind::Input ? d.a : kNone;
     if (p != kNone && p != other) return p;
   }
   return kNone;
