@@ -350,6 +350,14 @@ std::size_t Fragments::bytes() const {
   return polygons + vertices + planes + points.capacity() * 64 + tris.capacity() * 128;
 }
 
+void Fragments::release_tree_state() {
+  def_ids_ = FlatMap<Key128, Key128Hash>();
+  detail::free_vector(plane_filters_);
+  detail::free_vector(position_errors_);
+  detail::free_vector(input_vertex_);
+  for (auto& s : split_scratch_) detail::free_vector(s);
+}
+
 // ---------------------------------------------------------------------------------------------------
 // 3. Tree
 
@@ -794,6 +802,10 @@ void Builder::build_subtrees() {
 }
 
 BuildResult Builder::finish() {
+  // The output phases' arrays come on top of the fragments: what only the tree needed goes first.
+  fragments_.release_tree_state();
+  components_.release();
+  shells_.release_all();
   progress("tjunctions", 0.0);
   Output output(scene_, fragments_, tree_, stats_);
   output.repair_tjunctions();

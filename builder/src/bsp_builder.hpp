@@ -205,6 +205,9 @@ class Fragments {
   std::size_t live() const { return tris.size() + splits_; }
   /// Bytes held: the store counted at its next doubling, vertices, planes, points, triangles.
   std::size_t bytes() const;
+  /// Frees what only the tree needs (the definitions' index, the plane filters, the error bounds), for
+  /// the output phases, which read definitions, positions and the store but make no vertex.
+  void release_tree_state();
 
  private:
   uint32_t vertex_on_edge(uint32_t tri, uint32_t label, uint32_t plane);
@@ -385,6 +388,7 @@ class Components {
     return components_.capacity() * sizeof(Component) +
            (component_of_.capacity() + component_tris_.capacity()) * sizeof(uint32_t);
   }
+  void release() { *this = Components(); }
 
  private:
   void bound(const Fragments& f, Component& c) const;
@@ -436,6 +440,12 @@ class ConvexShells {
   void release() {
     cache_.clear();
     cache_.shrink_to_fit();
+  }
+  /// Everything, once the tree is built.
+  void release_all() {
+    release();
+    detail::free_vector(point_local_);
+    detail::free_vector(tri_poly_);
   }
   std::size_t bytes() const { return tri_poly_.capacity() * sizeof(uint32_t); }
 

@@ -18,6 +18,12 @@
 
 namespace lucent::detail {
 
+/// Empties `v` and gives its memory back (clear() and `v = {}` keep the capacity).
+template <class Vector>
+void free_vector(Vector& v) {
+  Vector().swap(v);
+}
+
 /// splitmix64: a tiny, portable PRNG step, so that sampling is identical on every platform.
 inline uint64_t mix(uint64_t x) {
   x += 0x9e3779b97f4a7c15ull;
