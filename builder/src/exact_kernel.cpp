@@ -110,6 +110,35 @@ NT signed_value(const Plane<NT>& P, const VertexDef& v, PlaneOf plane_of, PointO
   return NT(0);
 }
 
+// Coordinate `axis` of a vertex as num / den, with ring operations only (NT need not divide): what
+// coordinates() computes, the division left undone.
+template <class NT, class PlaneOf, class PointOf>
+void coordinate_fraction(int axis, const VertexDef& v, PlaneOf plane_of, PointOf point_of, NT* num, NT* den) {
+  auto at = [axis](const Vec<NT>& u) -> const NT& { return axis == 0 ? u.x : axis == 1 ? u.y : u.z; };
+  switch (v.kind) {
+    case VertexKind::Input:
+      *num = at(point_of(v.a));
+      *den = NT(1);
+      return;
+    case VertexKind::EdgePlane: {  // p + A / (A - B) (q - p) = (A q - B p) / (A - B)
+      const Plane<NT> Q = plane_of(v.c);
+      const Vec<NT> p = point_of(v.a), q = point_of(v.b);
+      const NT A = value_at(Q, p), B = value_at(Q, q);
+      *num = A * at(q) - B * at(p);
+      *den = A - B;
+      return;
+    }
+    case VertexKind::ThreePlane: {  // Cramer's rule, as in coordinates()
+      const Plane<NT> S = plane_of(v.a), Q1 = plane_of(v.b), Q2 = plane_of(v.c);
+      Vec<NT> c[3] = {{S.n.x, Q1.n.x, Q2.n.x}, {S.n.y, Q1.n.y, Q2.n.y}, {S.n.z, Q1.n.z, Q2.n.z}};
+      c[axis] = {-S.d, -Q1.d, -Q2.d};
+      *num = dot(c[0], cross(c[1], c[2]));
+      *den = det3(S.n, Q1.n, Q2.n);
+      return;
+    }
+  }
+}
+
 // Coordinates of a vertex in number type NT (division included: used for positions and comparisons).
 template <class NT, class PlaneOf, class PointOf>
 Vec<NT> coordinates(const VertexDef& v, PlaneOf plane_of, PointOf point_of) {
@@ -146,10 +175,6 @@ int certain_sign(const Interval& x) {
   if (x.sup() < 0) return -1;
   if (x.inf() == 0 && x.sup() == 0) return 0;
   return 2;
-}
-
-int rational_sign(const Rational& x) {
-  return CGAL::sign(x);
 }
 
 }  // namespace
@@ -191,6 +216,17 @@ struct Kernel::Impl {
   auto rational_point_of() const {
     return [this](uint32_t id) { return to_vec<Rational>(points[id]); };
   }
+  // The same in CGAL::Mpzf, for what needs no division (side tests).
+  Plane<CGAL::Mpzf> ring_plane(uint32_t id) const {
+    const auto& t = plane_points[id];
+    return make_plane<CGAL::Mpzf>(points[t[0]], points[t[1]], points[t[2]]);
+  }
+  auto ring_plane_of() const {
+    return [this](uint32_t id) { return ring_plane(id); };
+  }
+  auto ring_point_of() const {
+    return [this](uint32_t id) { return to_vec<CGAL::Mpzf>(points[id]); };
+  }
   Vec<Rational> rational_coordinates(const VertexDef& v) const {
     return coordinates<Rational>(v, rational_plane_of(), rational_point_of());
   }
@@ -231,12 +267,14 @@ int Kernel::side_of_point(uint32_t plane, uint32_t point, KernelStats& stats) co
   return detail::orient3d_sign(&pts[t[0]][0], &pts[t[1]][0], &pts[t[2]][0], &pts[point][0]);
 }
 
-// The side of a constructed vertex (no input point): interval arithmetic, then rationals. P is the
-// plane in intervals, rational() makes it in rationals.
+// The side of a constructed vertex (no input point): interval arithmetic, then exactly. P is the
+// plane in intervals, exact() makes it exactly. The sign needs no division (signed_value keeps the
+// denominator apart), so the exact numbers are CGAL's Mpzf, sums and products of the input doubles
+// without the gcds of rationals.
 namespace {
-template <class KernelImpl, class RationalPlane>
-int constructed_side(const KernelImpl& impl, const Plane<Interval>& P, RationalPlane rational,
-                     const VertexDef& v, KernelStats& stats) {
+template <class KernelImpl, class ExactPlane>
+int constructed_side(const KernelImpl& impl, const Plane<Interval>& P, ExactPlane exact, const VertexDef& v,
+                     KernelStats& stats) {
   ++stats.side_tests;
   int s;
   {
@@ -248,9 +286,9 @@ int constructed_side(const KernelImpl& impl, const Plane<Interval>& P, RationalP
   }
   if (s != 2) return s;
   ++stats.exact_fallbacks;
-  Rational den;
-  Rational num = signed_value(rational(), v, impl.rational_plane_of(), impl.rational_point_of(), &den);
-  return rational_sign(num) * rational_sign(den);
+  CGAL::Mpzf den;
+  const CGAL::Mpzf num = signed_value(exact(), v, impl.ring_plane_of(), impl.ring_point_of(), &den);
+  return CGAL::sign(num) * CGAL::sign(den);
 }
 }  // namespace
 
@@ -275,7 +313,7 @@ int Kernel::side(uint32_t plane, const VertexDef& v, KernelStats& stats) const {
 
 int Kernel::side_of_constructed(uint32_t plane, const VertexDef& v, KernelStats& stats) const {
   return constructed_side(
-      *impl_, impl_->interval_planes[plane], [&] { return impl_->rational_plane(plane); }, v, stats);
+      *impl_, impl_->interval_planes[plane], [&] { return impl_->ring_plane(plane); }, v, stats);
 }
 
 Kernel::Probe Kernel::probe(uint32_t a, uint32_t b, uint32_t c) const {
@@ -329,7 +367,7 @@ int Kernel::side_of_constructed(const Probe& plane, const VertexDef& v, KernelSt
   auto in = [&](int k) { return Interval(plane.interval[2 * k], plane.interval[2 * k + 1]); };
   const Plane<Interval> P{{in(0), in(1), in(2)}, {in(3), in(4), in(5)}, in(6)};
   return constructed_side(
-      *impl_, P, [&] { return make_plane<Rational>(pts[t[0]], pts[t[1]], pts[t[2]]); }, v, stats);
+      *impl_, P, [&] { return make_plane<CGAL::Mpzf>(pts[t[0]], pts[t[1]], pts[t[2]]); }, v, stats);
 }
 
 void Kernel::add_point_on_plane(uint32_t plane, uint32_t point) {
@@ -368,10 +406,12 @@ int Kernel::compare_coordinate(int axis, const VertexDef& u, const VertexDef& v)
     if (a.inf() > b.sup()) return 1;
   }
   ++stats_.exact_fallbacks;
-  Vec<Rational> cu = impl_->rational_coordinates(u), cv = impl_->rational_coordinates(v);
-  const Rational& a = axis == 0 ? cu.x : axis == 1 ? cu.y : cu.z;
-  const Rational& b = axis == 0 ? cv.x : axis == 1 ? cv.y : cv.z;
-  return a < b ? -1 : (b < a ? 1 : 0);
+  // a / da against b / db, exactly and without division: the sign of a db - b da, times those of the
+  // denominators.
+  CGAL::Mpzf a, da, b, db;
+  coordinate_fraction(axis, u, impl_->ring_plane_of(), impl_->ring_point_of(), &a, &da);
+  coordinate_fraction(axis, v, impl_->ring_plane_of(), impl_->ring_point_of(), &b, &db);
+  return CGAL::sign(a * db - b * da) * CGAL::sign(da) * CGAL::sign(db);
 }
 
 glm::dvec3 Kernel::position(const VertexDef& v, double* error) {
