@@ -148,6 +148,11 @@ void Components::retire(uint32_t c) {
 void Components::group(const Fragments& f, const std::vector<uint32_t>& polys) {
   for (uint32_t c : touched_) count_[c] = 0;
   touched_.clear();
+  if (components_.size() == 1 && !polys.empty()) {  // one component holds every polygon: none looked up
+    count_[0] = uint32_t(polys.size());
+    touched_.push_back(0);
+    return;
+  }
   for (uint32_t p : polys) {
     const uint32_t c = component_of_[f.store.polygons[p].tri];
     if (count_[c]++ == 0) touched_.push_back(c);
