@@ -302,6 +302,12 @@ Placement Fragments::classify(uint32_t poly, uint32_t plane, std::vector<int>& s
   return placement_of(seen & 1, seen & 2);
 }
 
+Placement Fragments::place(uint32_t poly, uint32_t plane, exact::KernelStats& side_stats) const {
+  if (plane_of(poly) == plane) return Placement::Coplanar;
+  const unsigned seen = vertex_sides(poly, plane, side_stats, nullptr);  // stops once it spans
+  return placement_of(seen & 1, seen & 2);
+}
+
 // Sutherland-Hodgman on a convex polygon with exact vertex sides. A new vertex is made only where an
 // edge changes side strictly; vertices on the plane go to both parts. The cut edge gets the plane label.
 void Fragments::split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front,
@@ -554,8 +560,9 @@ void Builder::start_tree() {
 struct Builder::Item {
   Work work;
   // A separating plane, else the splitter's choice. plane kNone: the plane through `points`,
-  // registered when the node is made.
+  // registered before the level's polygons are placed.
   SplitterChoice choice;
+  std::vector<Placement> placement;  // per polygon of work.polys, against the plane (place_polygons)
 };
 
 // Where a level's splitters are scored: in the builder's thread, or (made at the first level worth
@@ -569,9 +576,10 @@ struct Builder::Threads {
 };
 
 // Level by level: the nodes of one level are independent, so their splitters (the scoring is most of
-// the side tests: BuildStats::scoring_side_tests) are chosen in parallel, read-only; everything that
-// creates vertices, polygons, nodes or planes runs in one thread, in the level's order. The tree is
-// therefore the same for any thread count.
+// the side tests: BuildStats::scoring_side_tests) are chosen in parallel, read-only, and then their
+// polygons are placed against the chosen planes in parallel, read-only too; everything that creates
+// vertices, polygons, nodes or planes runs in one thread, in the level's order. The tree is therefore
+// the same for any thread count.
 void Builder::grow_tree(bool defer_tried) {
   std::vector<int> sides;
   next_report_ = tree_.placed;
@@ -588,6 +596,8 @@ void Builder::grow_tree(bool defer_tried) {
     score_splitters(items, threads);
     stats_.scoring_seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - scoring_start).count();
+    register_point_planes(items);
+    place_polygons(items, threads);
     for (Item& item : items) build_node(item, sides);
   }
   fragments_.kernel->add_stats(threads.own.stats);
@@ -619,7 +629,7 @@ void Builder::chains_and_separators(std::vector<Work>& level, std::vector<Item>&
     const uint32_t separating =
         components_.touched().size() > 1 ? separating_.find(components_, fragments_, stats_) : kNone;
     fragments_.add_plane_filters();
-    items.push_back({std::move(w), {}});
+    items.push_back({std::move(w), {}, {}});
     items.back().choice.plane = separating;
   }
 }
@@ -664,17 +674,61 @@ void Builder::score_splitters(std::vector<Item>& items, Threads& threads) {
   });
 }
 
-// A node with its plane: its polygons classified (a component proven on one side moves there whole,
-// unclassified), split where they span it, and its children pushed.
+// The level's point planes, in the level's order (the ids are those one node after another would give).
+void Builder::register_point_planes(std::vector<Item>& items) {
+  bool added = false;
+  for (Item& item : items) {
+    SplitterChoice& choice = item.choice;
+    if (choice.plane != kNone) continue;
+    choice.plane = fragments_.kernel->add_plane(choice.points[0], choice.points[1], choice.points[2]);
+    ++stats_.point_planes;
+    added = true;
+  }
+  if (added) fragments_.add_plane_filters();
+}
+
+// Every polygon of the level against its node's plane (Fragments::place), in parallel when the level
+// has enough of them: the placements go to the items, the side tests to the threads' stats. The work
+// is the same for any thread count (the polygons of components that build_node moves whole are placed
+// too, unused), and so are the counts.
+void Builder::place_polygons(std::vector<Item>& items, Threads& threads) {
+  std::vector<std::size_t> first(items.size() + 1, 0);  // the level's polygons, item after item
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    items[i].placement.resize(options_.max_growth > 0 ? 0 : items[i].work.polys.size());
+    first[i + 1] = first[i] + items[i].placement.size();
+  }
+  auto place_range = [&](std::size_t begin, std::size_t end, exact::KernelStats& stats) {
+    std::size_t i = std::size_t(std::upper_bound(first.begin(), first.end(), begin) - first.begin()) - 1;
+    for (std::size_t k = begin; k < end; ++k) {
+      while (k >= first[i + 1]) ++i;
+      const std::size_t j = k - first[i];
+      items[i].placement[j] = fragments_.place(items[i].work.polys[j], items[i].choice.plane, stats);
+    }
+  };
+  constexpr std::size_t kGrain = 2048;  // polygons a task
+  const std::size_t total = first.back();
+  if (workers() == 1 || total < 2 * kGrain) {
+    place_range(0, total, threads.own.stats);
+    return;
+  }
+  if (!threads.arena) {
+    threads.arena.emplace(workers());
+    threads.scratch.emplace();
+  }
+  threads.arena->execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, total, kGrain),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        place_range(r.begin(), r.end(), threads.scratch->local().stats);
+                      });
+  });
+}
+
+// A node with its plane: its polygons placed (a component proven on one side moves there whole, the
+// others as place_polygons found), split where they span it, and its children pushed.
 void Builder::build_node(Item& item, std::vector<int>& sides) {
   Work& w = item.work;
   components_.group(fragments_, w.polys);
   SplitterChoice& choice = item.choice;
-  if (choice.plane == kNone) {
-    choice.plane = fragments_.kernel->add_plane(choice.points[0], choice.points[1], choice.points[2]);
-    fragments_.add_plane_filters();
-    ++stats_.point_planes;
-  }
   if (options_.max_growth > 0) {
     // The splits this plane would make, counted first (the components that move whole split nothing).
     const bool wholes = components_.sort_wholes(*fragments_.kernel, choice.plane);
@@ -699,16 +753,22 @@ void Builder::build_node(Item& item, std::vector<int>& sides) {
   std::vector<uint32_t> front, back;
   const std::size_t splits_before = fragments_.splits(), on_before = tree_.nodes[id].count,
                     made = fragments_.defs.size();
+  std::size_t placed = 0;  // partition_node places w.polys in order
   auto place = [&](uint32_t p) {
+    const std::size_t i = placed++;
     if (moves) {
       const int8_t whole = components_.whole_side(fragments_, p);
       if (whole != 0) return whole > 0 ? Placement::Front : Placement::Back;
     }
-    return fragments_.classify(p, plane, sides);
+    return item.placement.empty() ? fragments_.classify(p, plane, sides) : item.placement[i];
+  };
+  auto split = [&](uint32_t p, uint32_t* f, uint32_t* b) {
+    if (!item.placement.empty()) fragments_.classify(p, plane, sides);  // the sides, for the cut
+    fragments_.split(p, plane, sides, f, b);
   };
   detail::partition_node(
-      w.polys, place, [&](uint32_t p) { tree_.add_to_node(id, p); },
-      [&](uint32_t p, uint32_t* f, uint32_t* b) { fragments_.split(p, plane, sides, f, b); }, front, back);
+      w.polys, place, [&](uint32_t p) { tree_.add_to_node(id, p); }, split, front, back);
+  detail::free_vector(item.placement);
   const std::size_t spans = fragments_.splits() - splits_before;
   stats_.add_node_splits(w.polys.size(), spans);
   todo_.record_made(w.tried, fragments_.defs.size() - made);

@@ -186,6 +186,24 @@ class Fragments {
   const glm::dvec3& position_of(uint32_t vertex) const { return positions_[vertex]; }
   /// A bound on |position_of(vertex) - exact vertex| per coordinate (0 for an input point).
   double position_error_of(uint32_t vertex) const { return position_errors_[vertex]; }
+  /// Starts loading what the scoring sample reads of polygon `poly` at `distance` (0: its place in
+  /// the store, 1: its vertex ids, 2: its vertices), so that gathering a node's scattered polygons
+  /// waits less on memory.
+  void prefetch(uint32_t poly, int distance) const {
+    const PolygonStore::Polygon& P = store.polygons[poly];
+    if (distance == 0) {
+      __builtin_prefetch(&P);
+    } else if (distance == 1) {
+      __builtin_prefetch(&store.vertex[P.first]);
+    } else {
+      for (uint32_t k = 0; k < P.count; ++k) {
+        const uint32_t v = store.vertex[P.first + k];
+        __builtin_prefetch(&defs[v]);
+        __builtin_prefetch(&positions_[v]);
+        __builtin_prefetch(&position_errors_[v]);
+      }
+    }
+  }
   /// The floating-point filters (float_scoring.hpp) of the kernel's planes added since the last call:
   /// side tests against a plane without one go to the kernel alone (the same sides, more slowly).
   void add_plane_filters();
@@ -195,6 +213,8 @@ class Fragments {
   }
   /// The polygon against `plane`, with each vertex's side in `sides` (for split()).
   Placement classify(uint32_t poly, uint32_t plane, std::vector<int>& sides);
+  /// The same placement without the sides, read-only (a level's polygons are placed in parallel).
+  Placement place(uint32_t poly, uint32_t plane, exact::KernelStats& side_stats) const;
   /// Cuts a spanning polygon in two by the sides classify() found.
   void split(uint32_t poly, uint32_t plane, const std::vector<int>& sides, uint32_t* front, uint32_t* back);
   unsigned vertex_sides(uint32_t poly, uint32_t plane, exact::KernelStats& stats,
@@ -686,6 +706,8 @@ class Builder {
   void grow_tree(bool defer_tried = false);
   void chains_and_separators(std::vector<Work>& level, std::vector<Item>& items);
   void score_splitters(std::vector<Item>& items, Threads& threads);
+  void register_point_planes(std::vector<Item>& items);
+  void place_polygons(std::vector<Item>& items, Threads& threads);
   void build_node(Item& item, std::vector<int>& sides);
   // The split budget (BuildOptions::max_growth): whether `more` new fragments pass it, and the leaf
   // that holds a node's polygons unsplit when they would.

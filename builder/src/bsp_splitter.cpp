@@ -19,6 +19,10 @@ void Splitter::Sample::clear() {
 void Splitter::sample(const std::vector<uint32_t>& polys, std::size_t step, Sample& s) const {
   s.clear();
   for (std::size_t i = 0; i < polys.size(); i += step) {
+    // The polygons ahead, at three distances: their places, then their vertex ids, then vertices.
+    if (i + 16 * step < polys.size()) f_.prefetch(polys[i + 16 * step], 0);
+    if (i + 8 * step < polys.size()) f_.prefetch(polys[i + 8 * step], 1);
+    if (i + 4 * step < polys.size()) f_.prefetch(polys[i + 4 * step], 2);
     s.polys.push_back(polys[i]);
     s.planes.push_back(f_.plane_of(polys[i]));
     const auto first = static_cast<uint32_t>(s.vertices.size());
