@@ -115,10 +115,10 @@ TEST(BspBuild, Deterministic) {
   expect_zero_violations(scene, c, 6);
 }
 
-// The splitters of a tree level are scored in parallel; the result must not depend on how many threads
-// did it. Scenes that take every path: interpenetrating closed objects (separating planes, components
-// moved whole), a larger closed mesh (levels of many nodes), an intersecting soup (many small nodes),
-// nested shells (convex chains).
+// The splitters of a tree level are scored, and its polygons placed, in parallel; the result must not
+// depend on how many threads did it. Scenes that take every path: interpenetrating closed objects
+// (separating planes, components moved whole), a larger closed mesh (levels of many nodes), an
+// intersecting soup (many small nodes, levels of many polygons), nested shells (convex chains).
 TEST(BspBuild, SameOutputForAnyThreadCount) {
   std::vector<Scene> scenes;
   scenes.push_back(load_scene(mesh_path("bones.off"), LoadOptions{ColorBy::Face}));
