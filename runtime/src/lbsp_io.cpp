@@ -582,6 +582,9 @@ std::vector<uint8_t> encode_lbsp(const BspModel& m) {
   uint64_t total = kHeaderSize;
   for (int s = 0; s < kSectionCount; ++s)
     total += kSectionHeaderSize + expected_section_bytes(static_cast<Section>(s), c);
+  // The objects' strings too: the reservation is then the file's size exactly, and the buffer never
+  // doubles (a doubling would copy the whole file into twice its size).
+  for (const BspObject& o : m.objects) total += o.name.size() + o.texture.size();
   detail::reserve_huge(bytes, total);
   Writer w(bytes);
 

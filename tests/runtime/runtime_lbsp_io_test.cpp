@@ -178,6 +178,19 @@ TEST(LbspIo, EncodingIsDeterministic) {
   EXPECT_EQ(encode_lbsp(decode(a)), a);
 }
 
+// The encoder reserves the file's size exactly: a buffer that had to grow would double, copying the
+// whole file into twice its size at the build's peak of memory. (std::vector::reserve gives exactly the
+// capacity asked for in libstdc++, and growth doubles it, so a short reservation shows as capacity.)
+TEST(LbspIo, EncodingReservesTheFileSizeExactly) {
+  BspModel m = three_node_model();
+  ASSERT_FALSE(m.objects.empty());
+  m.objects[0].name = "a name of some length";
+  m.objects[0].texture = "textures/some_texture.png";
+  const Bytes b = encode_lbsp(m);
+  EXPECT_EQ(b.capacity(), b.size());
+  expect_same_model(decode(b), m);
+}
+
 TEST(LbspIo, HeaderStartsWithMagicAndVersion) {
   const Bytes b = good_file();
   ASSERT_GE(b.size(), kHeaderSize);
