@@ -869,6 +869,11 @@ BuildResult Builder::finish() {
   progress("tjunctions", 0.0);
   Output output(scene_, fragments_, tree_, stats_);
   output.repair_tjunctions();
+  // The final polygons are Output's now: the polygon store and the nodes' polygon lists go too.
+  detail::free_vector(fragments_.store.polygons);
+  detail::free_vector(fragments_.store.vertex);
+  detail::free_vector(fragments_.store.label);
+  detail::free_vector(tree_.node_polys);
   lap(stats_.tjunction_seconds);
   BuildResult result;
   output.emit_model(result, options_.exact_vertices, progress_);

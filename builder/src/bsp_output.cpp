@@ -43,6 +43,11 @@ void Output::repair_tjunctions() {
     }
   }
   rewrite_polygons();
+  // The final polygons hold what the model needs: the lines go before the model's arrays come.
+  detail::free_vector(edge_line_);
+  detail::free_vector(line_first_);
+  detail::free_vector(line_vertex_);
+  detail::free_vector(line_size_);
 }
 
 // Every edge of every node polygon (node_polys is in node order): its line, and per line every vertex
@@ -285,9 +290,12 @@ void Output::emit_model(BuildResult& result, bool exact_vertices, const Progress
   detail::ModelAssembler assembler(scene_, model);
   // Upper bounds: every output vertex is some polygon's corner, and k corners make k - 2 triangles.
   assembler.reserve(final_vertex_.size(), final_vertex_.size() - 2 * final_tri_.size());
+  // The vertex index starts at a quarter of the corners and grows: corners share vertices (a closed
+  // mesh has about one vertex per two triangles), and a table for every corner would be the largest
+  // array of the build's peak.
   Vertices out{assembler,
                std::vector<std::vector<detail::VertexAttributes>>(scene_.objects.size()),
-               FlatMap<Key128, Key128Hash>(final_vertex_.size()),
+               FlatMap<Key128, Key128Hash>(final_vertex_.size() / 4),
                {},
                {}};
   for (std::size_t oi = 0; oi < scene_.objects.size(); ++oi)
