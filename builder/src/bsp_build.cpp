@@ -292,7 +292,7 @@ unsigned Fragments::vertex_sides(uint32_t poly, uint32_t plane, exact::KernelSta
 
 // Whether some vertex of the polygon is strictly in front of the plane and another strictly behind.
 bool Fragments::spans(uint32_t poly, uint32_t plane, exact::KernelStats& side_stats) const {
-  return plane_of(poly) != plane && vertex_sides(poly, plane, side_stats, nullptr) == 3;
+  return place(poly, plane, side_stats) == Placement::Spanning;
 }
 
 Placement Fragments::classify(uint32_t poly, uint32_t plane, std::vector<int>& sides) {
@@ -694,7 +694,7 @@ void Builder::register_point_planes(std::vector<Item>& items) {
 void Builder::place_polygons(std::vector<Item>& items, Threads& threads) {
   std::vector<std::size_t> first(items.size() + 1, 0);  // the level's polygons, item after item
   for (std::size_t i = 0; i < items.size(); ++i) {
-    items[i].placement.resize(options_.max_growth > 0 ? 0 : items[i].work.polys.size());
+    items[i].placement.resize(items[i].work.polys.size());
     first[i + 1] = first[i] + items[i].placement.size();
   }
   auto place_range = [&](std::size_t begin, std::size_t end, exact::KernelStats& stats) {
@@ -729,14 +729,20 @@ void Builder::build_node(Item& item, std::vector<int>& sides) {
   Work& w = item.work;
   components_.group(fragments_, w.polys);
   SplitterChoice& choice = item.choice;
+  const uint32_t plane = choice.plane;
+  const bool moves = components_.sort_wholes(*fragments_.kernel, plane);
+  // A polygon's placement: its component's, when that moves whole, else place_polygons'.
+  auto placement = [&](std::size_t i) {
+    if (moves) {
+      const int8_t whole = components_.whole_side(fragments_, w.polys[i]);
+      if (whole != 0) return whole > 0 ? Placement::Front : Placement::Back;
+    }
+    return item.placement[i];
+  };
   if (options_.max_growth > 0) {
-    // The splits this plane would make, counted first (the components that move whole split nothing).
-    const bool wholes = components_.sort_wholes(*fragments_.kernel, choice.plane);
+    // The splits this plane would make, counted first.
     std::size_t would_split = 0;
-    for (uint32_t p : w.polys)
-      if (!(wholes && components_.whole_side(fragments_, p) != 0) &&
-          fragments_.spans(p, choice.plane, fragments_.stats))
-        ++would_split;
+    for (std::size_t i = 0; i < w.polys.size(); ++i) would_split += placement(i) == Placement::Spanning;
     if (over_budget(would_split)) {
       make_unresolved(w);
       return;
@@ -747,27 +753,18 @@ void Builder::build_node(Item& item, std::vector<int>& sides) {
   stats_.free_search_tests += choice.search_tests;
   stats_.searched_free_cuts += choice.searched ? 1 : 0;
   if (choice.witnesses.empty()) choice.witnesses = std::move(w.witnesses);  // not searched here
-  const int32_t id = tree_.add_node(w.parent, w.front_side, w.depth, choice.plane);
-  const uint32_t plane = choice.plane;
-  const bool moves = components_.sort_wholes(*fragments_.kernel, plane);
+  const int32_t id = tree_.add_node(w.parent, w.front_side, w.depth, plane);
   std::vector<uint32_t> front, back;
   const std::size_t splits_before = fragments_.splits(), on_before = tree_.nodes[id].count,
                     made = fragments_.defs.size();
   std::size_t placed = 0;  // partition_node places w.polys in order
-  auto place = [&](uint32_t p) {
-    const std::size_t i = placed++;
-    if (moves) {
-      const int8_t whole = components_.whole_side(fragments_, p);
-      if (whole != 0) return whole > 0 ? Placement::Front : Placement::Back;
-    }
-    return item.placement.empty() ? fragments_.classify(p, plane, sides) : item.placement[i];
-  };
   auto split = [&](uint32_t p, uint32_t* f, uint32_t* b) {
-    if (!item.placement.empty()) fragments_.classify(p, plane, sides);  // the sides, for the cut
+    fragments_.classify(p, plane, sides);  // the sides, for the cut
     fragments_.split(p, plane, sides, f, b);
   };
   detail::partition_node(
-      w.polys, place, [&](uint32_t p) { tree_.add_to_node(id, p); }, split, front, back);
+      w.polys, [&](uint32_t) { return placement(placed++); }, [&](uint32_t p) { tree_.add_to_node(id, p); },
+      split, front, back);
   detail::free_vector(item.placement);
   const std::size_t spans = fragments_.splits() - splits_before;
   stats_.add_node_splits(w.polys.size(), spans);

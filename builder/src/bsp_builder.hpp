@@ -627,10 +627,8 @@ class Splitter {
     return count_point_plane(on, through, scoring_plane(through), stop, local);
   }
   detail::ScoringPlane scoring_plane(const std::array<uint32_t, 3>& through) const;
-  void search_free_planes(const std::vector<uint32_t>& polys, const Sample* whole, uint64_t seed,
-                          Scratch& local, const std::vector<Witness>& inherited, SplitterChoice& out) const;
-  // Fragments::spans of sample polygon k, from the sample's lanes.
-  bool sample_spans(const Sample& s, std::size_t k, uint32_t plane, Scratch& local) const;
+  void search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
+                          const std::vector<Witness>& inherited, SplitterChoice& out) const;
   void keep_witnesses(const std::vector<uint32_t>& polys, Scratch& local,
                       const std::vector<Witness>& inherited, std::vector<Witness>& kept) const;
 

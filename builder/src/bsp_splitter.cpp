@@ -165,11 +165,9 @@ std::optional<PlaneCounts> Splitter::count_sample(Sample& s, const detail::Scori
 // whose spanning polygon (its witness) is still here is not; the others are tested against the node's
 // polygons, outward from the plane's own polygon, until one spans it, within
 // options.free_search_budget tests per polygon of the node (planes left untested are left out of
-// out.witnesses, so a child tests them). `whole`, where given, is a sample of every polygon of the
-// node, in the order of `polys`: the tests read its lanes (in cache) instead of the polygon store.
-void Splitter::search_free_planes(const std::vector<uint32_t>& polys, const Sample* whole, uint64_t seed,
-                                  Scratch& local, const std::vector<Witness>& inherited,
-                                  SplitterChoice& out) const {
+// out.witnesses, so a child tests them).
+void Splitter::search_free_planes(const std::vector<uint32_t>& polys, uint64_t seed, Scratch& local,
+                                  const std::vector<Witness>& inherited, SplitterChoice& out) const {
   constexpr uint32_t kUntested = kNone - 1;
   const std::size_t n = polys.size();
   local.in_node.resize(f_.store.polygons.size(), 0);
@@ -212,7 +210,7 @@ void Splitter::search_free_planes(const std::vector<uint32_t>& polys, const Samp
       const std::size_t step = (i + 1) / 2;
       const std::size_t at = i % 2 ? (from + step) % n : (from + n - step) % n;  // step <= n / 2
       const uint32_t p = polys[at];
-      if (whole ? sample_spans(*whole, at, w.plane, local) : f_.spans(p, w.plane, local.stats)) {
+      if (f_.spans(p, w.plane, local.stats)) {
         w.poly = p;
         ++tests;
         break;
@@ -235,23 +233,6 @@ void Splitter::search_free_planes(const std::vector<uint32_t>& polys, const Samp
     std::swap(free[i], free[i + seed % (free.size() - i)]);
   }
   free.resize(k);
-}
-
-bool Splitter::sample_spans(const Sample& s, std::size_t k, uint32_t plane, Scratch& local) const {
-  const detail::ScoringPlane* filter = f_.plane_filter(plane);
-  if (!filter) return f_.spans(s.polys[k], plane, local.stats);
-  if (s.planes[k] == plane) return false;
-  unsigned seen = 0;
-  for (uint32_t j = s.first[k]; j < s.first[k + 1] && seen != 3; ++j) {
-    const uint32_t i = 4 * s.group_first[k] + (j - s.first[k]);  // j's lane
-    const uint8_t code = detail::scoring_code(*filter, s.x[i], s.y[i], s.z[i], s.error[i]);
-    const int side = code == detail::kScoredFront    ? 1
-                     : code == detail::kScoredBehind ? -1
-                     : s.inputs[j] != kNone ? f_.kernel->side_of_point(plane, s.inputs[j], local.stats)
-                                            : f_.kernel->side(plane, f_.defs[s.vertices[j]], local.stats);
-    seen |= unsigned(side > 0) | unsigned(side < 0) << 1;
-  }
-  return seen == 3;
 }
 
 // The entries of `inherited` for planes of the node's polygons (a node that searched nothing hands on
@@ -277,12 +258,11 @@ std::optional<PlaneCounts> Splitter::count_support_plane(Sample& on, uint32_t pl
                                                          Scratch& local) const {
   Cutoff cutoff{stop, 0};
   if (stop < HUGE_VAL) cutoff.on_max = std::size_t(std::count(on.planes.begin(), on.planes.end(), plane));
-  const std::array<uint32_t, 3>& through = f_.kernel->plane_points(plane);
+  const detail::ScoringPlane* filter = f_.plane_filter(plane);  // the same numbers, made once per plane
   return count_sample(
-      on, scoring_plane(through),
-      [&](uint32_t j) {  // an input point is answered without its definition (often one of `through`)
+      on, filter ? *filter : scoring_plane(f_.kernel->plane_points(plane)),
+      [&](uint32_t j) {  // an input point is answered without reading its definition
         const uint32_t p = on.inputs[j];
-        if (p == through[0] || p == through[1] || p == through[2]) return 0;
         return p != kNone ? f_.kernel->side_of_point(plane, p, local.stats)
                           : f_.kernel->side(plane, f_.defs[on.vertices[j]], local.stats);
       },
@@ -427,9 +407,7 @@ void Splitter::Node::score_support_planes() {
       polys_, seed_, options_, [&](uint32_t p) { return f_.plane_of(p); }, candidates);
   sampled_ = candidates.size();
   if (options_.free_search > 0 && n_ > 1) {
-    if (stride_ == 1 && !full_gathered_) sp_.sample(polys_, 1, local_.full), full_gathered_ = true;
-    sp_.search_free_planes(polys_, stride_ == 1 ? &local_.full : nullptr, mix(seed_ ^ 0x5eedu), local_,
-                           work_.witnesses, out_);
+    sp_.search_free_planes(polys_, mix(seed_ ^ 0x5eedu), local_, work_.witnesses, out_);
     for (uint32_t plane : local_.free_planes)  // distinct: only the sampled ones may repeat them
       if (std::find(candidates.begin(), candidates.end(), plane) == candidates.end())
         candidates.push_back(plane);

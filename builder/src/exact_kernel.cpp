@@ -200,9 +200,20 @@ struct Kernel::Impl {
         extra_points(other.extra_points),
         extent(other.extent) {}
 
-  Plane<Rational> rational_plane(uint32_t id) const {
+  // Planes and points in an exact number type: Rational where a division is needed (coordinates),
+  // CGAL::Mpzf where none is (side tests, coordinate comparisons), which takes no gcds.
+  template <class NT>
+  Plane<NT> exact_plane(uint32_t id) const {
     const auto& t = plane_points[id];
-    return make_plane<Rational>(points[t[0]], points[t[1]], points[t[2]]);
+    return make_plane<NT>(points[t[0]], points[t[1]], points[t[2]]);
+  }
+  template <class NT>
+  auto exact_plane_of() const {
+    return [this](uint32_t id) { return exact_plane<NT>(id); };
+  }
+  template <class NT>
+  auto exact_point_of() const {
+    return [this](uint32_t id) { return to_vec<NT>(points[id]); };
   }
   auto interval_plane_of() const {
     return [this](uint32_t id) -> const Plane<Interval>& { return interval_planes[id]; };
@@ -210,25 +221,8 @@ struct Kernel::Impl {
   auto interval_point_of() const {
     return [this](uint32_t id) { return to_vec<Interval>(points[id]); };
   }
-  auto rational_plane_of() const {
-    return [this](uint32_t id) { return rational_plane(id); };
-  }
-  auto rational_point_of() const {
-    return [this](uint32_t id) { return to_vec<Rational>(points[id]); };
-  }
-  // The same in CGAL::Mpzf, for what needs no division (side tests).
-  Plane<CGAL::Mpzf> ring_plane(uint32_t id) const {
-    const auto& t = plane_points[id];
-    return make_plane<CGAL::Mpzf>(points[t[0]], points[t[1]], points[t[2]]);
-  }
-  auto ring_plane_of() const {
-    return [this](uint32_t id) { return ring_plane(id); };
-  }
-  auto ring_point_of() const {
-    return [this](uint32_t id) { return to_vec<CGAL::Mpzf>(points[id]); };
-  }
   Vec<Rational> rational_coordinates(const VertexDef& v) const {
-    return coordinates<Rational>(v, rational_plane_of(), rational_point_of());
+    return coordinates<Rational>(v, exact_plane_of<Rational>(), exact_point_of<Rational>());
   }
 };
 
@@ -287,7 +281,8 @@ int constructed_side(const KernelImpl& impl, const Plane<Interval>& P, ExactPlan
   if (s != 2) return s;
   ++stats.exact_fallbacks;
   CGAL::Mpzf den;
-  const CGAL::Mpzf num = signed_value(exact(), v, impl.ring_plane_of(), impl.ring_point_of(), &den);
+  const CGAL::Mpzf num = signed_value(exact(), v, impl.template exact_plane_of<CGAL::Mpzf>(),
+                                      impl.template exact_point_of<CGAL::Mpzf>(), &den);
   return CGAL::sign(num) * CGAL::sign(den);
 }
 }  // namespace
@@ -313,7 +308,7 @@ int Kernel::side(uint32_t plane, const VertexDef& v, KernelStats& stats) const {
 
 int Kernel::side_of_constructed(uint32_t plane, const VertexDef& v, KernelStats& stats) const {
   return constructed_side(
-      *impl_, impl_->interval_planes[plane], [&] { return impl_->ring_plane(plane); }, v, stats);
+      *impl_, impl_->interval_planes[plane], [&] { return impl_->exact_plane<CGAL::Mpzf>(plane); }, v, stats);
 }
 
 Kernel::Probe Kernel::probe(uint32_t a, uint32_t b, uint32_t c) const {
@@ -409,8 +404,10 @@ int Kernel::compare_coordinate(int axis, const VertexDef& u, const VertexDef& v)
   // a / da against b / db, exactly and without division: the sign of a db - b da, times those of the
   // denominators.
   CGAL::Mpzf a, da, b, db;
-  coordinate_fraction(axis, u, impl_->ring_plane_of(), impl_->ring_point_of(), &a, &da);
-  coordinate_fraction(axis, v, impl_->ring_plane_of(), impl_->ring_point_of(), &b, &db);
+  coordinate_fraction(axis, u, impl_->exact_plane_of<CGAL::Mpzf>(), impl_->exact_point_of<CGAL::Mpzf>(), &a,
+                      &da);
+  coordinate_fraction(axis, v, impl_->exact_plane_of<CGAL::Mpzf>(), impl_->exact_point_of<CGAL::Mpzf>(), &b,
+                      &db);
   return CGAL::sign(a * db - b * da) * CGAL::sign(da) * CGAL::sign(db);
 }
 
