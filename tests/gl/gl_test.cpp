@@ -44,17 +44,51 @@ F symbol(void* library, const char* name) {
   return f;
 }
 
-// A 3.3 core context drawing into `pixels` (kSize x kSize RGBA8, row 0 at the bottom), made current.
-struct TestContext {
-  OSMesaContext context = nullptr;
-  decltype(&OSMesaMakeCurrent) make_current = nullptr;
-  std::vector<uint8_t> pixels = std::vector<uint8_t>(std::size_t(kSize) * kSize * 4);
+// The entry point `name` through `loader` into `entry`; throws when there is none.
+template <class F>
+void load_entry(void* (*loader)(const char*), F& entry, const char* name) {
+  void* address = loader(name);
+  if (!address) throw std::runtime_error(std::string("no ") + name);
+  std::memcpy(&entry, &address, sizeof entry);
+}
+
+// kSize x kSize RGBA8 pixels, row 0 at the bottom (as OpenGL reads them), as an Image (row 0 at the top).
+Image image_from_bottom_up(const uint8_t* pixels) {
+  Image out(kSize, kSize);
+  const std::size_t row = std::size_t(kSize) * 4;
+  for (int y = 0; y < kSize; ++y)
+    std::memcpy(out.rgba.data() + std::size_t(y) * row, pixels + std::size_t(kSize - 1 - y) * row, row);
+  return out;
+}
+
+// What both test contexts (OSMesa's core profile, EGL's OpenGL ES) call alike.
+struct CommonCalls {
   PFNGLVIEWPORTPROC Viewport = nullptr;
   PFNGLCLEARCOLORPROC ClearColor = nullptr;
   PFNGLCLEARPROC Clear = nullptr;
   PFNGLFINISHPROC Finish = nullptr;
   PFNGLBINDBUFFERPROC BindBuffer = nullptr;
   PFNGLBUFFERSUBDATAPROC BufferSubData = nullptr;
+  void load_common(void* (*loader)(const char*)) {
+    load_entry(loader, Viewport, "glViewport");
+    load_entry(loader, ClearColor, "glClearColor");
+    load_entry(loader, Clear, "glClear");
+    load_entry(loader, Finish, "glFinish");
+    load_entry(loader, BindBuffer, "glBindBuffer");
+    load_entry(loader, BufferSubData, "glBufferSubData");
+  }
+  void clear() {
+    Viewport(0, 0, kSize, kSize);
+    ClearColor(0, 0, 0, 1);
+    Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  }
+};
+
+// A 3.3 core context drawing into `pixels` (kSize x kSize RGBA8, row 0 at the bottom), made current.
+struct TestContext : CommonCalls {
+  OSMesaContext context = nullptr;
+  decltype(&OSMesaMakeCurrent) make_current = nullptr;
+  std::vector<uint8_t> pixels = std::vector<uint8_t>(std::size_t(kSize) * kSize * 4);
   PFNGLGETBUFFERSUBDATAPROC GetBufferSubData = nullptr;
   PFNGLENABLEPROC Enable = nullptr;
   PFNGLISENABLEDPROC IsEnabled = nullptr;
@@ -76,43 +110,23 @@ struct TestContext {
     context = create(attribs, nullptr);
     if (!context) throw std::runtime_error("OSMesa: no 3.3 core context");
     current();
-    auto load = [](auto& entry, const char* name) {
-      void* address = loader(name);
-      if (!address) throw std::runtime_error(std::string("no ") + name);
-      std::memcpy(&entry, &address, sizeof entry);
-    };
-    load(Viewport, "glViewport");
-    load(ClearColor, "glClearColor");
-    load(Clear, "glClear");
-    load(Finish, "glFinish");
-    load(BindBuffer, "glBindBuffer");
-    load(BufferSubData, "glBufferSubData");
-    load(GetBufferSubData, "glGetBufferSubData");
-    load(Enable, "glEnable");
-    load(IsEnabled, "glIsEnabled");
-    load(BlendFuncSeparate, "glBlendFuncSeparate");
-    load(DepthMask, "glDepthMask");
-    load(GetIntegerv, "glGetIntegerv");
-    load(GetBooleanv, "glGetBooleanv");
+    load_common(loader);
+    load_entry(loader, GetBufferSubData, "glGetBufferSubData");
+    load_entry(loader, Enable, "glEnable");
+    load_entry(loader, IsEnabled, "glIsEnabled");
+    load_entry(loader, BlendFuncSeparate, "glBlendFuncSeparate");
+    load_entry(loader, DepthMask, "glDepthMask");
+    load_entry(loader, GetIntegerv, "glGetIntegerv");
+    load_entry(loader, GetBooleanv, "glGetBooleanv");
   }
   void current() {
     if (!make_current(context, pixels.data(), GL_UNSIGNED_BYTE, kSize, kSize))
       throw std::runtime_error("OSMesa: cannot make the test context current");
   }
-  void clear() {
-    Viewport(0, 0, kSize, kSize);
-    ClearColor(0, 0, 0, 1);
-    Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  }
   // The buffer as an Image (row 0 at the top).
   Image image() {
     Finish();
-    Image out(kSize, kSize);
-    const std::size_t row = std::size_t(kSize) * 4;
-    for (int y = 0; y < kSize; ++y)
-      std::memcpy(out.rgba.data() + std::size_t(y) * row, pixels.data() + std::size_t(kSize - 1 - y) * row,
-                  row);
-    return out;
+    return image_from_bottom_up(pixels.data());
   }
   std::vector<uint32_t> buffer(unsigned name, std::size_t values) {
     std::vector<uint32_t> out(values);
@@ -132,19 +146,13 @@ TestContext& context() {
 // An OpenGL ES 3.0 context without a window: EGL on Mesa's surfaceless platform (libEGL opened with
 // dlopen, as OSMesa is), drawing into a kSize x kSize framebuffer object (RGBA8 colour, 24-bit depth)
 // whose pixels glReadPixels returns. Throws when the system offers no such context.
-struct EsContext {
+struct EsContext : CommonCalls {
   void* library = nullptr;
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
   decltype(&eglMakeCurrent) make_current = nullptr;
-  PFNGLVIEWPORTPROC Viewport = nullptr;
-  PFNGLCLEARCOLORPROC ClearColor = nullptr;
-  PFNGLCLEARPROC Clear = nullptr;
-  PFNGLFINISHPROC Finish = nullptr;
   PFNGLREADPIXELSPROC ReadPixels = nullptr;
   PFNGLBINDFRAMEBUFFERPROC BindFramebuffer = nullptr;
-  PFNGLBINDBUFFERPROC BindBuffer = nullptr;
-  PFNGLBUFFERSUBDATAPROC BufferSubData = nullptr;
   std::string version;
 
   EsContext() {
@@ -172,11 +180,7 @@ struct EsContext {
     context = create_context(display, config, EGL_NO_CONTEXT, context_attribs);
     if (context == EGL_NO_CONTEXT) throw std::runtime_error("EGL: no OpenGL ES 3.0 context");
     current();
-    auto load = [](auto& entry, const char* name) {
-      void* address = es_loader(name);
-      if (!address) throw std::runtime_error(std::string("no ") + name);
-      std::memcpy(&entry, &address, sizeof entry);
-    };
+    auto load = [](auto& entry, const char* name) { load_entry(es_loader, entry, name); };
     PFNGLGENFRAMEBUFFERSPROC GenFramebuffers = nullptr;
     PFNGLGENRENDERBUFFERSPROC GenRenderbuffers = nullptr;
     PFNGLBINDRENDERBUFFERPROC BindRenderbuffer = nullptr;
@@ -191,14 +195,9 @@ struct EsContext {
     load(FramebufferRenderbuffer, "glFramebufferRenderbuffer");
     load(CheckFramebufferStatus, "glCheckFramebufferStatus");
     load(GetString, "glGetString");
-    load(Viewport, "glViewport");
-    load(ClearColor, "glClearColor");
-    load(Clear, "glClear");
-    load(Finish, "glFinish");
+    load_common(es_loader);
     load(ReadPixels, "glReadPixels");
     load(BindFramebuffer, "glBindFramebuffer");
-    load(BindBuffer, "glBindBuffer");
-    load(BufferSubData, "glBufferSubData");
     version = reinterpret_cast<const char*>(GetString(GL_VERSION));
     GLuint framebuffer = 0, buffers[2] = {0, 0};
     GenFramebuffers(1, &framebuffer);
@@ -217,22 +216,12 @@ struct EsContext {
     if (!make_current(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context))
       throw std::runtime_error("EGL: cannot make the ES context current");
   }
-  void clear() {
-    Viewport(0, 0, kSize, kSize);
-    ClearColor(0, 0, 0, 1);
-    Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  }
   // The framebuffer as an Image (row 0 at the top).
   Image image() {
     Finish();
     std::vector<uint8_t> pixels(std::size_t(kSize) * kSize * 4);
     ReadPixels(0, 0, kSize, kSize, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
-    Image out(kSize, kSize);
-    const std::size_t row = std::size_t(kSize) * 4;
-    for (int y = 0; y < kSize; ++y)
-      std::memcpy(out.rgba.data() + std::size_t(y) * row, pixels.data() + std::size_t(kSize - 1 - y) * row,
-                  row);
-    return out;
+    return image_from_bottom_up(pixels.data());
   }
 
   static decltype(&eglGetProcAddress) es_get_proc_address;
